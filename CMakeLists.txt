@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.22)
+project(slamlab VERSION 0.1.0 DESCRIPTION "Localization and SLAM simulator, estimators and reports"
+        LANGUAGES CXX)
+
+option(SLAMLAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SLAMLAB_NATIVE "Optimize for this machine's CPU (-march=native)" ON)
+option(SLAMLAB_BUILD_APP "Build the slamlab command and its renderers" ON)
+option(SLAMLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SLAMLAB_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(cmake/SlamlabTargets.cmake)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+if(SLAMLAB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src/core)
+if(SLAMLAB_BUILD_APP)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  foreach(dir src/sim src/record src/metrics src/scenario src/results src/replay render src/app)
+    if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+      add_subdirectory(${dir})
+    endif()
+  endforeach()
+endif()
+
+if(SLAMLAB_BUILD_TESTS AND SLAMLAB_BUILD_APP)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SLAMLAB_BUILD_BENCH AND SLAMLAB_BUILD_APP AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+# The CMake package, so robot software can find_package(slamlab) and link slamlab::core.
+include(CMakePackageConfigHelpers)
+install(EXPORT slamlabTargets NAMESPACE slamlab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slamlab)
+configure_package_config_file(cmake/slamlabConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/slamlabConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slamlab)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/slamlabConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/slamlabConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/slamlabConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slamlab)

@@ -1,0 +1,12 @@
+find_package(benchmark REQUIRED)
+
+# One Google Benchmark program per file; see bench/README.md for how to run and read them.
+function(slamlab_benchmark name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} benchmark::benchmark)
+  slamlab_target_defaults(${name})
+endfunction()
+
+slamlab_benchmark(bench_slam slamlab::sim slamlab::core)
+slamlab_benchmark(bench_render slamlab::render slamlab::metrics slamlab::record slamlab::core)
+slamlab_benchmark(bench_view3d slamlab::render slamlab::metrics slamlab::record slamlab::core)

@@ -1,0 +1,98 @@
+// Frames per second at 1280x720 including PNG encoding, with 1 and 2 threads, and the parts:
+// drawing alone, our PNG encoder at a few settings, Cairo's own PNG writer.
+
+#include <benchmark/benchmark.h>
+
+#include <atomic>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "../tests/render/fake_run.hpp"
+#include "render/draw_scene.hpp"
+#include "render/png_writer.hpp"
+#include "render/scene.hpp"
+
+namespace {
+
+using namespace slamlab;
+using namespace slamlab::render;
+
+const RunRecord& record() {
+  static const RunRecord r = fake::fake_run(fake::FakeRunOptions{2000, "slam", {"ekf", "ukf"}, 4.0});
+  return r;
+}
+
+// Draw and encode `frames` frames spread over `jobs` threads, as render_run does.
+void BM_FramesDrawAndEncode(benchmark::State& state) {
+  const int jobs = static_cast<int>(state.range(0));
+  const int frames = 40;
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    std::atomic<int> next{0};
+    std::atomic<std::size_t> total{0};
+    auto worker = [&] {
+      for (int i = next++; i < frames; i = next++) {
+        const Scene scene = frame_scene(record(), 0, 10 + i * 49, SceneOptions{});
+        SurfacePtr image = render_scene_image(scene, 1280, 720);
+        const std::vector<unsigned char> png = encode_png(image.get());
+        total += png.size();
+        benchmark::DoNotOptimize(png.data());
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < jobs; ++t) pool.emplace_back(worker);
+    worker();
+    for (std::thread& t : pool) t.join();
+    bytes = total / frames;
+  }
+  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(frames) * static_cast<double>(state.iterations()),
+                                                      benchmark::Counter::kIsRate);
+  state.counters["png_bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(BM_FramesDrawAndEncode)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+void BM_DrawOnly(benchmark::State& state) {
+  const Scene scene = frame_scene(record(), 0, 1500, SceneOptions{});
+  for (auto _ : state) {
+    SurfacePtr image = render_scene_image(scene, 1280, 720);
+    benchmark::DoNotOptimize(image.get());
+  }
+}
+BENCHMARK(BM_DrawOnly)->Unit(benchmark::kMillisecond);
+
+void BM_EncodeOurs(benchmark::State& state) {
+  SurfacePtr image = render_scene_image(frame_scene(record(), 0, 1500, SceneOptions{}), 1280, 720);
+  const PngSettings settings{static_cast<int>(state.range(0)), state.range(1) == 1, static_cast<int>(state.range(2))};
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const std::vector<unsigned char> png = encode_png(image.get(), settings);
+    bytes = png.size();
+    benchmark::DoNotOptimize(png.data());
+  }
+  state.counters["png_bytes"] = static_cast<double>(bytes);
+}
+// (zlib level, RLE strategy, row filter): the default (2, 0, up) and alternatives.
+BENCHMARK(BM_EncodeOurs)
+    ->Args({2, 0, 2})->Args({1, 0, 2})->Args({1, 1, 2})->Args({2, 0, 0})->Args({2, 0, 1})->Args({6, 0, 2})->Args({9, 0, 2})
+    ->Unit(benchmark::kMillisecond);
+
+cairo_status_t count_bytes(void* closure, const unsigned char*, unsigned int length) {
+  *static_cast<std::size_t*>(closure) += length;
+  return CAIRO_STATUS_SUCCESS;
+}
+
+void BM_EncodeCairo(benchmark::State& state) {
+  SurfacePtr image = render_scene_image(frame_scene(record(), 0, 1500, SceneOptions{}), 1280, 720);
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    bytes = 0;
+    cairo_surface_write_to_png_stream(image.get(), count_bytes, &bytes);
+  }
+  state.counters["png_bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(BM_EncodeCairo)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

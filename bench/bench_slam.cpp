@@ -1,0 +1,63 @@
+// EKF- and UKF-SLAM cost against the map size, beside the cost of one read-and-write pass
+// over a covariance matrix of the same size (the yardstick of the targets).
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+
+#include "sim/slam_workload.hpp"
+
+namespace {
+
+constexpr int kVisible = 15;
+
+// One pass that reads and writes every entry of the full dim x dim covariance.
+void BM_CovariancePass(benchmark::State& state) {
+  const int dim = 3 + 2 * static_cast<int>(state.range(0));
+  Eigen::MatrixXd P = Eigen::MatrixXd::Identity(dim, dim);
+  for (auto _ : state) {
+    P.array() *= 1.0000001;
+    benchmark::DoNotOptimize(P.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["dim"] = dim;
+}
+
+// One SLAM step: predict, then the update with kVisible sightings of mapped landmarks.
+void slam_step(benchmark::State& state, const char* filter_name, bool predict, bool update) {
+  const int landmarks = static_cast<int>(state.range(0));
+  slamlab::SlamWorkload workload(landmarks, std::min(kVisible, landmarks));
+  auto filter = workload.make_mapped_filter(filter_name);
+  for (auto _ : state) {
+    state.PauseTiming();
+    const slamlab::SlamWorkload::Step step = workload.next_step();
+    state.ResumeTiming();
+    if (predict && !filter->predict(step.command, workload.dt_s())) state.SkipWithError("predict");
+    if (!predict) {
+      state.PauseTiming();
+      (void)filter->predict(step.command, workload.dt_s());
+      state.ResumeTiming();
+    }
+    if (update && !filter->update(step.scan)) state.SkipWithError("update");
+  }
+  state.counters["landmarks"] = landmarks;
+}
+
+void BM_EkfStep(benchmark::State& s) { slam_step(s, "ekf", true, true); }
+void BM_EkfPredict(benchmark::State& s) { slam_step(s, "ekf", true, false); }
+void BM_EkfUpdate(benchmark::State& s) { slam_step(s, "ekf", false, true); }
+void BM_UkfStep(benchmark::State& s) { slam_step(s, "ukf", true, true); }
+void BM_UkfPredict(benchmark::State& s) { slam_step(s, "ukf", true, false); }
+void BM_UkfUpdate(benchmark::State& s) { slam_step(s, "ukf", false, true); }
+
+#define SLAMLAB_MAP_SIZES Arg(10)->Arg(100)->Arg(500)->Arg(1000)->Unit(benchmark::kMicrosecond)
+BENCHMARK(BM_CovariancePass)->SLAMLAB_MAP_SIZES;
+BENCHMARK(BM_EkfStep)->SLAMLAB_MAP_SIZES;
+BENCHMARK(BM_EkfPredict)->SLAMLAB_MAP_SIZES;
+BENCHMARK(BM_EkfUpdate)->SLAMLAB_MAP_SIZES;
+BENCHMARK(BM_UkfStep)->SLAMLAB_MAP_SIZES;
+BENCHMARK(BM_UkfPredict)->SLAMLAB_MAP_SIZES;
+BENCHMARK(BM_UkfUpdate)->SLAMLAB_MAP_SIZES;
+
+}  // namespace
+
+BENCHMARK_MAIN();

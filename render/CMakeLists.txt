@@ -1,0 +1,40 @@
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(ZLIB REQUIRED)
+
+slamlab_library(render INCLUDE_ROOT ${PROJECT_SOURCE_DIR}
+  SOURCES animation.cpp cairo_util.cpp draw_scene.cpp plot.cpp plots.cpp png_writer.cpp
+          render.cpp report.cpp scene.cpp style.cpp surfaces.cpp view.cpp
+  PUBLIC_DEPS slamlab::core slamlab::record slamlab::metrics
+  PRIVATE_DEPS PkgConfig::CAIRO ZLIB::ZLIB nlohmann_json::nlohmann_json Threads::Threads)
+# The headers of render/ that use Cairo types need its include path in their users too
+# (tests and benchmarks draw through them).
+target_include_directories(slamlab_render PUBLIC ${CAIRO_INCLUDE_DIRS})
+target_compile_definitions(slamlab_render PRIVATE SLAMLAB_VERSION="${PROJECT_VERSION}")
+
+# ---- The 3-D view (OpenGL off-screen). OSMesa where Mesa still ships it; an EGL surfaceless
+# context otherwise (Mesa 25.1 removed OSMesa). Chosen once, at configure time.
+set(SLAMLAB_GL_BACKEND auto CACHE STRING "Off-screen OpenGL for the 3-D view: auto (OSMesa if found, else EGL), osmesa or egl")
+set_property(CACHE SLAMLAB_GL_BACKEND PROPERTY STRINGS auto osmesa egl)
+if(SLAMLAB_GL_BACKEND STREQUAL "auto" OR SLAMLAB_GL_BACKEND STREQUAL "osmesa")
+  if(SLAMLAB_GL_BACKEND STREQUAL "osmesa")
+    pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+  else()
+    pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
+  endif()
+endif()
+if(OSMESA_FOUND)
+  set(slamlab_gl_backend_used osmesa)
+  target_sources(slamlab_render PRIVATE gl_context_osmesa.cpp)
+  # libOSMesa exports the gl* entry points itself: link it alone, not libGL as well.
+  target_link_libraries(slamlab_render PRIVATE PkgConfig::OSMESA)
+elseif(SLAMLAB_GL_BACKEND STREQUAL "auto" OR SLAMLAB_GL_BACKEND STREQUAL "egl")
+  pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl opengl)
+  set(slamlab_gl_backend_used egl)
+  target_sources(slamlab_render PRIVATE gl_context_egl.cpp)
+  target_link_libraries(slamlab_render PRIVATE PkgConfig::EGL)
+else()
+  message(FATAL_ERROR "SLAMLAB_GL_BACKEND must be auto, osmesa or egl (is '${SLAMLAB_GL_BACKEND}')")
+endif()
+message(STATUS "slamlab 3-D view: OpenGL through ${slamlab_gl_backend_used}")
+target_sources(slamlab_render PRIVATE gl_objects.cpp view3d.cpp view3d_scene.cpp)
+target_compile_definitions(slamlab_render PRIVATE GL_GLEXT_PROTOTYPES)

@@ -1,0 +1,368 @@
+#include "render/draw_scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "render/plot.hpp"
+
+namespace slamlab::render {
+
+FrameLayout frame_layout(double width_px, double height_px) {
+  FrameLayout layout;
+  layout.canvas = {0, 0, width_px, height_px};
+  // Type scales with the canvas height; 14 px at 720 px.
+  layout.font_px = std::max(8.0, 14.0 * height_px / 720.0);
+  const double f = layout.font_px;
+  const double panel_width = std::min(width_px * 0.25, 19.0 * f);
+  const double left = 4.6 * f, top = 3.6 * f, bottom = 3.4 * f, gap = 1.4 * f;
+  layout.map = {left, top, width_px - left - gap - panel_width - 0.8 * f, height_px - top - bottom};
+  layout.panel = {layout.map.right() + gap, top, panel_width, layout.map.height_px};
+  return layout;
+}
+
+WorldToPixel frame_view(const Scene& scene, const FrameLayout& layout) {
+  return fit_world_to_pixel(scene.workspace, layout.map, 0.05);
+}
+
+namespace {
+
+void polyline(cairo_t* cr, const WorldToPixel& view, const std::vector<Eigen::Vector2d>& points_m) {
+  bool first = true;
+  for (const Eigen::Vector2d& p : points_m) {
+    if (!p.allFinite()) continue;
+    const Eigen::Vector2d q = view(p);
+    if (first) cairo_move_to(cr, q.x(), q.y());
+    else cairo_line_to(cr, q.x(), q.y());
+    first = false;
+  }
+}
+
+void ellipse_path(cairo_t* cr, const WorldToPixel& view, const Ellipse& e) {
+  const Eigen::Vector2d c = view(e.center_m);
+  const double a = std::max(e.semi_major_m * view.scale_px_per_m, 0.5);
+  const double b = std::max(e.semi_minor_m * view.scale_px_per_m, 0.5);
+  cairo_save(cr);
+  cairo_translate(cr, c.x(), c.y());
+  cairo_rotate(cr, -e.angle_rad);  // y is flipped on the page
+  cairo_scale(cr, a, b);
+  cairo_new_sub_path(cr);
+  cairo_arc(cr, 0, 0, 1, 0, 2 * M_PI);
+  cairo_restore(cr);
+}
+
+void robot(cairo_t* cr, const WorldToPixel& view, const Pose2& pose, double radius_px,
+           const Rgba& colour, bool filled) {
+  const Eigen::Vector2d c = view(pose.head<2>());
+  cairo_new_path(cr);
+  cairo_arc(cr, c.x(), c.y(), radius_px, 0, 2 * M_PI);
+  if (filled) {
+    set_colour(cr, colour, 0.9);
+    cairo_fill_preserve(cr);
+    set_colour(cr, colours::kBackground);
+  } else {
+    set_colour(cr, colours::kBackground, 0.85);
+    cairo_fill_preserve(cr);
+    set_colour(cr, colour);
+  }
+  cairo_set_line_width(cr, 2.0);
+  cairo_stroke(cr);
+  // Heading line from the centre beyond the rim.
+  cairo_move_to(cr, c.x(), c.y());
+  cairo_line_to(cr, c.x() + 1.7 * radius_px * std::cos(pose.z()),
+                c.y() - 1.7 * radius_px * std::sin(pose.z()));
+  set_colour(cr, colour);
+  cairo_set_line_width(cr, 2.4);
+  cairo_stroke(cr);
+}
+
+void grid_and_axes(cairo_t* cr, const FrameLayout& layout, const WorldToPixel& view) {
+  const PixelRect& m = layout.map;
+  const double f = layout.font_px;
+  const WorldBounds shown = view.visible(m);
+  // One step for both axes: equal scale, square grid cells.
+  // About one grid line per 90 px of the longer side.
+  const double lines = std::max(3.0, std::max(m.width_px, m.height_px) / (6.4 * f));
+  const double step = nice_number(std::max(shown.width_m(), shown.height_m()) / lines, true);
+  auto ticks_with = [&](double lo, double hi) {
+    std::vector<double> t;
+    for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + 1e-9 * step; v += step) {
+      t.push_back(std::abs(v) < 1e-9 * step ? 0.0 : v);
+    }
+    return t;
+  };
+  const std::vector<double> x_ticks = ticks_with(shown.min_x_m, shown.max_x_m);
+  const std::vector<double> y_ticks = ticks_with(shown.min_y_m, shown.max_y_m);
+  cairo_set_line_width(cr, 1.0);
+  set_colour(cr, colours::kGrid);
+  for (double x : x_ticks) {
+    const double px = std::round(view({x, 0}).x()) + 0.5;
+    cairo_move_to(cr, px, m.y_px);
+    cairo_line_to(cr, px, m.bottom());
+  }
+  for (double y : y_ticks) {
+    const double py = std::round(view({0, y}).y()) + 0.5;
+    cairo_move_to(cr, m.x_px, py);
+    cairo_line_to(cr, m.right(), py);
+  }
+  cairo_stroke(cr);
+  set_colour(cr, colours::kInk);
+  cairo_rectangle(cr, std::round(m.x_px) + 0.5, std::round(m.y_px) + 0.5, std::round(m.width_px),
+                  std::round(m.height_px));
+  cairo_stroke(cr);
+  const double tick = 0.35 * f;
+  for (double x : x_ticks) {
+    const double px = std::round(view({x, 0}).x()) + 0.5;
+    cairo_move_to(cr, px, m.bottom());
+    cairo_line_to(cr, px, m.bottom() + tick);
+    cairo_stroke(cr);
+    draw_text(cr, format_tick(x, step), px, m.bottom() + tick + 2, 0.86 * f, Align::kCenter, VAlign::kTop);
+  }
+  for (double y : y_ticks) {
+    const double py = std::round(view({0, y}).y()) + 0.5;
+    cairo_move_to(cr, m.x_px - tick, py);
+    cairo_line_to(cr, m.x_px, py);
+    cairo_stroke(cr);
+    draw_text(cr, format_tick(y, step), m.x_px - tick - 3, py, 0.86 * f, Align::kRight, VAlign::kMiddle);
+  }
+  draw_text(cr, "x [m]", m.x_px + m.width_px / 2, layout.canvas.bottom() - 0.45 * f, f, Align::kCenter,
+            VAlign::kBottom);
+  cairo_save(cr);
+  cairo_translate(cr, 0.5 * f, m.y_px + m.height_px / 2);
+  cairo_rotate(cr, -M_PI / 2);
+  draw_text(cr, "y [m]", 0, 0, f, Align::kCenter, VAlign::kTop);
+  cairo_restore(cr);
+}
+
+void scale_bar(cairo_t* cr, const FrameLayout& layout, const WorldToPixel& view) {
+  const PixelRect& m = layout.map;
+  const double f = layout.font_px;
+  const double length_m = nice_number(0.18 * m.width_px / view.scale_px_per_m, true);
+  const double length_px = length_m * view.scale_px_per_m;
+  const double x0 = m.x_px + f, y0 = m.bottom() - f;
+  cairo_rectangle(cr, x0 - 0.5 * f, y0 - 1.9 * f, length_px + f, 2.5 * f);
+  set_colour(cr, colours::kBackground, 0.8);
+  cairo_fill(cr);
+  set_colour(cr, colours::kInk);
+  cairo_set_line_width(cr, 2.0);
+  cairo_move_to(cr, x0, y0 - 0.35 * f);
+  cairo_line_to(cr, x0, y0);
+  cairo_line_to(cr, x0 + length_px, y0);
+  cairo_line_to(cr, x0 + length_px, y0 - 0.35 * f);
+  cairo_stroke(cr);
+  char label[32];
+  std::snprintf(label, sizeof label, "%s m", format_tick(length_m, length_m).c_str());
+  draw_text(cr, label, x0 + length_px / 2, y0 - 0.5 * f, 0.86 * f, Align::kCenter, VAlign::kBottom);
+}
+
+std::string sigma_text(const Scene& scene) {
+  char text[96];
+  std::snprintf(text, sizeof text, "ellipses: %s\u03c3", format_tick(scene.ellipse_sigma, 0.1).c_str());
+  std::string s = text;
+  if (std::abs(scene.ellipse_sigma - std::round(scene.ellipse_sigma)) < 1e-9) {
+    std::snprintf(text, sizeof text, "ellipses: %d\u03c3", static_cast<int>(std::lround(scene.ellipse_sigma)));
+    s = text;
+  }
+  return s;
+}
+
+void side_panel(cairo_t* cr, const Scene& scene, const FrameLayout& layout) {
+  const double f = layout.font_px;
+  const PixelRect& p = layout.panel;
+  std::vector<LegendEntry> entries;
+  entries.push_back({"planned path, waypoints", colours::kPlanned, LegendEntry::Symbol::kDashed});
+  if (scene.has_truth) entries.push_back({"true trajectory, robot", colours::kTruth, LegendEntry::Symbol::kLine});
+  for (const SceneEstimate& e : scene.estimates) {
+    entries.push_back({e.filter + " estimate", e.colour, LegendEntry::Symbol::kLine});
+  }
+  entries.push_back({"true landmark", colours::kLandmark, LegendEntry::Symbol::kSquare});
+  bool any_map = false;
+  for (const SceneEstimate& e : scene.estimates) any_map = any_map || !e.landmarks.empty();
+  if (any_map) {
+    entries.push_back({"estimated landmark", scene.estimates.size() == 1 ? scene.estimates[0].colour : colours::kInk,
+                       LegendEntry::Symbol::kCircle});
+  }
+  if (scene.show_sensor && scene.has_truth && scene.sensor_range_m > 0) {
+    entries.push_back({"sensor range", colours::kSensor, LegendEntry::Symbol::kCircle});
+  }
+  if (scene.show_rays) entries.push_back({"observation", colours::kRay, LegendEntry::Symbol::kRay});
+  // The legend's own width decides where it starts; right-align it to the panel.
+  double widest = 0;
+  for (const LegendEntry& e : entries) widest = std::max(widest, text_width(cr, e.label, 0.9 * f));
+  const double legend_width = 0.6 * 0.9 * f * 2.7 + 2.0 * 0.9 * f + widest;
+  draw_legend(cr, entries, std::min(p.right(), p.x_px + legend_width), p.y_px, 0.9 * f);
+
+  double y = p.y_px + 1.45 * 0.9 * f * static_cast<double>(entries.size()) + 2.4 * f;
+  set_colour(cr, colours::kInk);
+  draw_text(cr, sigma_text(scene), p.x_px, y, 0.9 * f);
+  y += 1.5 * f;
+  if (std::abs(scene.ellipse_magnification - 1.0) > 1e-12) {
+    // A magnified ellipse must say so, or the picture overstates the uncertainty.
+    char text[96];
+    std::snprintf(text, sizeof text, "ellipses magnified \u00d7%g", scene.ellipse_magnification);
+    set_colour(cr, colours::kDiverged);
+    draw_text(cr, text, p.x_px, y, 0.9 * f, Align::kLeft, VAlign::kBaseline, true);
+    y += 1.5 * f;
+  }
+  set_colour(cr, colours::kInk);
+  for (const std::string& line : scene.info_lines) {
+    draw_text(cr, line, p.x_px, y, 0.9 * f);
+    y += 1.5 * f;
+  }
+  for (const SceneEstimate& e : scene.estimates) {
+    if (e.status_text.empty()) continue;
+    set_colour(cr, colours::kDiverged);
+    draw_text(cr, e.filter + " " + e.status_text.substr(0, 40), p.x_px, y, 0.9 * f, Align::kLeft,
+              VAlign::kBaseline, true);
+    y += 1.5 * f;
+  }
+}
+
+}  // namespace
+
+void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout, const WorldToPixel& view) {
+  const double f = layout.font_px;
+  const double unit = f / 14.0;  // line widths and marker sizes follow the type size
+  cairo_save(cr);
+  set_colour(cr, colours::kBackground);
+  cairo_paint(cr);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+
+  grid_and_axes(cr, layout, view);
+
+  const PixelRect& m = layout.map;
+  cairo_save(cr);
+  cairo_rectangle(cr, m.x_px + 1, m.y_px + 1, m.width_px - 1, m.height_px - 1);
+  cairo_clip(cr);
+
+  // Sensor range around the true robot.
+  if (scene.show_sensor && scene.has_truth && scene.sensor_range_m > 0) {
+    const Eigen::Vector2d c = view(scene.true_pose.head<2>());
+    cairo_new_path(cr);
+    cairo_arc(cr, c.x(), c.y(), scene.sensor_range_m * view.scale_px_per_m, 0, 2 * M_PI);
+    set_colour(cr, colours::kSensor, 0.07);
+    cairo_fill_preserve(cr);
+    set_colour(cr, colours::kSensor, 0.7);
+    cairo_set_line_width(cr, 1.2 * unit);
+    cairo_stroke(cr);
+  }
+
+  // Planned path, dashed, with its waypoints.
+  if (!scene.waypoints_m.empty()) {
+    polyline(cr, view, scene.waypoints_m);
+    const double dashes[] = {7.0 * unit, 5.0 * unit};
+    cairo_set_dash(cr, dashes, 2, 0);
+    set_colour(cr, colours::kPlanned);
+    cairo_set_line_width(cr, 1.4 * unit);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+    for (const Eigen::Vector2d& w : scene.waypoints_m) {
+      const Eigen::Vector2d q = view(w);
+      cairo_new_path(cr);
+      cairo_arc(cr, q.x(), q.y(), 3.5 * unit, 0, 2 * M_PI);
+      set_colour(cr, colours::kBackground);
+      cairo_fill_preserve(cr);
+      set_colour(cr, colours::kPlanned);
+      cairo_set_line_width(cr, 1.4 * unit);
+      cairo_stroke(cr);
+    }
+  }
+
+  // Rays to the landmarks observed at this step.
+  if (scene.show_rays) {
+    for (std::size_t i = 0; i < scene.ray_origin_m.size() && i < scene.ray_end_m.size(); ++i) {
+      const Eigen::Vector2d a = view(scene.ray_origin_m[i]), b = view(scene.ray_end_m[i]);
+      cairo_move_to(cr, a.x(), a.y());
+      cairo_line_to(cr, b.x(), b.y());
+    }
+    set_colour(cr, colours::kRay, 0.9);
+    cairo_set_line_width(cr, 1.2 * unit);
+    cairo_stroke(cr);
+  }
+
+  // Trajectories: truth under the estimates.
+  if (scene.has_truth && scene.true_trajectory_m.size() > 1) {
+    polyline(cr, view, scene.true_trajectory_m);
+    set_colour(cr, colours::kTruth, 0.85);
+    cairo_set_line_width(cr, 1.8 * unit);
+    cairo_stroke(cr);
+  }
+  for (const SceneEstimate& e : scene.estimates) {
+    if (e.trajectory_m.size() < 2) continue;
+    polyline(cr, view, e.trajectory_m);
+    set_colour(cr, e.colour, 0.95);
+    cairo_set_line_width(cr, 1.8 * unit);
+    cairo_stroke(cr);
+  }
+
+  // True landmarks with their ids.
+  const double half = 5.0 * unit;
+  for (const Landmark& l : scene.true_landmarks) {
+    const Eigen::Vector2d q = view({l.x_m, l.y_m});
+    cairo_rectangle(cr, q.x() - half, q.y() - half, 2 * half, 2 * half);
+    set_colour(cr, colours::kLandmark);
+    cairo_fill(cr);
+    set_colour(cr, Rgba::hex(0x1b5e20));
+    draw_text(cr, std::to_string(l.id), q.x() + half + 2 * unit, q.y() - half - 1 * unit, 0.8 * f,
+              Align::kLeft, VAlign::kBottom);
+  }
+
+  // Estimated landmarks and their ellipses; the pose ellipse.
+  for (const SceneEstimate& e : scene.estimates) {
+    for (const SceneLandmarkEstimate& l : e.landmarks) {
+      ellipse_path(cr, view, l.ellipse);
+      set_colour(cr, e.colour, 0.10);
+      cairo_fill_preserve(cr);
+      set_colour(cr, e.colour, 0.9);
+      cairo_set_line_width(cr, 1.3 * unit);
+      cairo_stroke(cr);
+      const Eigen::Vector2d q = view(l.mean_m);
+      const double s = 3.5 * unit;
+      cairo_move_to(cr, q.x() - s, q.y() - s);
+      cairo_line_to(cr, q.x() + s, q.y() + s);
+      cairo_move_to(cr, q.x() - s, q.y() + s);
+      cairo_line_to(cr, q.x() + s, q.y() - s);
+      cairo_set_line_width(cr, 1.6 * unit);
+      cairo_stroke(cr);
+    }
+    if (e.has_pose_ellipse) {
+      ellipse_path(cr, view, e.pose_ellipse);
+      set_colour(cr, e.colour, 0.14);
+      cairo_fill_preserve(cr);
+      set_colour(cr, e.colour);
+      cairo_set_line_width(cr, 1.5 * unit);
+      cairo_stroke(cr);
+    }
+  }
+
+  // Robots on top: the truth hollow, the estimate filled.
+  if (scene.has_truth) robot(cr, view, scene.true_pose, 8.0 * unit, colours::kTruth, false);
+  for (const SceneEstimate& e : scene.estimates) {
+    if (e.trajectory_m.empty()) continue;
+    robot(cr, view, e.pose, 6.5 * unit, e.diverged ? colours::kDiverged : e.colour, true);
+  }
+  scale_bar(cr, layout, view);
+  cairo_restore(cr);  // clip
+
+  // Title line.
+  set_colour(cr, colours::kInk);
+  draw_text(cr, scene.title, m.x_px, 1.0 * f, 1.35 * f, Align::kLeft, VAlign::kTop, true);
+  set_colour(cr, Rgba::hex(0x444444));
+  draw_text(cr, scene.subtitle, layout.canvas.right() - 1.0 * f, 1.0 * f + 0.3 * f, 1.05 * f,
+            Align::kRight, VAlign::kTop);
+
+  side_panel(cr, scene, layout);
+  cairo_restore(cr);
+}
+
+SurfacePtr render_scene_image(const Scene& scene, int width_px, int height_px) {
+  SurfacePtr surface = make_image_surface(width_px, height_px);
+  ContextPtr cr = make_context(surface.get());
+  const FrameLayout layout = frame_layout(width_px, height_px);
+  draw_scene(cr.get(), scene, layout, frame_view(scene, layout));
+  cairo_surface_flush(surface.get());
+  return surface;
+}
+
+}  // namespace slamlab::render

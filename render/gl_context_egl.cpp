@@ -1,0 +1,165 @@
+// The EGL backend of gl::Context, for systems without OSMesa (Mesa >= 25.1): a surfaceless
+// Mesa display (EGL_PLATFORM_SURFACELESS_MESA) has no framebuffer 0, so a frame is
+// resolved into a single-sampled FBO and read back, bottom row first, then flipped.
+
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+
+#include <cstdio>
+#include <cstring>
+#include <mutex>
+#include <vector>
+
+#include "render/gl_context.hpp"
+#include "render/gl_objects.hpp"
+
+namespace slamlab::render::gl {
+
+namespace {
+
+// The surfaceless display is one per process and shared by every thread's context:
+// initialized with the first context, terminated with the last.
+std::mutex display_mutex;
+int display_users = 0;
+EGLDisplay shared_display = EGL_NO_DISPLAY;
+
+EGLDisplay acquire_display(std::string* error) {
+  std::lock_guard<std::mutex> lock(display_mutex);
+  if (display_users == 0) {
+    EGLDisplay display = eglGetPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    EGLint major = 0, minor = 0;
+    if (display == EGL_NO_DISPLAY || !eglInitialize(display, &major, &minor)) {
+      *error = "EGL: no surfaceless Mesa display (EGL_PLATFORM_SURFACELESS_MESA; is libegl-mesa0 installed?)";
+      return EGL_NO_DISPLAY;
+    }
+    shared_display = display;
+  }
+  ++display_users;
+  return shared_display;
+}
+
+void release_display() {
+  std::lock_guard<std::mutex> lock(display_mutex);
+  if (--display_users == 0) {
+    eglTerminate(shared_display);
+    eglReleaseThread();
+    shared_display = EGL_NO_DISPLAY;
+  }
+}
+
+}  // namespace
+
+struct Context::Impl {
+  EGLDisplay display = EGL_NO_DISPLAY;
+  EGLContext context = EGL_NO_CONTEXT;
+  unsigned char* bgra = nullptr;
+  int width_px = 0, height_px = 0;
+  // Resolve target; declared after the context handles so it is deleted first (~Impl).
+  Renderbuffer resolve_colour;
+  Framebuffer resolve_fbo;
+  int resolve_width_px = 0, resolve_height_px = 0;
+  std::vector<unsigned char> row;
+
+  ~Impl() {
+    if (context != EGL_NO_CONTEXT) {
+      // GL names need their context current to be deleted.
+      eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context);
+      resolve_fbo.reset();
+      resolve_colour.reset();
+      eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+      eglDestroyContext(display, context);
+    }
+    if (display != EGL_NO_DISPLAY) release_display();
+  }
+};
+
+Context::Context(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Context::~Context() = default;
+
+std::unique_ptr<Context> Context::create(std::string* error) {
+  auto impl = std::make_unique<Impl>();
+  impl->display = acquire_display(error);
+  if (impl->display == EGL_NO_DISPLAY) return nullptr;
+  if (!eglBindAPI(EGL_OPENGL_API)) {
+    *error = "EGL: desktop OpenGL is not available (eglBindAPI failed)";
+    return nullptr;
+  }
+  const EGLint config_attributes[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+  EGLConfig config = nullptr;
+  EGLint configs = 0;
+  if (!eglChooseConfig(impl->display, config_attributes, &config, 1, &configs) || configs < 1) {
+    *error = "EGL: no OpenGL-renderable config on the surfaceless display";
+    return nullptr;
+  }
+  const EGLint context_attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
+                                       EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                       EGL_NONE};
+  impl->context = eglCreateContext(impl->display, config, EGL_NO_CONTEXT, context_attributes);
+  if (impl->context == EGL_NO_CONTEXT) {
+    char code[16];
+    std::snprintf(code, sizeof code, "0x%04x", static_cast<unsigned>(eglGetError()));
+    *error = std::string("EGL cannot create an OpenGL 3.3 core context (error ") + code + ")";
+    return nullptr;
+  }
+  return std::unique_ptr<Context>(new Context(std::move(impl)));
+}
+
+bool Context::make_current(unsigned char* bgra, int width_px, int height_px, std::string* error) {
+  if (!eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, impl_->context)) {
+    *error = "EGL: eglMakeCurrent without a surface failed (EGL_KHR_surfaceless_context missing?)";
+    return false;
+  }
+  impl_->bgra = bgra;
+  impl_->width_px = width_px;
+  impl_->height_px = height_px;
+  return true;
+}
+
+bool Context::resolve(unsigned multisample_fbo, std::string* error) {
+  Impl& s = *impl_;
+  if (!s.resolve_fbo || s.resolve_width_px != s.width_px || s.resolve_height_px != s.height_px) {
+    s.resolve_fbo.reset();
+    s.resolve_colour = make_renderbuffer();
+    glBindRenderbuffer(GL_RENDERBUFFER, s.resolve_colour.get());
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, s.width_px, s.height_px);
+    s.resolve_fbo = make_framebuffer();
+    glBindFramebuffer(GL_FRAMEBUFFER, s.resolve_fbo.get());
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, s.resolve_colour.get());
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      *error = "EGL: the resolve framebuffer is incomplete";
+      return false;
+    }
+    s.resolve_width_px = s.width_px;
+    s.resolve_height_px = s.height_px;
+  }
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, multisample_fbo);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, s.resolve_fbo.get());
+  glBlitFramebuffer(0, 0, s.width_px, s.height_px, 0, 0, s.width_px, s.height_px, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, s.resolve_fbo.get());
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(0, 0, s.width_px, s.height_px, GL_BGRA, GL_UNSIGNED_BYTE, s.bgra);
+  const std::string errors = take_errors();
+  if (!errors.empty()) {
+    *error = "reading the frame back failed: " + errors;
+    return false;
+  }
+  // GL rows run bottom-up; Cairo's top-down.
+  const std::size_t stride = static_cast<std::size_t>(s.width_px) * 4;
+  s.row.resize(stride);
+  for (int top = 0, bottom = s.height_px - 1; top < bottom; ++top, --bottom) {
+    unsigned char* a = s.bgra + stride * static_cast<std::size_t>(top);
+    unsigned char* b = s.bgra + stride * static_cast<std::size_t>(bottom);
+    std::memcpy(s.row.data(), a, stride);
+    std::memcpy(a, b, stride);
+    std::memcpy(b, s.row.data(), stride);
+  }
+  return true;
+}
+
+std::string Context::description() const {
+  const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  const auto* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+  return std::string("EGL surfaceless, ") + (renderer ? renderer : "?") + ", OpenGL " + (version ? version : "?");
+}
+
+}  // namespace slamlab::render::gl

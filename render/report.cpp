@@ -1,0 +1,378 @@
+#include "render/report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "render/style.hpp"
+#include "render/view3d_report.hpp"
+
+namespace slamlab::render {
+
+std::string base64(const std::string& bytes) {
+  static const char table[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
+                       (static_cast<unsigned char>(bytes[i + 1]) << 8) | static_cast<unsigned char>(bytes[i + 2]);
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += table[(v >> 6) & 63];
+    out += table[v & 63];
+  }
+  if (i < bytes.size()) {
+    unsigned v = static_cast<unsigned char>(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= static_cast<unsigned char>(bytes[i + 1]) << 8;
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? table[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+std::string html_escape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+const FilterMetrics* find_metrics(const std::vector<FilterMetrics>& metrics, const std::string& name) {
+  for (const FilterMetrics& m : metrics) {
+    if (m.name == name) return &m;
+  }
+  return nullptr;
+}
+
+namespace {
+
+// A right-aligned number cell; data-value keeps the full double so a test (or a reader's
+// script) can compare with metrics.json exactly.
+std::string num(double value, int decimals) {
+  if (!std::isfinite(value)) return "<td class=\"n\">\u2014</td>";
+  char shown[64], exact[64];
+  std::snprintf(shown, sizeof shown, "%.*f", decimals, value);
+  std::snprintf(exact, sizeof exact, "%.17g", value);
+  return std::string("<td class=\"n\" data-value=\"") + exact + "\">" + shown + "</td>";
+}
+std::string num(const std::optional<double>& value, int decimals) {
+  return value ? num(*value, decimals) : "<td class=\"n\">\u2014</td>";
+}
+std::string integer(long value) { return "<td class=\"n\" data-value=\"" + std::to_string(value) + "\">" + std::to_string(value) + "</td>"; }
+std::string empty_cell() { return "<td class=\"n\">\u2014</td>"; }
+
+std::string image_tag(const ReportImage& image, const std::string& css_class) {
+  std::string uri;
+  if (!image.svg.empty()) uri = "data:image/svg+xml;base64," + base64(image.svg);
+  else if (!image.png.empty()) uri = "data:image/png;base64," + base64(image.png);
+  else return {};
+  return "<figure class=\"" + css_class + "\"><img alt=\"" + html_escape(image.caption) + "\" src=\"" + uri +
+         "\"><figcaption>" + html_escape(image.caption) + "</figcaption></figure>\n";
+}
+
+const char* kStyle = R"CSS(
+:root { --ink:#222; --muted:#666; --rule:#d0d0d0; --bad:#c62828; }
+* { box-sizing: border-box; }
+body { font-family: "DejaVu Sans", "Helvetica Neue", Arial, sans-serif; color: var(--ink); margin: 0 auto;
+       max-width: 1180px; padding: 24px 28px 60px; line-height: 1.45; font-size: 15px; }
+h1 { font-size: 26px; margin: 0 0 4px; } h2 { font-size: 21px; margin: 36px 0 8px; border-bottom: 2px solid var(--rule); padding-bottom: 4px; }
+h3 { font-size: 16px; margin: 22px 0 6px; }
+.muted { color: var(--muted); }
+table { border-collapse: collapse; margin: 8px 0 14px; font-size: 14px; }
+th, td { padding: 3px 10px; border-bottom: 1px solid #e6e6e6; text-align: left; vertical-align: top; }
+th { background: #f4f4f4; font-weight: 600; }
+td.n, th.n { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+table.kv th { background: none; font-weight: 600; white-space: nowrap; }
+code { font-family: "DejaVu Sans Mono", monospace; font-size: 13px; word-break: break-all; }
+.swatch { display: inline-block; width: 14px; height: 14px; border-radius: 3px; vertical-align: -1px; margin-right: 6px; }
+.alert { border: 2px solid var(--bad); background: #fdecea; color: var(--bad); padding: 10px 14px; margin: 12px 0;
+         font-weight: 600; border-radius: 4px; }
+.ok { color: #2e7d32; font-weight: 600; } .bad { color: var(--bad); font-weight: 700; }
+figure { margin: 10px 0 18px; } figure img { width: 100%; height: auto; border: 1px solid #e0e0e0; }
+figcaption { font-size: 13px; color: var(--muted); margin-top: 3px; }
+.player { border: 1px solid #e0e0e0; padding: 8px; margin: 10px 0; }
+.player img { width: 100%; max-width: 960px; display: block; }
+.controls { display: flex; gap: 8px; align-items: center; margin-top: 6px; flex-wrap: wrap; }
+.controls button { font: inherit; padding: 2px 10px; }
+.controls input[type=range] { flex: 1; min-width: 200px; }
+video { width: 100%; max-width: 960px; }
+@media print {
+  body { max-width: none; padding: 0; font-size: 11pt; }
+  .player .controls, video { display: none; }
+  h2 { break-before: page; } h2.first { break-before: avoid; }
+  figure, table { break-inside: avoid; }
+  th { background: #eee !important; -webkit-print-color-adjust: exact; print-color-adjust: exact; }
+  .swatch, .alert { -webkit-print-color-adjust: exact; print-color-adjust: exact; }
+}
+)CSS";
+
+// The player: frames are <img> data URIs inside a <template> (parsed, not shown), so no
+// eval and no fetch; plain DOM.
+const char* kPlayerScript = R"JS(
+(function () {
+  document.querySelectorAll('.player').forEach(function (player) {
+    var template = player.querySelector('template.frames');
+    var frames = template ? template.content.querySelectorAll('img') : [];
+    var view = player.querySelector('img.view');
+    var slider = player.querySelector('input[type=range]');
+    var label = player.querySelector('.label');
+    var steps = (player.getAttribute('data-steps') || '').split(' ');
+    var times = (player.getAttribute('data-times') || '').split(' ');
+    var index = 0, timer = null, fps = parseFloat(player.getAttribute('data-fps')) || 10;
+    if (!frames.length) return;
+    function show(i) {
+      index = (i + frames.length) % frames.length;
+      view.src = frames[index].getAttribute('src');
+      slider.value = index;
+      label.textContent = 'frame ' + (index + 1) + ' / ' + frames.length + ', step ' + steps[index] + ', t = ' + times[index] + ' s';
+    }
+    function stop() { if (timer) { clearInterval(timer); timer = null; } }
+    player.querySelector('.play').onclick = function () { stop(); timer = setInterval(function () { show(index + 1); }, 1000 / fps); };
+    player.querySelector('.pause').onclick = stop;
+    player.querySelector('.prev').onclick = function () { stop(); show(index - 1); };
+    player.querySelector('.next').onclick = function () { stop(); show(index + 1); };
+    slider.max = frames.length - 1;
+    slider.oninput = function () { stop(); show(parseInt(slider.value, 10)); };
+    show(frames.length - 1);
+  });
+})();
+)JS";
+
+void landmark_table(std::ostringstream& out, const RunRecord& record, const FilterMetrics* m) {
+  const bool slam = record.mode == "slam";
+  if (!m) {
+    out << "<p class=\"muted\">No metrics for this filter.</p>\n";
+    return;
+  }
+  if (!slam) {
+    out << "<h3>Known map</h3><p class=\"muted\">Localization: the landmark positions were given to the "
+           "estimator, which does not estimate them; the table lists the known map and how often each "
+           "landmark was observed.</p>\n";
+    out << "<table class=\"landmarks\" data-filter=\"" << html_escape(m->name) << "\"><thead><tr><th class=\"n\">id</th>"
+           "<th class=\"n\">x [m]</th><th class=\"n\">y [m]</th><th class=\"n\">observations</th></tr></thead><tbody>\n";
+    for (const LandmarkError& l : m->landmarks) {
+      out << "<tr>" << integer(l.id) << num(l.true_x_m, 3) << num(l.true_y_m, 3) << integer(l.observations) << "</tr>\n";
+    }
+    out << "</tbody></table>\n";
+    return;
+  }
+  out << "<h3>Landmarks: true against estimated</h3>\n";
+  out << "<table class=\"landmarks\" data-filter=\"" << html_escape(m->name) << "\"><thead><tr><th class=\"n\">id</th>"
+         "<th class=\"n\">true x [m]</th><th class=\"n\">true y [m]</th><th class=\"n\">est. x [m]</th>"
+         "<th class=\"n\">est. y [m]</th><th class=\"n\">error [m]</th><th class=\"n\">std x [m]</th>"
+         "<th class=\"n\">std y [m]</th><th class=\"n\">observations</th></tr></thead><tbody>\n";
+  for (const LandmarkError& l : m->landmarks) {
+    out << "<tr>" << integer(l.id) << num(l.true_x_m, 3) << num(l.true_y_m, 3);
+    if (l.mapped) {
+      out << num(l.est_x_m, 3) << num(l.est_y_m, 3) << num(l.error_m, 4) << num(l.std_x_m, 4) << num(l.std_y_m, 4);
+    } else {
+      out << empty_cell() << empty_cell() << empty_cell() << empty_cell() << empty_cell();
+    }
+    out << integer(l.observations) << "</tr>\n";
+  }
+  out << "</tbody></table>\n";
+}
+
+struct MetricRow {
+  const char* label;
+  std::string (*cell)(const FilterMetrics&);
+};
+
+const MetricRow kMetricRows[] = {
+    {"status", [](const FilterMetrics& m) {
+       return std::string("<td class=\"n\"><span class=\"") + (m.status == "ok" ? "ok" : "bad") + "\">" +
+              html_escape(m.status) + "</span></td>";
+     }},
+    {"position RMSE [m]", [](const FilterMetrics& m) { return num(m.position_rmse_m, 4); }},
+    {"heading RMSE [rad]", [](const FilterMetrics& m) { return num(m.heading_rmse_rad, 4); }},
+    {"final position error [m]", [](const FilterMetrics& m) { return num(m.final_position_error_m, 4); }},
+    {"landmark RMSE [m]", [](const FilterMetrics& m) { return num(m.landmark_rmse_m, 4); }},
+    {"landmarks mapped", [](const FilterMetrics& m) { return integer(m.landmarks_mapped); }},
+    {"ANEES (3 dof, expect 3)", [](const FilterMetrics& m) { return num(m.anees, 3); }},
+    {"NEES in 95% band", [](const FilterMetrics& m) { return num(m.nees_in_95_band, 3); }},
+    {"runtime [\u00b5s/step]", [](const FilterMetrics& m) { return num(m.runtime_us_per_step, 2); }},
+};
+
+void player(std::ostringstream& out, const std::vector<std::string>& frames_png, const std::vector<int>& steps,
+            const std::vector<double>& times_s, const std::string& name, double fps) {
+  if (frames_png.empty()) return;
+  out << "<div class=\"player\" data-fps=\"" << fps << "\" data-steps=\"";
+  for (std::size_t i = 0; i < steps.size(); ++i) out << (i ? " " : "") << steps[i];
+  out << "\" data-times=\"";
+  char t[32];
+  for (std::size_t i = 0; i < times_s.size(); ++i) {
+    std::snprintf(t, sizeof t, "%.2f", times_s[i]);
+    out << (i ? " " : "") << t;
+  }
+  out << "\"><img class=\"view\" alt=\"animation of " << html_escape(name) << "\">\n";
+  out << "<div class=\"controls\"><button class=\"play\" type=\"button\">\u25b6 play</button>"
+         "<button class=\"pause\" type=\"button\">\u275a\u275a pause</button>"
+         "<button class=\"prev\" type=\"button\">\u25c0 step</button><button class=\"next\" type=\"button\">step \u25b6</button>"
+         "<input type=\"range\" min=\"0\" value=\"0\" aria-label=\"frame\"><span class=\"label muted\"></span></div>\n";
+  // Frames in a <template>: parsed but not rendered, each decoded when shown.
+  out << "<template class=\"frames\">";
+  for (const std::string& png : frames_png) out << "<img src=\"data:image/png;base64," << base64(png) << "\">";
+  out << "</template></div>\n";
+}
+
+// The 3-D view of one filter: what it shows, the final figure, the player and the video.
+void view3d_section(std::ostringstream& out, const View3dReport& view3d, std::size_t index, const std::string& name,
+                    bool frames_drawn) {
+  out << "<h3>3-D view</h3>\n";
+  if (!view3d.unavailable.empty()) {
+    out << "<p class=\"bad view3d-missing\">The 3-D view was requested but could not be drawn: "
+        << html_escape(view3d.unavailable) << "</p>\n";
+    return;
+  }
+  char scale[64];
+  std::snprintf(scale, sizeof scale, "%g", view3d.heading_scale_m_per_rad);
+  out << "<p class=\"muted\">Perspective view (" << html_escape(view3d.camera == "follow" ? "camera following the robot" : "fixed camera")
+      << "): landmarks as pillars, the estimated map as discs with their ellipses on the floor, and the pose "
+         "covariance as an ellipsoid in (x, y, heading) above the estimated robot, heading drawn upwards at "
+      << scale << " m per radian. The black dot is the true pose in the same space: a tilted ellipsoid shows "
+         "heading error coupled with position error.</p>\n";
+  if (index >= view3d.filters.size()) return;
+  const View3dReportFilter& f = view3d.filters[index];
+  if (!f.figure.png.empty()) out << image_tag(f.figure, "figure view3d");
+  if (!frames_drawn) return;
+  player(out, f.player_frames_png, f.player_steps, f.player_times_s, name + " (3-D)", 10.0);
+  if (!f.video_mp4.empty()) {
+    out << "<video class=\"animation view3d\" controls muted preload=\"auto\" src=\"data:video/mp4;base64,"
+        << base64(f.video_mp4) << "\"></video>\n";
+  }
+  if (!f.video_note.empty()) out << "<p class=\"muted\">" << html_escape(f.video_note) << "</p>\n";
+}
+
+}  // namespace
+
+std::string report_html(const ReportInput& input) { return report_html(input, View3dReport{}); }
+
+std::string report_html(const ReportInput& input, const View3dReport& view3d) {
+  const RunRecord& record = *input.record;
+  const std::vector<FilterMetrics>& metrics = *input.metrics;
+  std::ostringstream out;
+  out << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
+         // No request can leave the page: only inline styles and scripts, data: media.
+         "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; img-src data:; "
+         "media-src data:; style-src 'unsafe-inline'; script-src 'unsafe-inline'\">\n"
+         "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+      << "<title>slamlab report: " << html_escape(record.scenario_name) << "</title>\n<style>" << kStyle
+      << "</style></head><body>\n";
+  out << "<h1>" << html_escape(record.scenario_name) << " <span class=\"muted\" style=\"font-weight:normal\">("
+      << html_escape(record.mode) << ")</span></h1>\n";
+  if (!record.description.empty()) out << "<p>" << html_escape(record.description) << "</p>\n";
+
+  for (const FilterTrack& track : record.filters) {
+    const FilterMetrics* m = find_metrics(metrics, track.name);
+    const std::string status = m ? m->status : track.status;
+    if (status == "ok") continue;
+    const std::string reason = m ? m->reason : track.reason;
+    const int step = m ? m->diverged_step : track.diverged_step;
+    out << "<div class=\"alert diverged\">" << html_escape(track.name) << ": " << html_escape(status)
+        << " at step " << step << (reason.empty() ? "" : " \u2014 " + html_escape(reason)) << "</div>\n";
+  }
+
+  out << "<h2 class=\"first\">What was run</h2>\n<table class=\"kv run\">\n";
+  auto kv = [&](const std::string& k, const std::string& v) {
+    out << "<tr><th>" << html_escape(k) << "</th><td>" << v << "</td></tr>\n";
+  };
+  kv("scenario", html_escape(record.scenario_name));
+  kv("problem", html_escape(record.mode));
+  kv("date", html_escape(input.date_text));
+  kv("slamlab version", html_escape(input.version));
+  kv("seed", std::to_string(record.seed));
+  {
+    char line[128];
+    std::snprintf(line, sizeof line, "%d steps of %g s (%.2f s)", record.step_count(), record.dt_s,
+                  record.t_s.empty() ? 0.0 : record.t_s.back() - record.t_s.front());
+    kv("steps", line);
+  }
+  std::string names;
+  for (const FilterTrack& t : record.filters) names += (names.empty() ? "" : ", ") + t.name;
+  kv("estimators", html_escape(names));
+  kv("command line", "<code>" + html_escape(record.command_line) + "</code>");
+  kv("ellipses", html_escape(std::to_string(static_cast<int>(std::lround(input.ellipse_sigma)))) + "&sigma;" +
+                     (std::abs(input.ellipse_magnification - 1) > 1e-12
+                          ? " <span class=\"bad\">magnified &times;" + html_escape(std::to_string(input.ellipse_magnification)) + "</span>"
+                          : ""));
+  out << "</table>\n";
+  for (const std::string& note : input.notes) out << "<p class=\"muted\">Note: " << html_escape(note) << "</p>\n";
+
+  if (!record.parameters.empty()) {
+    out << "<h3>Input parameters</h3>\n<table class=\"kv parameters\">\n";
+    for (const auto& [label, value] : record.parameters) {
+      out << "<tr><th>" << html_escape(label) << "</th><td><code>" << html_escape(value) << "</code></td></tr>\n";
+    }
+    out << "</table>\n";
+  }
+
+  if (record.filters.size() > 1) {
+    out << "<h2>Comparison</h2>\n<table class=\"comparison\"><thead><tr><th></th>";
+    for (std::size_t i = 0; i < record.filters.size(); ++i) {
+      out << "<th class=\"n\"><span class=\"swatch\" style=\"background:"
+          << filter_colour(record.filters[i].name, static_cast<int>(i)).css() << "\"></span>"
+          << html_escape(record.filters[i].name) << "</th>";
+    }
+    out << "</tr></thead><tbody>\n";
+    for (const MetricRow& row : kMetricRows) {
+      out << "<tr><th>" << row.label << "</th>";
+      for (const FilterTrack& t : record.filters) {
+        const FilterMetrics* m = find_metrics(metrics, t.name);
+        out << (m ? row.cell(*m) : empty_cell());
+      }
+      out << "</tr>\n";
+    }
+    out << "</tbody></table>\n";
+    for (const ReportImage& image : input.comparison) out << image_tag(image, "comparison");
+  }
+
+  for (std::size_t i = 0; i < record.filters.size(); ++i) {
+    const FilterTrack& track = record.filters[i];
+    const FilterMetrics* m = find_metrics(metrics, track.name);
+    const ReportFilter* f = i < input.filters.size() ? &input.filters[i] : nullptr;
+    out << "<h2 id=\"filter-" << html_escape(track.name) << "\"><span class=\"swatch\" style=\"background:"
+        << filter_colour(track.name, static_cast<int>(i)).css() << "\"></span>" << html_escape(track.name) << "</h2>\n";
+    if (m && m->status != "ok") {
+      out << "<div class=\"alert diverged\">" << html_escape(m->status) << " at step " << m->diverged_step
+          << (m->reason.empty() ? "" : ": " + html_escape(m->reason)) << "</div>\n";
+    }
+    if (m) {
+      out << "<table class=\"metrics\" data-filter=\"" << html_escape(track.name) << "\"><tbody>\n";
+      for (const MetricRow& row : kMetricRows) out << "<tr><th>" << row.label << "</th>" << row.cell(*m) << "</tr>\n";
+      out << "</tbody></table>\n";
+    }
+    landmark_table(out, record, m);
+    if (!f) continue;
+    if (!f->figure.svg.empty() || !f->figure.png.empty()) out << image_tag(f->figure, "figure");
+    for (const ReportImage& plot : f->plots) out << image_tag(plot, "plot");
+    out << "<h3>Animation</h3>\n";
+    if (!input.frames_drawn) {
+      out << "<p class=\"muted\">Frames were not drawn for this run (--no-frames).</p>\n";
+    }
+    player(out, f->player_frames_png, f->player_steps, f->player_times_s, track.name, 10.0);
+    if (!f->video_mp4.empty()) {
+      out << "<video class=\"animation\" controls muted preload=\"auto\" src=\"data:video/mp4;base64,"
+          << base64(f->video_mp4) << "\"></video>\n";
+    }
+    if (!f->video_note.empty()) out << "<p class=\"muted\">" << html_escape(f->video_note) << "</p>\n";
+    if (view3d.requested) view3d_section(out, view3d, i, track.name, input.frames_drawn);
+  }
+  out << "<p class=\"muted\" style=\"margin-top:40px\">Made by slamlab " << html_escape(input.version)
+      << ". The numbers are those of metrics.json and landmarks.csv beside this file.</p>\n";
+  out << "<script>" << kPlayerScript << "</script>\n</body></html>\n";
+  return out.str();
+}
+
+}  // namespace slamlab::render

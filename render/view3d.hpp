@@ -1,0 +1,126 @@
+#pragma once
+
+// The 3-D view of a run: a perspective picture of the floor with the robot, the landmarks
+// as pillars and the pose covariance as an ellipsoid in (x, y, heading), rendered off-screen
+// with OpenGL (OSMesa or EGL, see gl_context.hpp) and labelled with Cairo on the same
+// buffer. It reads the same Scene as the 2-D renderer (scene.hpp) plus the full 3x3 pose
+// covariance, which the 2-D picture does not need.
+
+#include <cairo.h>
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "record/run_record.hpp"
+#include "render/scene.hpp"
+
+namespace slamlab::render {
+
+// A Scene and what only the 3-D view draws.
+struct Scene3d {
+  Scene scene;
+  // Parallel to scene.estimates: the pose covariance in (x_m, y_m, heading_rad), or none.
+  std::vector<Eigen::Matrix3d> pose_cov;
+  std::vector<bool> has_pose_cov;
+};
+
+Scene3d frame_scene3d(const RunRecord& record, int filter_index, int step, const SceneOptions& options);
+Scene3d final_scene3d(const RunRecord& record, const std::vector<int>& filter_indices,
+                      const SceneOptions& options);
+
+enum class CameraMode { kFixed, kFollow };
+// "fixed" or "follow"; false for anything else.
+bool parse_camera_mode(const std::string& text, CameraMode* mode);
+
+// Settings that stay constant over a run, so that the frames of an animation agree.
+struct View3dSettings {
+  CameraMode camera = CameraMode::kFixed;
+  int samples = 4;  // multisampling; 4 works on llvmpipe, 8 does not
+  // Heading drawn on the vertical axis of the ellipsoid: metres per radian (legend says it).
+  double heading_scale_m_per_rad = 10.0;
+  // Height of the ellipsoid's centre above the floor (the estimated heading's level).
+  double ellipsoid_center_height_m = 0.5;
+};
+
+// Chooses the heading scale (a 1-2-5 number making the typical 3-sigma heading extent about
+// as tall as the position extent is wide, unless heading_scale_m_per_rad > 0 fixes it) and
+// the ellipsoid height from the whole run.
+View3dSettings view3d_settings(const RunRecord& record, const SceneOptions& options, CameraMode camera,
+                               double heading_scale_m_per_rad = 0.0);
+
+// Sizes of the solids, in metres, from the span of the scene's workspace.
+struct View3dSizes {
+  double span_m = 1.0;
+  double pillar_radius_m = 0.1, pillar_height_m = 1.0;
+  double robot_radius_m = 0.2, robot_height_m = 0.2;
+  double landmark_disc_radius_m = 0.15, landmark_disc_height_m = 0.05;
+  double line_width_m = 0.05;
+};
+View3dSizes view3d_sizes(const Scene& scene);
+
+// The floor: the workspace rounded out to whole grid cells (1 m up to a 30 m span).
+struct View3dFloor {
+  double min_x_m = 0, max_x_m = 1, min_y_m = 0, max_y_m = 1;
+  double grid_step_m = 1.0;
+};
+View3dFloor view3d_floor(const Scene& scene);
+
+// The centre of the top face of a landmark's pillar.
+Eigen::Vector3d pillar_top_m(const Scene& scene, const Landmark& landmark);
+
+// A pinhole camera: world metres (z up) to pixels (x right, y down, origin at the top-left
+// corner of the top-left pixel).
+struct Camera3d {
+  Eigen::Matrix4d view = Eigen::Matrix4d::Identity();
+  Eigen::Matrix4d projection = Eigen::Matrix4d::Identity();
+  Eigen::Vector3d eye_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d target_m = Eigen::Vector3d::Zero();
+  int width_px = 1, height_px = 1;
+  // (x_px, y_px, depth in [-1, 1]); depth outside that range is not visible.
+  Eigen::Vector3d project(const Eigen::Vector3d& world_m) const;
+};
+
+// The camera a frame of this scene is drawn with: fixed (the whole workspace, oblique from
+// the south-west) or following the robot (the same direction, framing the robot's
+// surroundings). Leaves the right part of the picture for the legend.
+Camera3d view3d_camera(const Scene3d& scene, const View3dSettings& settings, int width_px, int height_px);
+
+// The ellipsoid of estimate `index` as centre + axes * u over unit vectors u: the columns
+// of axes are its semi-axes (right-handed), heading mapped to height at the settings'
+// scale, sigma and magnification from the scene. False when the estimate has none.
+bool pose_ellipsoid(const Scene3d& scene, const View3dSettings& settings, std::size_t index,
+                    Eigen::Vector3d* centre_m, Eigen::Matrix3d* axes_m);
+
+// Points on the surface of the ellipsoid of estimate `index` in world metres (heading
+// mapped to height as the renderer does), empty when there is none; for tests.
+std::vector<Eigen::Vector3d> pose_ellipsoid_points(const Scene3d& scene, const View3dSettings& settings,
+                                                   std::size_t index, int rings = 48);
+
+// Owns an off-screen GL context and its buffers and shaders; one per thread.
+class View3dRenderer {
+ public:
+  // Null with the reason in *error (no context, shaders that do not build, ...).
+  static std::unique_ptr<View3dRenderer> create(std::string* error);
+  ~View3dRenderer();
+  View3dRenderer(const View3dRenderer&) = delete;
+  View3dRenderer& operator=(const View3dRenderer&) = delete;
+
+  // Draws the scene; on success image() holds it until the next call. False with the
+  // reason on a GL failure (e.g. multisampling not available at that size).
+  bool render(const Scene3d& scene, const View3dSettings& settings, int width_px, int height_px,
+              std::string* error);
+  // An RGB24 Cairo surface over the rendered buffer (owned by the renderer).
+  cairo_surface_t* image() const;
+  // Which backend, renderer and OpenGL version draw.
+  std::string description() const;
+
+  struct Impl;
+
+ private:
+  explicit View3dRenderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace slamlab::render

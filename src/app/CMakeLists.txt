@@ -1,0 +1,16 @@
+add_executable(slamlab main.cpp progress.cpp scenario_setup.cpp run_command.cpp
+                       montecarlo_command.cpp bench_command.cpp outputs.cpp)
+target_include_directories(slamlab PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(slamlab PRIVATE slamlab::core slamlab::sim slamlab::metrics
+                      slamlab::scenario slamlab::results slamlab::record slamlab::render
+                      nlohmann_json::nlohmann_json Threads::Threads)
+find_package(CLI11 2.1 CONFIG REQUIRED)
+target_link_libraries(slamlab PRIVATE CLI11::CLI11)
+# build/slamlab, the path the README uses.
+set_target_properties(slamlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_compile_definitions(slamlab PRIVATE SLAMLAB_VERSION="${PROJECT_VERSION}")
+slamlab_target_defaults(slamlab)
+install(TARGETS slamlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Issue 5: the replay command (src/replay).
+target_sources(slamlab PRIVATE replay_command.cpp)
+target_link_libraries(slamlab PRIVATE slamlab::replay)

@@ -1,0 +1,67 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "app/commands.hpp"
+#include "core/ekf.hpp"
+#include "core/motion_model.hpp"
+#include "core/range_bearing.hpp"
+#include "core/ukf.hpp"
+#include "sim/random.hpp"
+#include "sim/slam_workload.hpp"
+
+namespace slamlab {
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+int bench_command(const BenchArgs& args) {
+  if (args.filter != "ekf" && args.filter != "ukf") {
+    throw UsageError("bench: --filter: expected ekf or ukf, found '" + args.filter + "'");
+  }
+  SlamWorkload workload(args.landmarks, args.visible);
+  std::unique_ptr<GaussianFilter> filter = workload.make_mapped_filter(args.filter);
+  const int steps = args.steps > 0 ? args.steps
+                    : args.landmarks <= 100 ? 2000
+                    : args.landmarks <= 500 ? 300 : 100;
+
+  using Clock = std::chrono::steady_clock;
+  std::vector<double> predict_us, update_us, step_us;
+  for (int s = 0; s < steps; ++s) {
+    const SlamWorkload::Step step = workload.next_step();
+    const auto t0 = Clock::now();
+    Status st = filter->predict(step.command, workload.dt_s());
+    const auto t1 = Clock::now();
+    if (st) st = filter->update(step.scan);
+    const auto t2 = Clock::now();
+    if (!st) throw std::runtime_error("bench: filter failed: " + st.reason());
+    predict_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    update_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+    step_us.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
+  }
+  nlohmann::ordered_json j;
+  j["filter"] = args.filter;
+  j["landmarks"] = args.landmarks;
+  j["visible"] = args.visible;
+  j["state_dim"] = 3 + 2 * args.landmarks;
+  j["steps"] = steps;
+  j["us_per_step"] = median(step_us);
+  j["us_per_predict"] = median(predict_us);
+  j["us_per_update"] = median(update_us);
+  j["us_per_step_p90"] = [&] {
+    std::sort(step_us.begin(), step_us.end());
+    return step_us[static_cast<std::size_t>(0.9 * static_cast<double>(step_us.size() - 1))];
+  }();
+  std::printf("%s\n", j.dump().c_str());
+  return 0;
+}
+
+}  // namespace slamlab

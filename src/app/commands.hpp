@@ -1,0 +1,63 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "app/progress.hpp"
+
+namespace slamlab {
+
+// Bad command-line input: exit status 2, like a bad scenario.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct RunArgs {
+  std::string scenario_path;
+  std::string out_dir;                  // empty: out/<scenario name>
+  std::vector<std::string> filters;     // empty: the scenario's
+  std::optional<std::uint64_t> seed;
+  bool no_frames = false;
+  int every = 0;                        // 0: the scenario's render.every, or automatic
+  int jobs = 2;
+  ProgressMode progress = ProgressMode::kAuto;
+  std::string command_line;
+};
+
+struct MonteCarloArgs {
+  std::string scenario_path;
+  std::string out_dir;
+  int runs = 0;
+  int jobs = 1;
+  std::vector<std::string> filters;
+  std::optional<std::uint64_t> seed;
+  ProgressMode progress = ProgressMode::kAuto;
+  std::string command_line;
+};
+
+struct RenderArgs {
+  std::string out_dir;  // a finished run's folder, holding run.json
+  bool no_frames = false;
+  int every = 0;        // 0: the interval the run was recorded with
+  int jobs = 2;
+  ProgressMode progress = ProgressMode::kAuto;
+};
+
+struct BenchArgs {
+  std::string filter = "ekf";
+  int landmarks = 100;
+  int visible = 10;
+  int steps = 0;  // 0: chosen from the map size
+};
+
+int run_command(const RunArgs& args);
+int validate_command(const std::string& scenario_path);
+int render_command(const RenderArgs& args);
+int montecarlo_command(const MonteCarloArgs& args);
+int bench_command(const BenchArgs& args);
+
+}  // namespace slamlab

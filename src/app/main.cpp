@@ -1,0 +1,142 @@
+// The slamlab command: argument parsing and dispatch. Exit status: 0 done, 2 bad input,
+// 1 anything else that stopped the work (shared/spec/cli.md).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <map>
+
+#include "app/commands.hpp"
+#include "app/replay_command.hpp"  // issue 5: replay
+#include "core/estimator.hpp"
+#include "scenario/scenario.hpp"
+
+namespace {
+
+std::string joined_command_line(int argc, char** argv) {
+  std::string line;
+  for (int i = 0; i < argc; ++i) {
+    if (i) line += ' ';
+    line += argv[i];
+  }
+  return line;
+}
+
+const std::map<std::string, slamlab::ProgressMode> kProgressModes{
+    {"auto", slamlab::ProgressMode::kAuto},
+    {"always", slamlab::ProgressMode::kAlways},
+    {"never", slamlab::ProgressMode::kNever}};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace slamlab;
+  CLI::App app{"slamlab " SLAMLAB_VERSION
+               ": simulate a mobile robot among point landmarks, estimate its pose (and the map)\n"
+               "with an EKF or a UKF, and turn the run into figures, frames and a report."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(SLAMLAB_VERSION));
+  std::string filter_names;
+  for (const std::string& n : estimator_names()) filter_names += (filter_names.empty() ? "" : ",") + n;
+
+  RunArgs run;
+  auto* run_cmd = app.add_subcommand("run", "Simulate a scenario once, run every estimator on the "
+                                            "same noise draws, write results, figures and report");
+  run_cmd->add_option("scenario", run.scenario_path, "Scenario file (JSON)")->required();
+  run_cmd->add_option("--out", run.out_dir, "Output folder (default out/<scenario name>)");
+  run_cmd->add_option("--filters", run.filters, "Estimators to run, comma separated (" + filter_names + ")")
+      ->delimiter(',');
+  run_cmd->add_option("--seed", run.seed, "Seed of every random draw (overrides the scenario)");
+  run_cmd->add_flag("--no-frames", run.no_frames, "Do not draw the PNG frame sequence");
+  run_cmd->add_option("--every", run.every, "Draw a frame every K steps (default: about 200 frames)")
+      ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--jobs", run.jobs, "Threads for encoding frames")->check(CLI::Range(1, 256));
+  run_cmd->add_option("--progress", run.progress, "Progress on stderr: auto, always or never")
+      ->transform(CLI::CheckedTransformer(kProgressModes, CLI::ignore_case));
+
+  std::string validate_path;
+  auto* validate_cmd = app.add_subcommand("validate", "Check a scenario file without running it");
+  validate_cmd->add_option("scenario", validate_path, "Scenario file (JSON)")->required();
+
+  MonteCarloArgs mc;
+  auto* mc_cmd = app.add_subcommand("montecarlo", "Repeat a run with seeds seed, seed+1, ... and "
+                                                  "report statistics across runs");
+  mc_cmd->add_option("scenario", mc.scenario_path, "Scenario file (JSON)")->required();
+  mc_cmd->add_option("--runs", mc.runs, "Number of runs")->required()->check(CLI::Range(1, 1000000));
+  mc_cmd->add_option("--jobs", mc.jobs, "Runs in parallel")->check(CLI::Range(1, 256));
+  mc_cmd->add_option("--out", mc.out_dir, "Output folder (default out/<scenario name>)");
+  mc_cmd->add_option("--filters", mc.filters, "Estimators to run, comma separated")->delimiter(',');
+  mc_cmd->add_option("--seed", mc.seed, "First seed (overrides the scenario)");
+  mc_cmd->add_option("--progress", mc.progress, "Progress on stderr: auto, always or never")
+      ->transform(CLI::CheckedTransformer(kProgressModes, CLI::ignore_case));
+
+  RenderArgs render;
+  auto* render_cmd = app.add_subcommand(
+      "render", "Draw frames, figures, plots and the report again from a finished run's folder "
+                "(its run.json), without simulating");
+  render_cmd->add_option("out", render.out_dir, "Output folder of a finished run")->required();
+  render_cmd->add_flag("--no-frames", render.no_frames, "Do not draw the PNG frame sequence");
+  render_cmd->add_option("--every", render.every,
+                         "Frame every K steps (default: the interval the run recorded)")
+      ->check(CLI::PositiveNumber);
+  render_cmd->add_option("--jobs", render.jobs, "Threads for encoding frames")->check(CLI::Range(1, 256));
+  render_cmd->add_option("--progress", render.progress, "Progress on stderr: auto, always or never")
+      ->transform(CLI::CheckedTransformer(kProgressModes, CLI::ignore_case));
+
+  BenchArgs bench;
+  auto* bench_cmd = app.add_subcommand(
+      "bench", "Time one SLAM step (predict plus an update with K sightings) with N landmarks "
+               "mapped; prints one JSON object");
+  bench_cmd->add_option("--filter", bench.filter, "Estimator (" + filter_names + ")");
+  bench_cmd->add_option("--landmarks", bench.landmarks, "Landmarks already mapped (N)")
+      ->check(CLI::Range(1, 20000));
+  bench_cmd->add_option("--visible", bench.visible, "Sightings per update (K)")
+      ->check(CLI::Range(0, 1000));
+  bench_cmd->add_option("--steps", bench.steps, "Steps to time (default: from N)")
+      ->check(CLI::Range(1, 1000000));
+
+  // Issue 5: `replay mrclam DATASET_DIR ...` and `replay log FILE ...` (src/app/replay_command.cpp).
+  ReplayArgs replay;
+  CLI::App* replay_cmd = add_replay_subcommand(app, replay);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::fprintf(stderr, "slamlab: %s\nRun 'slamlab --help' for usage.\n", e.what());
+    return 2;
+  }
+
+  const std::string command_line = joined_command_line(argc, argv);
+  try {
+    if (*run_cmd) {
+      run.command_line = command_line;
+      return run_command(run);
+    }
+    if (*validate_cmd) return validate_command(validate_path);
+    if (*render_cmd) return render_command(render);
+    if (*mc_cmd) {
+      mc.command_line = command_line;
+      return montecarlo_command(mc);
+    }
+    if (*replay_cmd) {  // issue 5
+      replay.command_line = command_line;
+      return replay_command(replay);
+    }
+    if (*bench_cmd) {
+      if (bench.visible > bench.landmarks) {
+        throw UsageError("bench: --visible must not exceed --landmarks");
+      }
+      return bench_command(bench);
+    }
+  } catch (const ScenarioError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "slamlab: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "slamlab: %s\n", e.what());
+    return 1;
+  }
+  return 1;
+}

@@ -1,0 +1,53 @@
+#pragma once
+
+// `slamlab replay mrclam DATASET_DIR ...` and `slamlab replay log FILE ...` (issue 5), and
+// the writer behind `slamlab run --save-log FILE`.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/progress.hpp"
+#include "core/estimator.hpp"
+#include "record/run_record.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace slamlab {
+
+struct ReplayArgs {
+  std::string format;                // "mrclam" or "log"
+  std::string path;                  // dataset folder or log file
+  std::string robot = "1";           // mrclam: "1".."5" or "all"
+  std::string mode;                  // "localization" or "slam"; empty: log's, else localization
+  std::vector<std::string> filters;  // empty: ekf,ukf (localization) or ekf (slam)
+  bool no_dead_reckoning = false;    // dr runs beside the filters unless this is set
+  bool no_frames = false;
+  int every = 0;                     // frame / landmark snapshot interval; 0: automatic
+  int jobs = 2;
+  std::string out_dir;               // empty: out/<name>
+  ProgressMode progress = ProgressMode::kAuto;
+  // Overrides of the noise defaults (mrclam) or of the log's own noise model.
+  std::optional<double> range_std_m, bearing_std_rad, v_std_mps, omega_std_radps;
+  std::optional<double> gate_probability;  // 0: no gate
+  std::optional<int> gate_reopen_after;    // rejected sightings in a row before a reopen
+  bool fit_noise = false;                  // print the noise fitted to the truth, then stop
+  std::string command_line;
+};
+
+// Adds the `replay` subcommand (with `mrclam` and `log` under it) to app, filling args.
+// Returns the `replay` subcommand, so the caller can test `if (*cmd)` after parsing.
+CLI::App* add_replay_subcommand(CLI::App& app, ReplayArgs& args);
+
+// Runs a replay. Bad input (a missing or malformed file, an option out of range) prints
+// one message naming the file and line and returns 2, before anything is written.
+int replay_command(const ReplayArgs& args);
+
+// `run --save-log FILE`: writes the run's commands, scans, true poses, map and estimator
+// setup as a slamlab log (src/replay/README.md); `replay log FILE` reproduces the run's
+// estimates bit for bit. Throws std::runtime_error when the file cannot be written.
+void save_run_log(const std::string& path, const RunRecord& record, const EstimatorSetup& setup);
+
+}  // namespace slamlab

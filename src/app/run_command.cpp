@@ -1,0 +1,96 @@
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/commands.hpp"
+#include "app/outputs.hpp"
+#include "app/scenario_setup.hpp"
+#include "metrics/metrics.hpp"
+#include "results/record_io.hpp"
+#include "results/results.hpp"
+#include "sim/run_filters.hpp"
+#include "sim/simulation.hpp"
+
+namespace slamlab {
+
+int validate_command(const std::string& scenario_path) {
+  const Scenario s = load_scenario(scenario_path);
+  std::string filters;
+  for (const std::string& f : s.filters) filters += (filters.empty() ? "" : ",") + f;
+  std::printf("%s: ok (%s, %zu landmarks, %zu waypoints, filters %s)\n", scenario_path.c_str(),
+              s.problem == Problem::kSlam ? "slam" : "localization", s.sim.landmarks.size(),
+              s.sim.path.waypoints_m.size(), filters.c_str());
+  return 0;
+}
+
+int render_command(const RenderArgs& args) {
+  const std::filesystem::path path = std::filesystem::path(args.out_dir) / "run.json";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UsageError(path.string() + ": cannot read (is this the folder of a finished run?)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  RunRecord record;
+  try {
+    record = record_from_json(text.str(), path.string());
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  std::vector<FilterMetrics> metrics;
+  for (const FilterTrack& track : record.filters) metrics.push_back(compute_metrics(record, track));
+  OutputOptions out;
+  out.frames = !args.no_frames;
+  out.every_steps = args.every > 0 ? args.every : record.snapshot_every;
+  out.jobs = args.jobs;
+  out.progress = args.progress;
+  write_run_outputs(record, metrics, out, args.out_dir);
+  std::printf("%s: drawn again from %s\n", record.scenario_name.c_str(), path.c_str());
+  return 0;
+}
+
+int run_command(const RunArgs& args) {
+  const Scenario scenario = load_with_overrides(args.scenario_path, args.filters, args.seed);
+  const std::string out_dir = output_dir_for(scenario, args.out_dir);
+
+  const SimulatedRun sim = simulate(scenario.sim);
+  FilterRunOptions options;
+  options.problem = scenario.problem;
+  options.filters = scenario.filters;
+  options.unscented = scenario.unscented;
+  const int every = frame_interval(static_cast<int>(sim.steps.size()),
+                                   args.every > 0 ? args.every : scenario.render.every_steps);
+  options.snapshot_every = every;
+  Progress progress(args.progress, "estimating");
+  options.progress = [&](int done, int total) { progress.update(done, total); };
+  RunRecord record = run_filters(scenario.sim, sim, options);
+  progress.finish();
+  record.scenario_name = scenario.name;
+  record.description = scenario.description;
+  record.command_line = args.command_line;
+  record.parameters = scenario_parameters(scenario);
+
+  std::vector<FilterMetrics> metrics;
+  for (const FilterTrack& track : record.filters) metrics.push_back(compute_metrics(record, track));
+  OutputOptions out;
+  out.frames = !args.no_frames;
+  out.every_steps = every;
+  out.jobs = args.jobs;
+  out.width_px = scenario.render.width_px;
+  out.height_px = scenario.render.height_px;
+  out.ellipse_sigma = scenario.render.ellipse_sigma;
+  out.ellipse_magnification = scenario.render.ellipse_magnification;
+  out.progress = args.progress;
+  write_run_outputs(record, metrics, out, out_dir);
+
+  for (const FilterMetrics& m : metrics) {
+    if (m.status != "ok") {
+      std::fprintf(stderr, "slamlab: %s diverged at step %d: %s\n", m.name.c_str(),
+                   m.diverged_step, m.reason.c_str());
+    }
+  }
+  std::printf("%s: %d steps, results in %s\n", scenario.name.c_str(), record.step_count(),
+              out_dir.c_str());
+  return 0;
+}
+
+}  // namespace slamlab

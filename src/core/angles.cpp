@@ -1,0 +1,2 @@
+// angles.hpp is header-only; this unit keeps the library's source list honest about it.
+#include "core/angles.hpp"

@@ -1,0 +1,65 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/status.hpp"
+#include "core/types.hpp"
+#include "core/unscented.hpp"
+
+namespace slamlab {
+
+enum class Problem { kLocalization, kSlam };
+
+// What a robot knows about its own noise: the seed's M, R and Q as covariance matrices.
+struct NoiseModel {
+  Eigen::Matrix2d control_cov = Eigen::Matrix2d::Zero();  // M, on (v [m/s], omega [rad/s])
+  Eigen::Matrix3d process_cov = Eigen::Matrix3d::Zero();  // R, additive on (x, y, theta)
+  Eigen::Matrix2d sensor_cov = Eigen::Matrix2d::Zero();   // Q, on (range [m], bearing [rad])
+};
+
+// Everything an estimator is constructed from. No ground truth beyond the initial estimate.
+struct EstimatorSetup {
+  Problem problem = Problem::kSlam;
+  Pose2 initial_pose = Pose2::Zero();
+  Eigen::Matrix3d initial_cov = Eigen::Matrix3d::Zero();  // Sigma_0
+  NoiseModel noise;
+  std::vector<Landmark> known_map;  // localization: the map; SLAM: ignored
+  UnscentedParams unscented;        // UKF only
+  // Innovation gate (issue 5, for real data with outliers): a sighting whose innovation has
+  // a squared Mahalanobis distance, with its own 2x2 block of S, above the chi-square(2)
+  // quantile of this probability is left out of the update. 0: no gate, as the simulator.
+  double gate_probability = 0.0;
+  // Lock-out protection of the gate: after this many gated-out sightings in a row, the next
+  // scan is applied ungated, so a filter that drifted during a long blind stretch (with a
+  // covariance too small to admit the true innovations) cannot reject every fix for good.
+  // 0: never reopen.
+  int gate_reopen_after = 5;
+};
+
+// The one interface of every estimator: predict with a control over dt, update with the
+// observations of one scan, read the mean and covariance. Sample-based filters report
+// their weighted sample mean and covariance here.
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+
+  virtual std::string name() const = 0;
+  virtual Status predict(const Control& u, double dt_s) = 0;
+  virtual Status update(const Observations& scan) = 0;
+
+  virtual Pose2 pose_mean() const = 0;
+  virtual Eigen::Matrix3d pose_covariance() const = 0;
+  // SLAM: the landmarks mapped so far, in the order they entered the map. Localization: empty.
+  virtual std::vector<LandmarkEstimate> landmarks() const = 0;
+  virtual int landmark_count() const = 0;
+};
+
+// Names accepted by make_estimator, in the order --help lists them.
+std::vector<std::string> estimator_names();
+// Returns nullptr for an unknown name.
+std::unique_ptr<Estimator> make_estimator(const std::string& name, const EstimatorSetup& setup);
+
+}  // namespace slamlab

@@ -1,0 +1,181 @@
+#include "core/gaussian_filter.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unordered_set>
+
+namespace slamlab {
+
+GaussianFilter::GaussianFilter(const EstimatorSetup& setup)
+    : setup_(setup), state_(setup.initial_pose, setup.initial_cov) {
+  if (setup.problem == Problem::kLocalization) {
+    for (const Landmark& l : setup.known_map) known_map_[l.id] = Eigen::Vector2d(l.x_m, l.y_m);
+  }
+}
+
+Status GaussianFilter::update(const Observations& scan) {
+  std::vector<Sighting> sightings;
+  std::vector<const Observation*> new_landmarks;
+  std::unordered_set<int> starting;
+  for (const Observation& o : scan) {
+    Sighting s;
+    s.z = Eigen::Vector2d(o.range_m, o.bearing_rad);
+    if (setup_.problem == Problem::kLocalization) {
+      auto it = known_map_.find(o.landmark_id);
+      if (it == known_map_.end()) continue;  // not on the map: nothing to correct with
+      s.known_position_m = it->second;
+    } else {
+      s.slot = state_.slot_of(o.landmark_id);
+      if (s.slot < 0) {
+        // A landmark is started from its first sighting only; a second sighting of it in
+        // the same scan would be correlated with the first through the new state.
+        if (starting.insert(o.landmark_id).second) new_landmarks.push_back(&o);
+        continue;
+      }
+    }
+    sightings.push_back(s);
+    ++observation_count_[o.landmark_id];
+  }
+  if (!sightings.empty()) {
+    // Gate lock-out protection (issue 5), second stage: when a reopened scan (taken whole)
+    // has not brought the filter back, the next reopen first inflates the pose covariance
+    // just enough to admit the most plausible sighting rejected last, and gates the scan
+    // again with it; the cross covariances are kept (G = I), so P stays positive
+    // semi-definite.
+    if (reopen_inflation_ > 1.0 && setup_.gate_reopen_after > 0 && reopens_in_row_ > 0 &&
+        rejected_in_row_ >= setup_.gate_reopen_after) {
+      state_.predict(state_.pose(), reopen_inflation_ * state_.pose_cov(),
+                     Eigen::Matrix3d::Identity());
+      reopen_inflation_ = 1.0;
+      inflated_for_reopen_ = true;
+    }
+    if (Status st = correct(sightings); !st) return st;
+  }
+  for (const Observation* o : new_landmarks) {
+    if (Status st = add_landmark(o->landmark_id, Eigen::Vector2d(o->range_m, o->bearing_rad));
+        !st) {
+      return st;
+    }
+    observation_count_[o->landmark_id] = 1;
+  }
+  return Status::ok();
+}
+
+std::vector<LandmarkEstimate> GaussianFilter::landmarks() const {
+  std::vector<LandmarkEstimate> out;
+  out.reserve(static_cast<std::size_t>(state_.landmark_count()));
+  for (int slot = 0; slot < state_.landmark_count(); ++slot) {
+    LandmarkEstimate e;
+    e.id = state_.id_at(slot);
+    e.mean_m = state_.landmark_mean(slot);
+    e.cov_m2 = state_.landmark_cov(slot);
+    auto it = observation_count_.find(e.id);
+    e.observations = it == observation_count_.end() ? 0 : it->second;
+    out.push_back(e);
+  }
+  return out;
+}
+
+std::vector<int> GaussianFilter::involved_indices(const std::vector<Sighting>& sightings,
+                                                  std::vector<int>* local_index) {
+  std::vector<int> idx{0, 1, 2};
+  std::unordered_map<int, int> local_by_slot;
+  local_index->assign(sightings.size(), -1);
+  for (std::size_t i = 0; i < sightings.size(); ++i) {
+    const int slot = sightings[i].slot;
+    if (slot < 0) continue;
+    auto [it, inserted] = local_by_slot.try_emplace(slot, static_cast<int>(idx.size()));
+    if (inserted) {
+      idx.push_back(GaussianState::index_of_slot(slot));
+      idx.push_back(GaussianState::index_of_slot(slot) + 1);
+    }
+    (*local_index)[i] = it->second;
+  }
+  return idx;
+}
+
+Eigen::MatrixXd GaussianFilter::stacked_sensor_cov(std::size_t sightings) const {
+  const auto m = static_cast<Eigen::Index>(2 * sightings);
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(m, m);
+  for (Eigen::Index i = 0; i < m; i += 2) Q.block<2, 2>(i, i) = setup_.noise.sensor_cov;
+  return Q;
+}
+
+Status GaussianFilter::gated_update(const Eigen::MatrixXd& C, const Eigen::MatrixXd& S,
+                                    const Eigen::VectorXd& nu,
+                                    const std::vector<Sighting>& sightings_in) {
+  if (!(setup_.gate_probability > 0.0)) return state_.update(C, S, nu);
+  // Chi-square gate per sighting (Bar-Shalom, Li, Kirubarajan 2001, section 5.3.4 on
+  // validation regions); for 2 degrees of freedom the quantile is closed form,
+  // -2 ln(1 - p).
+  const double threshold = -2.0 * std::log1p(-std::min(setup_.gate_probability, 1.0 - 1e-16));
+  // Lock-out protection: the robot's (every sighting rejected since the last accepted one)
+  // and, in SLAM, each landmark's (a landmark started from a bad first sighting would
+  // otherwise reject all its later, good, sightings while the others keep the robot's
+  // counter at zero).
+  const int reopen_after = setup_.gate_reopen_after;
+  // Without an inflation to apply (none found), the reopened scan is taken whole.
+  const bool reopen =
+      reopen_after > 0 && rejected_in_row_ >= reopen_after && !inflated_for_reopen_;
+  inflated_for_reopen_ = false;
+  if (reopen) ++reopens_in_row_;
+  const Eigen::Index sightings = nu.size() / 2;
+  std::vector<Eigen::Index> keep;
+  double best_inflation = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < sightings; ++i) {
+    const Eigen::Matrix2d S_i = S.block<2, 2>(2 * i, 2 * i);
+    const Eigen::Vector2d nu_i = nu.segment<2>(2 * i);
+    Eigen::LLT<Eigen::Matrix2d> llt(S_i);
+    // A block that does not factor is left to state_.update to report.
+    const double d2 = llt.info() == Eigen::Success ? nu_i.dot(llt.solve(nu_i)) : 0.0;
+    const int slot = sightings_in[static_cast<std::size_t>(i)].slot;
+    int* slot_rejected = slot >= 0 ? &rejected_in_row_by_slot_[slot] : nullptr;
+    const bool slot_reopen = slot_rejected && reopen_after > 0 && *slot_rejected >= reopen_after;
+    if (d2 <= threshold) reopens_in_row_ = 0;
+    if (reopen || slot_reopen || d2 <= threshold) {
+      keep.push_back(i);
+      if (slot_rejected) *slot_rejected = 0;
+      continue;
+    }
+    if (slot_rejected) ++*slot_rejected;
+    // The factor lambda on the state part A = S_i - Q of S_i that puts this sighting on the
+    // gate, nu^T (lambda A + Q)^-1 nu = threshold, by bisection on log(lambda).
+    const Eigen::Matrix2d A = S_i - setup_.noise.sensor_cov;
+    auto inside = [&](double lambda) {
+      const Eigen::Matrix2d S_l = lambda * A + setup_.noise.sensor_cov;
+      return nu_i.dot(S_l.ldlt().solve(nu_i)) <= threshold;
+    };
+    double lo = 1.0, hi = 1e12;
+    if (inside(hi)) {
+      for (int it = 0; it < 60; ++it) {
+        const double mid = std::sqrt(lo * hi);
+        (inside(mid) ? hi : lo) = mid;
+      }
+      best_inflation = std::min(best_inflation, hi);
+    }
+  }
+  const auto rejected = static_cast<int>(sightings - static_cast<Eigen::Index>(keep.size()));
+  gated_out_count_ += rejected;
+  rejected_in_row_ = keep.empty() ? rejected_in_row_ + rejected : 0;
+  if (keep.empty() && std::isfinite(best_inflation)) reopen_inflation_ = best_inflation;
+  if (keep.empty()) return Status::ok();
+  if (static_cast<Eigen::Index>(keep.size()) == sightings) return state_.update(C, S, nu);
+
+  const auto m = static_cast<Eigen::Index>(2 * keep.size());
+  Eigen::MatrixXd C_kept(C.rows(), m), S_kept(m, m);
+  Eigen::VectorXd nu_kept(m);
+  for (std::size_t a = 0; a < keep.size(); ++a) {
+    const auto ra = static_cast<Eigen::Index>(2 * a);
+    C_kept.middleCols<2>(ra) = C.middleCols<2>(2 * keep[a]);
+    nu_kept.segment<2>(ra) = nu.segment<2>(2 * keep[a]);
+    for (std::size_t b = 0; b < keep.size(); ++b) {
+      S_kept.block<2, 2>(ra, static_cast<Eigen::Index>(2 * b)) =
+          S.block<2, 2>(2 * keep[a], 2 * keep[b]);
+    }
+  }
+  return state_.update(C_kept, S_kept, nu_kept);
+}
+
+}  // namespace slamlab

@@ -1,0 +1,71 @@
+#pragma once
+
+#include <unordered_map>
+#include <vector>
+
+#include "core/estimator.hpp"
+#include "core/gaussian_state.hpp"
+
+namespace slamlab {
+
+// What EKF and UKF share: the Gaussian state, the bookkeeping of which sightings update the
+// state and which start a landmark, and the readers of the Estimator interface. Subclasses
+// supply the prediction, the correction and the landmark initialization.
+class GaussianFilter : public Estimator {
+ public:
+  explicit GaussianFilter(const EstimatorSetup& setup);
+
+  Status update(const Observations& scan) final;
+
+  Pose2 pose_mean() const final { return state_.pose(); }
+  Eigen::Matrix3d pose_covariance() const final { return state_.pose_cov(); }
+  std::vector<LandmarkEstimate> landmarks() const final;
+  int landmark_count() const final { return state_.landmark_count(); }
+
+  // For benchmarks and callers that know their map size in advance.
+  void reserve_landmarks(int count) { state_.reserve_landmarks(count); }
+
+  // Sightings the innovation gate has left out so far (0 with the gate off).
+  int gated_out_count() const { return gated_out_count_; }
+
+ protected:
+  // A sighting of a landmark whose position is either in the state (slot >= 0) or known
+  // (localization: slot = -1, known_position_m set).
+  struct Sighting {
+    Eigen::Vector2d z;  // (range, bearing)
+    int slot = -1;
+    Eigen::Vector2d known_position_m = Eigen::Vector2d::Zero();
+  };
+
+  virtual Status correct(const std::vector<Sighting>& sightings) = 0;
+  virtual Status add_landmark(int landmark_id, const Eigen::Vector2d& z) = 0;
+
+  // State indices a correction touches: the robot, then each sighted in-state landmark once.
+  // local_index[i] is the position of sighting i's landmark x-coordinate in that list
+  // (-1 for a known-map landmark).
+  static std::vector<int> involved_indices(const std::vector<Sighting>& sightings,
+                                           std::vector<int>* local_index);
+  // Q repeated along the diagonal, once per sighting.
+  Eigen::MatrixXd stacked_sensor_cov(std::size_t sightings) const;
+
+  // state_.update(C, S, nu) through the innovation gate of setup_.gate_probability (issue
+  // 5): the sightings that fail it are dropped by taking the row/column subset of C, S and
+  // nu. With the gate off this is exactly state_.update(C, S, nu).
+  Status gated_update(const Eigen::MatrixXd& C, const Eigen::MatrixXd& S,
+                      const Eigen::VectorXd& nu, const std::vector<Sighting>& sightings);
+
+  EstimatorSetup setup_;
+  GaussianState state_;
+
+ private:
+  std::unordered_map<int, Eigen::Vector2d> known_map_;
+  std::unordered_map<int, int> observation_count_;
+  int rejected_in_row_ = 0;  // gated-out sightings since the last accepted one
+  std::unordered_map<int, int> rejected_in_row_by_slot_;  // the same per mapped landmark
+  double reopen_inflation_ = 1.0;  // pose covariance factor applied before a reopened scan
+  bool inflated_for_reopen_ = false;
+  int reopens_in_row_ = 0;  // reopened scans with no sighting passing the gate since
+  int gated_out_count_ = 0;
+};
+
+}  // namespace slamlab

@@ -1,0 +1,48 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/status.hpp"
+
+namespace slamlab {
+
+// Parameters of the scaled unscented transform (Julier 2002, "The scaled unscented
+// transformation"): lambda = alpha^2 (n + kappa) - n, W0m = lambda / (n + lambda),
+// W0c = W0m + 1 - alpha^2 + beta, Wi = 1 / (2 (n + lambda)).
+// Defaults alpha = 1, beta = 2, kappa = 0: no negative weights for any state size, beta = 2
+// is optimal for Gaussian priors.
+struct UnscentedParams {
+  double alpha = 1.0;
+  double beta = 2.0;
+  double kappa = 0.0;
+};
+
+struct SigmaWeights {
+  Eigen::VectorXd mean;        // W^(m), 2n + 1 entries
+  Eigen::VectorXd covariance;  // W^(c)
+  double scale = 0.0;          // sqrt(n + lambda): the spread of the points in sigmas
+};
+
+SigmaWeights sigma_weights(int dim, const UnscentedParams& params);
+
+// A square root S with S S^T = cov for a symmetric positive semi-definite cov (Cholesky,
+// falling back to the symmetric eigendecomposition for singular matrices). Fails for an indefinite or non-finite cov.
+Status psd_sqrt(const Eigen::MatrixXd& cov, Eigen::MatrixXd* sqrt_cov);
+
+// Columns: mean, mean + scale * S_i, mean - scale * S_i (i = 1..n). Angles in is_angle
+// are wrapped.
+Status sigma_points(const Eigen::VectorXd& mean, const Eigen::MatrixXd& cov,
+                    const SigmaWeights& weights, const std::vector<bool>& is_angle,
+                    Eigen::MatrixXd* points);
+
+// Weighted mean of the columns; entries flagged in is_angle get the circular mean
+// atan2(sum w sin, sum w cos), so headings near +-pi average correctly.
+Eigen::VectorXd weighted_mean(const Eigen::MatrixXd& points, const Eigen::VectorXd& weights,
+                              const std::vector<bool>& is_angle);
+
+// Column-wise point - mean, with angle entries wrapped.
+Eigen::MatrixXd deviations(const Eigen::MatrixXd& points, const Eigen::VectorXd& mean,
+                           const std::vector<bool>& is_angle);
+
+}  // namespace slamlab

@@ -1,0 +1,1 @@
+slamlab_library(metrics SOURCES chi_square.cpp metrics.cpp montecarlo.cpp PUBLIC_DEPS slamlab::core slamlab::record)

@@ -1,0 +1,56 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/estimator.hpp"
+#include "core/types.hpp"
+
+namespace slamlab {
+
+// A velocity command issued at t_s and held until the next one (zero-order hold).
+struct ControlEvent {
+  double t_s = 0.0;
+  Control u;
+};
+
+// One range-bearing sighting taken at t_s. Sightings with the same time form one scan.
+struct ObservationEvent {
+  double t_s = 0.0;
+  Observation z;
+};
+
+// A true pose (Vicon, or a simulator's) at t_s.
+struct TruthSample {
+  double t_s = 0.0;
+  Pose2 pose = Pose2::Zero();
+};
+
+// Recorded robot data, whatever file it came from (MRCLAM, a slamlab log): what the
+// replay loop needs. Every event list is sorted by time; events with equal times keep the
+// order of the file. Times are in seconds from time_origin_s.
+struct ReplayInput {
+  std::string name;               // e.g. "mrclam6-robot3"; for the report and metrics.json
+  std::string source_path;        // folder or file it was read from
+  double time_origin_s = 0.0;     // what t = 0 is (MRCLAM: Unix time of the start)
+  std::vector<ControlEvent> controls;
+  std::vector<ObservationEvent> observations;  // landmark sightings only
+  std::vector<TruthSample> truth;              // may be empty
+  std::vector<Landmark> landmarks;             // the map (known map / map truth); may be empty
+  std::optional<double> end_s;    // the end of the last command's hold, when the file says
+
+  // What a slamlab log may carry so that its replay reproduces the run it came from.
+  std::optional<Problem> problem;
+  std::optional<Pose2> initial_pose;
+  std::optional<Eigen::Matrix3d> initial_cov;
+  std::optional<NoiseModel> noise;
+  std::optional<UnscentedParams> unscented;
+
+  // How the reader dealt with the file's quirks, as (label, value) rows for the report.
+  std::vector<std::pair<std::string, std::string>> notes;
+};
+
+}  // namespace slamlab

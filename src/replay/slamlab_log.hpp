@@ -1,0 +1,33 @@
+#pragma once
+
+#include <string>
+
+#include "core/estimator.hpp"
+#include "record/run_record.hpp"
+#include "replay/replay_input.hpp"
+
+namespace slamlab {
+
+// The slamlab log: a plain text file of time-stamped control and observation events (and,
+// optionally, true poses), with the map and noise model a robot knows. The format is
+// documented in src/replay/README.md ("The slamlab log format").
+//
+// Reads a log. Throws ReplayInputError naming the file and the line of the first line that
+// is malformed (unknown keyword, wrong column count, not a number, no header).
+ReplayInput read_slamlab_log(const std::string& path);
+
+// The text of a log; every number in the shortest form that reads back to the same double
+// (format_double), so a replay sees the recorded values bit for bit.
+std::string slamlab_log_text(const ReplayInput& log);
+// Writes slamlab_log_text atomically (temporary file and rename). Throws
+// std::runtime_error naming the path when it cannot be written.
+void write_slamlab_log(const std::string& path, const ReplayInput& log);
+
+// The log of a finished run: step k's command as a control event at t_{k-1} (it is held
+// from k-1 to k), step k's scan as observation events at t_k, the true poses at every
+// step, the end time t_N, and the estimators' setup (mode, initial estimate, noise,
+// unscented parameters, the map in localization or the true map in SLAM). Replaying it
+// with log_replay_options gives the run's estimates bit for bit.
+ReplayInput log_from_record(const RunRecord& record, const EstimatorSetup& setup);
+
+}  // namespace slamlab

@@ -1,0 +1,267 @@
+#include "results/record_io.hpp"
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+namespace slamlab {
+
+using Json = nlohmann::json;
+
+namespace {
+
+constexpr int kFormatVersion = 1;
+
+Json pose_json(const Pose2& p) { return Json::array({p(0), p(1), p(2)}); }
+
+Json matrix_json(const Eigen::MatrixXd& m) {
+  Json rows = Json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    Json row = Json::array();
+    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+Json scan_json(const Observations& scan) {
+  Json out = Json::array();
+  for (const Observation& o : scan) {
+    out.push_back(Json::array({o.landmark_id, o.range_m, o.bearing_rad, o.signature}));
+  }
+  return out;
+}
+
+// Reading: every access goes through `at` with the path for the message.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    throw std::invalid_argument(file_ + ": " + path + ": " + what);
+  }
+  const Json& at(const Json& j, const std::string& key, const std::string& path) const {
+    if (!j.is_object() || !j.contains(key)) fail(path + key, "missing");
+    return j.at(key);
+  }
+  double number(const Json& j, const std::string& path) const {
+    if (!j.is_number()) fail(path, "expected a number");
+    return j.get<double>();
+  }
+  int integer(const Json& j, const std::string& path) const {
+    if (!j.is_number_integer()) fail(path, "expected an integer");
+    return j.get<int>();
+  }
+  std::string string(const Json& j, const std::string& path) const {
+    if (!j.is_string()) fail(path, "expected a string");
+    return j.get<std::string>();
+  }
+  const Json& array(const Json& j, const std::string& path, std::size_t size = 0) const {
+    if (!j.is_array() || (size && j.size() != size)) {
+      fail(path, size ? "expected a list of " + std::to_string(size) : "expected a list");
+    }
+    return j;
+  }
+  Pose2 pose(const Json& j, const std::string& path) const {
+    array(j, path, 3);
+    return Pose2(number(j[0], path + "[0]"), number(j[1], path + "[1]"), number(j[2], path + "[2]"));
+  }
+  Eigen::MatrixXd matrix(const Json& j, int n, const std::string& path) const {
+    array(j, path, static_cast<std::size_t>(n));
+    Eigen::MatrixXd m(n, n);
+    for (int r = 0; r < n; ++r) {
+      const std::string row_path = path + "[" + std::to_string(r) + "]";
+      array(j[r], row_path, static_cast<std::size_t>(n));
+      for (int c = 0; c < n; ++c) m(r, c) = number(j[r][c], row_path + "[" + std::to_string(c) + "]");
+    }
+    return m;
+  }
+  Observations scan(const Json& j, const std::string& path) const {
+    Observations out;
+    array(j, path);
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      const std::string p = path + "[" + std::to_string(i) + "]";
+      array(j[i], p, 4);
+      out.push_back(Observation{integer(j[i][0], p + "[0]"), number(j[i][1], p + "[1]"),
+                                number(j[i][2], p + "[2]"), integer(j[i][3], p + "[3]")});
+    }
+    return out;
+  }
+
+ private:
+  std::string file_;
+};
+
+}  // namespace
+
+std::string record_to_json(const RunRecord& r) {
+  Json j;
+  j["format"] = "slamlab run record";
+  j["version"] = kFormatVersion;
+  j["scenario_name"] = r.scenario_name;
+  j["description"] = r.description;
+  j["mode"] = r.mode;
+  j["seed"] = r.seed;
+  j["dt_s"] = r.dt_s;
+  j["sensor_max_range_m"] = r.sensor_max_range_m;
+  j["command_line"] = r.command_line;
+  Json parameters = Json::array();
+  for (const auto& [label, value] : r.parameters) parameters.push_back(Json::array({label, value}));
+  j["parameters"] = parameters;
+  Json landmarks = Json::array();
+  for (const Landmark& l : r.true_landmarks) {
+    landmarks.push_back(Json::array({l.id, l.x_m, l.y_m, l.signature}));
+  }
+  j["true_landmarks"] = landmarks;
+  Json waypoints = Json::array();
+  for (const Eigen::Vector2d& w : r.waypoints_m) waypoints.push_back(Json::array({w.x(), w.y()}));
+  j["waypoints_m"] = waypoints;
+  j["has_truth"] = r.has_truth;
+  Json steps = Json::array();
+  for (int k = 0; k < r.step_count(); ++k) {
+    steps.push_back({{"t", r.t_s[k]},
+                     {"true_pose", pose_json(r.true_pose[k])},
+                     {"command", Json::array({r.command[k].v_mps, r.command[k].omega_radps})},
+                     {"scan", scan_json(r.scan[k])}});
+  }
+  j["steps"] = steps;
+  Json filters = Json::array();
+  for (const FilterTrack& t : r.filters) {
+    Json f;
+    f["name"] = t.name;
+    f["status"] = t.status;
+    f["reason"] = t.reason;
+    f["diverged_step"] = t.diverged_step;
+    f["runtime_us_per_step"] = t.runtime_us_per_step;
+    Json mean = Json::array(), cov = Json::array();
+    for (std::size_t k = 0; k < t.mean.size(); ++k) {
+      mean.push_back(pose_json(t.mean[k]));
+      cov.push_back(matrix_json(t.pose_cov[k]));
+    }
+    f["mean"] = mean;
+    f["pose_cov"] = cov;
+    Json snapshots = Json::array();
+    for (const LandmarkSnapshot& s : t.snapshots) {
+      Json marks = Json::array();
+      for (const LandmarkEstimate& e : s.landmarks) {
+        marks.push_back({{"id", e.id},
+                         {"mean", Json::array({e.mean_m.x(), e.mean_m.y()})},
+                         {"cov", matrix_json(e.cov_m2)},
+                         {"observations", e.observations}});
+      }
+      snapshots.push_back({{"step", s.step}, {"landmarks", marks}});
+    }
+    f["snapshots"] = snapshots;
+    f["first_seen_step"] = t.first_seen_step;
+    filters.push_back(f);
+  }
+  j["filters"] = filters;
+  j["snapshot_every"] = r.snapshot_every;
+  return j.dump() + "\n";
+}
+
+RunRecord record_from_json(const std::string& text, const std::string& file_label) {
+  const Reader in(file_label);
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const Json::exception& e) {
+    in.fail("(file)", std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object() || j.value("format", "") != "slamlab run record") {
+    in.fail("format", "not a slamlab run record");
+  }
+  if (in.integer(in.at(j, "version", ""), "version") != kFormatVersion) {
+    in.fail("version", "expected " + std::to_string(kFormatVersion));
+  }
+  RunRecord r;
+  r.scenario_name = in.string(in.at(j, "scenario_name", ""), "scenario_name");
+  r.description = in.string(in.at(j, "description", ""), "description");
+  r.mode = in.string(in.at(j, "mode", ""), "mode");
+  const Json& seed = in.at(j, "seed", "");
+  if (!seed.is_number_unsigned()) in.fail("seed", "expected an integer >= 0");
+  r.seed = seed.get<std::uint64_t>();
+  r.dt_s = in.number(in.at(j, "dt_s", ""), "dt_s");
+  r.sensor_max_range_m = in.number(in.at(j, "sensor_max_range_m", ""), "sensor_max_range_m");
+  r.command_line = in.string(in.at(j, "command_line", ""), "command_line");
+  const Json& parameters = in.array(in.at(j, "parameters", ""), "parameters");
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    const std::string p = "parameters[" + std::to_string(i) + "]";
+    in.array(parameters[i], p, 2);
+    r.parameters.emplace_back(in.string(parameters[i][0], p + "[0]"),
+                              in.string(parameters[i][1], p + "[1]"));
+  }
+  const Json& landmarks = in.array(in.at(j, "true_landmarks", ""), "true_landmarks");
+  for (std::size_t i = 0; i < landmarks.size(); ++i) {
+    const std::string p = "true_landmarks[" + std::to_string(i) + "]";
+    in.array(landmarks[i], p, 4);
+    r.true_landmarks.push_back(Landmark{in.integer(landmarks[i][0], p + "[0]"),
+                                        in.number(landmarks[i][1], p + "[1]"),
+                                        in.number(landmarks[i][2], p + "[2]"),
+                                        in.integer(landmarks[i][3], p + "[3]")});
+  }
+  const Json& waypoints = in.array(in.at(j, "waypoints_m", ""), "waypoints_m");
+  for (std::size_t i = 0; i < waypoints.size(); ++i) {
+    const std::string p = "waypoints_m[" + std::to_string(i) + "]";
+    in.array(waypoints[i], p, 2);
+    r.waypoints_m.emplace_back(in.number(waypoints[i][0], p + "[0]"),
+                               in.number(waypoints[i][1], p + "[1]"));
+  }
+  const Json& has_truth = in.at(j, "has_truth", "");
+  if (!has_truth.is_boolean()) in.fail("has_truth", "expected true or false");
+  r.has_truth = has_truth.get<bool>();
+  const Json& steps = in.array(in.at(j, "steps", ""), "steps");
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const std::string p = "steps[" + std::to_string(k) + "].";
+    r.t_s.push_back(in.number(in.at(steps[k], "t", p), p + "t"));
+    r.true_pose.push_back(in.pose(in.at(steps[k], "true_pose", p), p + "true_pose"));
+    const Json& u = in.array(in.at(steps[k], "command", p), p + "command", 2);
+    r.command.push_back(Control{in.number(u[0], p + "command[0]"), in.number(u[1], p + "command[1]")});
+    r.scan.push_back(in.scan(in.at(steps[k], "scan", p), p + "scan"));
+  }
+  const Json& filters = in.array(in.at(j, "filters", ""), "filters");
+  for (std::size_t f = 0; f < filters.size(); ++f) {
+    const std::string p = "filters[" + std::to_string(f) + "].";
+    const Json& fj = filters[f];
+    FilterTrack t;
+    t.name = in.string(in.at(fj, "name", p), p + "name");
+    t.status = in.string(in.at(fj, "status", p), p + "status");
+    t.reason = in.string(in.at(fj, "reason", p), p + "reason");
+    t.diverged_step = in.integer(in.at(fj, "diverged_step", p), p + "diverged_step");
+    t.runtime_us_per_step = in.number(in.at(fj, "runtime_us_per_step", p), p + "runtime_us_per_step");
+    const Json& mean = in.array(in.at(fj, "mean", p), p + "mean");
+    const Json& cov = in.array(in.at(fj, "pose_cov", p), p + "pose_cov", mean.size());
+    if (mean.size() > steps.size()) in.fail(p + "mean", "longer than the steps");
+    for (std::size_t k = 0; k < mean.size(); ++k) {
+      const std::string i = "[" + std::to_string(k) + "]";
+      t.mean.push_back(in.pose(mean[k], p + "mean" + i));
+      t.pose_cov.push_back(in.matrix(cov[k], 3, p + "pose_cov" + i));
+    }
+    const Json& snapshots = in.array(in.at(fj, "snapshots", p), p + "snapshots");
+    for (std::size_t s = 0; s < snapshots.size(); ++s) {
+      const std::string sp = p + "snapshots[" + std::to_string(s) + "].";
+      LandmarkSnapshot snapshot;
+      snapshot.step = in.integer(in.at(snapshots[s], "step", sp), sp + "step");
+      const Json& marks = in.array(in.at(snapshots[s], "landmarks", sp), sp + "landmarks");
+      for (std::size_t m = 0; m < marks.size(); ++m) {
+        const std::string mp = sp + "landmarks[" + std::to_string(m) + "].";
+        LandmarkEstimate e;
+        e.id = in.integer(in.at(marks[m], "id", mp), mp + "id");
+        const Json& mm = in.array(in.at(marks[m], "mean", mp), mp + "mean", 2);
+        e.mean_m = Eigen::Vector2d(in.number(mm[0], mp + "mean[0]"), in.number(mm[1], mp + "mean[1]"));
+        e.cov_m2 = in.matrix(in.at(marks[m], "cov", mp), 2, mp + "cov");
+        e.observations = in.integer(in.at(marks[m], "observations", mp), mp + "observations");
+        snapshot.landmarks.push_back(e);
+      }
+      t.snapshots.push_back(std::move(snapshot));
+    }
+    const Json& first = in.array(in.at(fj, "first_seen_step", p), p + "first_seen_step");
+    for (std::size_t i = 0; i < first.size(); ++i) {
+      t.first_seen_step.push_back(in.integer(first[i], p + "first_seen_step[" + std::to_string(i) + "]"));
+    }
+    r.filters.push_back(std::move(t));
+  }
+  r.snapshot_every = in.integer(in.at(j, "snapshot_every", ""), "snapshot_every");
+  return r;
+}
+
+}  // namespace slamlab

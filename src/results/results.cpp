@@ -1,0 +1,134 @@
+#include "results/results.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <unistd.h>
+
+namespace slamlab {
+
+namespace fs = std::filesystem;
+
+void write_file_atomically(const std::string& path, const std::string& contents) {
+  const fs::path target(path);
+  if (target.has_parent_path()) {
+    std::error_code ec;
+    fs::create_directories(target.parent_path(), ec);
+    if (ec) throw std::runtime_error(target.parent_path().string() + ": " + ec.message());
+  }
+  const fs::path temporary = target.string() + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(temporary.string() + ": cannot open for writing");
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    out.flush();
+    if (!out) throw std::runtime_error(temporary.string() + ": write failed");
+  }
+  std::error_code ec;
+  fs::rename(temporary, target, ec);
+  if (ec) {
+    fs::remove(temporary, ec);
+    throw std::runtime_error(path + ": cannot rename into place");
+  }
+}
+
+std::string format_double(double value) {
+  if (!std::isfinite(value)) return std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
+  char buffer[64];
+  // Shortest round-trip representation; std::to_chars gives the same text everywhere.
+  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  (void)ec;
+  return std::string(buffer, end);
+}
+
+namespace {
+
+nlohmann::json optional_number(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+std::string metrics_json(const RunRecord& record, const std::vector<FilterMetrics>& metrics) {
+  nlohmann::ordered_json j;
+  j["scenario"] = record.scenario_name;
+  j["mode"] = record.mode;
+  j["seed"] = record.seed;
+  j["steps"] = record.step_count();
+  j["dt_s"] = record.dt_s;
+  j["duration_s"] = record.t_s.empty() ? 0.0 : record.t_s.back();
+  nlohmann::ordered_json filters = nlohmann::ordered_json::object();
+  for (const FilterMetrics& m : metrics) {
+    nlohmann::ordered_json f;
+    f["status"] = m.status;
+    if (m.status != "ok") {
+      f["reason"] = m.reason;
+      f["step"] = m.diverged_step;
+    }
+    f["position_rmse_m"] = m.position_rmse_m;
+    f["heading_rmse_rad"] = m.heading_rmse_rad;
+    f["final_position_error_m"] = m.final_position_error_m;
+    f["landmark_rmse_m"] = optional_number(m.landmark_rmse_m);
+    f["landmarks_mapped"] = m.landmarks_mapped;
+    f["anees"] = optional_number(m.anees);
+    f["nees_in_95_band"] = optional_number(m.nees_in_95_band);
+    f["runtime_us_per_step"] = m.runtime_us_per_step;
+    filters[m.name] = f;
+  }
+  j["filters"] = filters;
+  return j.dump(2) + "\n";
+}
+
+std::string landmarks_csv(const std::vector<FilterMetrics>& metrics) {
+  std::string out = "filter,id,true_x,true_y,est_x,est_y,error_m,std_x,std_y,observations\n";
+  for (const FilterMetrics& m : metrics) {
+    for (const LandmarkError& l : m.landmarks) {
+      out += m.name + "," + std::to_string(l.id) + "," + format_double(l.true_x_m) + "," +
+             format_double(l.true_y_m) + ",";
+      if (l.mapped) {
+        out += format_double(l.est_x_m) + "," + format_double(l.est_y_m) + "," +
+               format_double(l.error_m) + "," + format_double(l.std_x_m) + "," +
+               format_double(l.std_y_m);
+      } else {
+        out += ",,,,";
+      }
+      out += "," + std::to_string(l.observations) + "\n";
+    }
+  }
+  return out;
+}
+
+std::string trajectory_csv(const RunRecord& record, const std::vector<FilterMetrics>& metrics) {
+  std::string out =
+      "filter,step,t,true_x,true_y,true_theta,est_x,est_y,est_theta,std_x,std_y,std_theta,nees\n";
+  for (std::size_t f = 0; f < record.filters.size(); ++f) {
+    const FilterTrack& track = record.filters[f];
+    const FilterMetrics* m = f < metrics.size() ? &metrics[f] : nullptr;
+    for (std::size_t k = 0; k < track.mean.size(); ++k) {
+      const Pose2& truth = record.true_pose[k];
+      const Pose2& est = track.mean[k];
+      const Eigen::Matrix3d& P = track.pose_cov[k];
+      out += track.name + "," + std::to_string(k) + "," + format_double(record.t_s[k]);
+      for (int i = 0; i < 3; ++i) out += "," + format_double(truth(i));
+      for (int i = 0; i < 3; ++i) out += "," + format_double(est(i));
+      for (int i = 0; i < 3; ++i) out += "," + format_double(std::sqrt(std::max(0.0, P(i, i))));
+      out += ",";
+      if (m && k < m->nees.size() && !std::isnan(m->nees[k])) out += format_double(m->nees[k]);
+      out += "\n";
+    }
+  }
+  return out;
+}
+
+void write_results(const RunRecord& record, const std::vector<FilterMetrics>& metrics,
+                   const std::string& out_dir) {
+  const fs::path dir(out_dir);
+  write_file_atomically((dir / "metrics.json").string(), metrics_json(record, metrics));
+  write_file_atomically((dir / "landmarks.csv").string(), landmarks_csv(metrics));
+  write_file_atomically((dir / "trajectory.csv").string(), trajectory_csv(record, metrics));
+}
+
+}  // namespace slamlab

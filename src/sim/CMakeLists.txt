@@ -1,0 +1,2 @@
+slamlab_library(sim SOURCES random.cpp controller.cpp simulation.cpp run_filters.cpp slam_workload.cpp
+                PUBLIC_DEPS slamlab::core slamlab::record)

@@ -1,0 +1,36 @@
+#include "sim/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/angles.hpp"
+
+namespace slamlab {
+
+WaypointController::WaypointController(const PathOptions& path, double speed_mps,
+                                       double max_turn_rate_radps)
+    : path_(path), speed_mps_(speed_mps), max_turn_rate_radps_(max_turn_rate_radps) {
+  done_ = path_.waypoints_m.empty() || path_.loops < 1;
+}
+
+std::optional<Control> WaypointController::command(const Pose2& pose, double dt_s) {
+  // Several waypoints may lie within tolerance at once: skip all of them.
+  while (!done_) {
+    const Eigen::Vector2d& target = path_.waypoints_m[static_cast<std::size_t>(index_)];
+    if ((target - pose.head<2>()).norm() > path_.tolerance_m) break;
+    if (++index_ == static_cast<int>(path_.waypoints_m.size())) {
+      index_ = 0;
+      if (++loop_ == path_.loops) done_ = true;
+    }
+  }
+  if (done_) return std::nullopt;
+  const Eigen::Vector2d to_target =
+      path_.waypoints_m[static_cast<std::size_t>(index_)] - pose.head<2>();
+  const double heading_error_rad =
+      angle_diff(std::atan2(to_target.y(), to_target.x()), pose(2));
+  const double omega = std::clamp(heading_error_rad / dt_s, -max_turn_rate_radps_,
+                                  max_turn_rate_radps_);
+  return Control{speed_mps_, omega};
+}
+
+}  // namespace slamlab

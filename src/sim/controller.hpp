@@ -1,0 +1,34 @@
+#pragma once
+
+#include <optional>
+
+#include "core/types.hpp"
+#include "sim/simulation.hpp"
+
+namespace slamlab {
+
+// The seed's waypoint follower: constant forward speed, steering toward the current
+// waypoint with the angular speed that would face it within one period, limited to
+// max_turn_rate. A waypoint within tolerance is reached and the next one becomes current;
+// after the last, the list starts again until it has been driven `loops` times.
+class WaypointController {
+ public:
+  WaypointController(const PathOptions& path, double speed_mps, double max_turn_rate_radps);
+
+  // The command for the next period from the given pose; empty once the path is done.
+  std::optional<Control> command(const Pose2& pose, double dt_s);
+
+  bool done() const { return done_; }
+  int current_waypoint() const { return index_; }
+  int completed_loops() const { return loop_; }
+
+ private:
+  PathOptions path_;
+  double speed_mps_;
+  double max_turn_rate_radps_;
+  int index_ = 0;
+  int loop_ = 0;
+  bool done_ = false;
+};
+
+}  // namespace slamlab

@@ -1,0 +1,68 @@
+#include "sim/slam_workload.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "core/angles.hpp"
+#include "core/ekf.hpp"
+#include "core/motion_model.hpp"
+#include "core/range_bearing.hpp"
+#include "core/ukf.hpp"
+
+namespace slamlab {
+
+SlamWorkload::SlamWorkload(int landmarks, int visible, std::uint64_t seed)
+    : visible_(visible), noise_(seed, 99) {
+  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(landmarks))));
+  for (int i = 0; i < landmarks; ++i) {
+    // A grid 1 m apart centred on the origin, shifted so no landmark sits on the robot.
+    landmarks_.push_back(Landmark{i + 1, (i % side - 0.5 * side) + 0.37,
+                                  (i / side - 0.5 * side) + 0.41, 0});
+  }
+  setup_.problem = Problem::kSlam;
+  setup_.initial_cov = Eigen::Vector3d(1e-4, 1e-4, 1e-4).asDiagonal();
+  setup_.noise.control_cov = Eigen::Vector2d(0.01 * 0.01, 0.02 * 0.02).asDiagonal();
+  setup_.noise.process_cov = Eigen::Vector3d(1e-6, 1e-6, 1e-6).asDiagonal();
+  setup_.noise.sensor_cov = Eigen::Vector2d(0.02 * 0.02, 0.01 * 0.01).asDiagonal();
+}
+
+Observations SlamWorkload::sight(const std::vector<int>& indices) {
+  Observations scan;
+  for (int i : indices) {
+    const Landmark& l = landmarks_[static_cast<std::size_t>(i)];
+    const Eigen::Vector2d z = observe_landmark(pose_, Eigen::Vector2d(l.x_m, l.y_m));
+    scan.push_back(Observation{l.id, z(0) + 0.02 * noise_.normal(),
+                               wrap_angle(z(1) + 0.01 * noise_.normal()), 0});
+  }
+  return scan;
+}
+
+std::unique_ptr<GaussianFilter> SlamWorkload::make_mapped_filter(const std::string& name) const {
+  std::unique_ptr<GaussianFilter> filter;
+  if (name == "ekf") filter = std::make_unique<ExtendedKalmanFilter>(setup_);
+  else if (name == "ukf") filter = std::make_unique<UnscentedKalmanFilter>(setup_);
+  else throw std::invalid_argument("unknown filter '" + name + "'");
+  filter->reserve_landmarks(static_cast<int>(landmarks_.size()));
+  // Map everything from the start pose: one scan that sees the whole map.
+  SlamWorkload copy = *this;
+  std::vector<int> all(landmarks_.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  if (Status s = filter->update(copy.sight(all)); !s) {
+    throw std::runtime_error("workload: mapping failed: " + s.reason());
+  }
+  return filter;
+}
+
+SlamWorkload::Step SlamWorkload::next_step() {
+  Step step;
+  step.command = Control{0.2, 0.1};
+  pose_ = motion_step(pose_, step.command, dt_s());
+  std::vector<int> ids;
+  const int n = static_cast<int>(landmarks_.size());
+  for (int i = 0; i < visible_; ++i) ids.push_back((next_id_ + i) % n);
+  next_id_ = (next_id_ + visible_) % n;
+  step.scan = sight(ids);
+  return step;
+}
+
+}  // namespace slamlab

@@ -1,0 +1,253 @@
+// Bad scenario files through the real executable: exit status 2, one message on stderr that
+// names the file, the JSON path, what was expected and what was found, and nothing written
+// to the output folder (the contract in shared/spec/scenario.md, "Bad input").
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// A valid scenario; each case replaces one piece of it.
+const std::string kGood = R"({
+  "mode": "slam",
+  "filters": ["ekf", "ukf"],
+  "dt": 0.1,
+  "landmarks": [[0.5, 0.5]],
+  "robot": {"speed": 0.1, "max_turn_rate": 1.0, "control_noise_std": [0.01, 0.01]},
+  "sensor": {"max_range": 0.5, "noise_std": [0.01, 0.02]},
+  "path": {"waypoints": [[0.3, 0]]}
+})";
+
+std::string replaced(const std::string& from, const std::string& to) {
+  const std::size_t at = kGood.find(from);
+  if (at == std::string::npos) {
+    ADD_FAILURE() << "test bug: '" << from << "' not in the good scenario";
+    return kGood;
+  }
+  std::string text = kGood;
+  text.replace(at, from.size(), to);
+  return text;
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+struct Result {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+// Runs the executable with stdout and stderr captured in files beside the scenario.
+Result run_slamlab(const std::vector<std::string>& args, const fs::path& scratch) {
+  std::string command = "'" SLAMLAB_EXE "'";
+  for (const std::string& arg : args) command += " '" + arg + "'";
+  const fs::path out = scratch / "stdout.txt", err = scratch / "stderr.txt";
+  command += " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
+  const int raw = std::system(command.c_str());
+  Result result;
+  result.status = (raw != -1 && WIFEXITED(raw)) ? WEXITSTATUS(raw) : -1;
+  result.out = read_file(out);
+  result.err = read_file(err);
+  return result;
+}
+
+// Each test gets its own folder, removed afterwards; the scratch files of a run live in it,
+// apart from the --out folder under test.
+class CliBadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
+    std::replace(name.begin(), name.end(), '/', '_');
+    dir_ = fs::temp_directory_path() / ("slamlab_cli_" + std::to_string(::getpid()) + "_" + name);
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "scratch");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path write(const std::string& file_name, const std::string& text) const {
+    const fs::path path = dir_ / file_name;
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+
+  fs::path dir_;
+};
+
+// Exactly one non-empty line: text ending in the only newline.
+::testing::AssertionResult is_one_line(const std::string& text) {
+  if (text.empty()) return ::testing::AssertionFailure() << "stderr is empty";
+  const std::size_t newline = text.find('\n');
+  if (newline == 0) return ::testing::AssertionFailure() << "stderr starts with an empty line";
+  if (newline != std::string::npos && newline + 1 != text.size()) {
+    return ::testing::AssertionFailure() << "stderr has more than one line:\n" << text;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+struct BadFile {
+  std::string label;
+  std::string text;
+  // Pieces the one message must contain, in this order: the JSON path and what was expected
+  // and found (the file name is checked separately).
+  std::vector<std::string> pieces;
+};
+
+void PrintTo(const BadFile& c, std::ostream* os) { *os << c.label; }
+
+std::vector<BadFile> bad_files() {
+  return {
+      {"InvalidJson",
+       replaced(R"("dt": 0.1,)", R"("dt": 0.1,,)"),
+       {"not valid JSON at line 4, column 13"}},
+      {"MissingRequiredKey",
+       replaced(R"("speed": 0.1, )", ""),
+       {"robot.speed", "required key is missing", "expected a number > 0"}},
+      {"WrongType",
+       replaced(R"("speed": 0.1)", R"("speed": "slow")"),
+       {"robot.speed", "expected a number > 0", "found", "\"slow\""}},
+      {"WrongShape",
+       replaced(R"("control_noise_std": [0.01, 0.01])", R"("control_noise_std": [0.01])"),
+       {"robot.control_noise_std", "expected [sv, somega]", "found [0.01]"}},
+      {"NegativeStd",
+       replaced(R"("control_noise_std": [0.01, 0.01])", R"("control_noise_std": [0.01, -0.1])"),
+       {"robot.control_noise_std[1]", "expected a number >= 0", "found -0.1"}},
+      {"ZeroDt",
+       replaced(R"("dt": 0.1)", R"("dt": 0)"),
+       {"dt:", "expected a number > 0", "found 0"}},
+      {"MaxRangeZero",
+       replaced(R"("max_range": 0.5)", R"("max_range": 0)"),
+       {"sensor.max_range", "expected a number > 0", "found 0"}},
+      {"MaxRangeNegative",
+       replaced(R"("max_range": 0.5)", R"("max_range": -1)"),
+       {"sensor.max_range", "expected a number > 0", "found -1"}},
+      {"WaypointCoordinateWrongType",
+       replaced(R"("waypoints": [[0.3, 0]])", R"("waypoints": [[0.3, 0], [1, "a"]])"),
+       {"path.waypoints[1][1]", "expected a number", "found", "\"a\""}},
+      {"CovNotSymmetric",
+       replaced(R"("speed": 0.1)",
+                R"("pose_cov": [[1, 0, 0], [0, 1, 0.2], [0, 0.3, 1]], "speed": 0.1)"),
+       {"robot.pose_cov[2][1]", "expected a symmetric matrix", "found 0.3"}},
+      {"CovIndefinite",
+       replaced(R"("noise_std": [0.01, 0.02])", R"("noise_cov": [[0.01, 0.1], [0.1, 0.01]])"),
+       {"sensor.noise_cov", "expected a positive semi-definite matrix", "found"}},
+      {"UnknownFilter",
+       replaced(R"(["ekf", "ukf"])", R"(["ekf", "kalman"])"),
+       {"filters[1]", "expected", "\"ekf\"", "found", "\"kalman\""}},
+      {"UnknownMode",
+       replaced(R"("mode": "slam")", R"("mode": "mapping")"),
+       {"mode:", "expected", "\"localization\" or \"slam\"", "found", "\"mapping\""}},
+      {"UnknownKeyWithTypo",
+       replaced(R"("max_range")", R"("max_rnage")"),
+       {"sensor.max_rnage", "expected", "found unknown key", "did you mean 'max_range'?"}},
+      {"UnknownTopLevelKey",
+       replaced(R"("dt": 0.1,)", R"("dt": 0.1, "colour": "red",)"),
+       {"colour", "expected", "found unknown key"}},
+      {"BothStdAndCov",
+       replaced(R"("noise_std": [0.01, 0.02])",
+                R"("noise_std": [0.01, 0.02], "noise_cov": [[1e-4, 0], [0, 4e-4]])"),
+       {"sensor.noise_cov", "expected", "sensor.noise_std", "found both"}},
+  };
+}
+
+class CliBadFile : public CliBadInput, public ::testing::WithParamInterface<BadFile> {
+ protected:
+  // The message names the file and holds every piece, in order.
+  void expect_message(const std::string& err, const fs::path& file) const {
+    EXPECT_TRUE(is_one_line(err));
+    EXPECT_NE(err.find(file.string()), std::string::npos) << "file not named: " << err;
+    std::size_t at = 0;
+    for (const std::string& piece : GetParam().pieces) {
+      const std::size_t found = err.find(piece, at);
+      EXPECT_NE(found, std::string::npos)
+          << "'" << piece << "' missing or out of order in: " << err;
+      if (found != std::string::npos) at = found + piece.size();
+    }
+  }
+};
+
+TEST_P(CliBadFile, ValidateRefusesWithExitStatus2AndOneMessage) {
+  const fs::path file = write("bad.json", GetParam().text);
+  const Result r = run_slamlab({"validate", file.string()}, dir_ / "scratch");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(r.out, "") << "a refused file must not be reported on stdout";
+  expect_message(r.err, file);
+}
+
+TEST_P(CliBadFile, RunRefusesAndWritesNothing) {
+  const fs::path file = write("bad.json", GetParam().text);
+  const fs::path out = dir_ / "out";
+  const Result r =
+      run_slamlab({"run", file.string(), "--out", out.string(), "--no-frames"}, dir_ / "scratch");
+  EXPECT_EQ(r.status, 2) << r.err;
+  expect_message(r.err, file);
+  EXPECT_TRUE(!fs::exists(out) || fs::is_empty(out)) << "something was written to " << out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Contract, CliBadFile, ::testing::ValuesIn(bad_files()),
+                         [](const ::testing::TestParamInfo<BadFile>& param_info) {
+                           return param_info.param.label;
+                         });
+
+TEST_F(CliBadInput, RunLeavesAnExistingOutputFolderUntouched) {
+  const fs::path file = write("bad.json", replaced(R"("dt": 0.1)", R"("dt": -0.1)"));
+  const fs::path out = dir_ / "out";
+  fs::create_directories(out);
+  std::ofstream(out / "keep.txt") << "earlier results";
+  const Result r =
+      run_slamlab({"run", file.string(), "--out", out.string(), "--no-frames"}, dir_ / "scratch");
+  EXPECT_EQ(r.status, 2) << r.err;
+  std::vector<std::string> names;
+  for (const auto& entry : fs::recursive_directory_iterator(out)) {
+    names.push_back(fs::relative(entry.path(), out).string());
+  }
+  EXPECT_EQ(names, std::vector<std::string>{"keep.txt"});
+  EXPECT_EQ(read_file(out / "keep.txt"), "earlier results");
+}
+
+TEST_F(CliBadInput, MissingFileIsBadInput) {
+  const fs::path file = dir_ / "does-not-exist.json";
+  const Result r = run_slamlab({"validate", file.string()}, dir_ / "scratch");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(is_one_line(r.err));
+  EXPECT_NE(r.err.find(file.string()), std::string::npos) << r.err;
+}
+
+// The counterpart: the same template unchanged is accepted, so the refusals above are due to
+// the one change each case makes.
+TEST_F(CliBadInput, ValidateAcceptsTheGoodTemplate) {
+  const fs::path file = write("good.json", kGood);
+  const Result r = run_slamlab({"validate", file.string()}, dir_ / "scratch");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out.rfind(file.string() + ": ok", 0), 0u) << r.out;
+}
+
+TEST_F(CliBadInput, ValidateAcceptsEveryShippedScenario) {
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(SLAMLAB_SOURCE_DIR) / "scenarios")) {
+    if (entry.path().extension() != ".json") continue;
+    ++count;
+    SCOPED_TRACE(entry.path().string());
+    const Result r = run_slamlab({"validate", entry.path().string()}, dir_ / "scratch");
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.out.rfind(entry.path().string() + ": ok", 0), 0u) << r.out;
+  }
+  EXPECT_GE(count, 3);
+}
+
+}  // namespace

@@ -1,0 +1,170 @@
+#pragma once
+
+// A synthetic run record and its metrics for renderer tests and the benchmark: a robot
+// drives a rectangle of waypoints among landmarks; the "estimates" are the truth plus
+// smooth, deterministic offsets (no random numbers, so pictures are stable everywhere).
+
+#include <Eigen/LU>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "metrics/metrics.hpp"
+#include "record/run_record.hpp"
+
+namespace slamlab::fake {
+
+struct FakeRunOptions {
+  int steps = 400;
+  std::string mode = "slam";
+  std::vector<std::string> filters = {"ekf", "ukf"};
+  double sensor_range_m = 4.0;
+};
+
+inline RunRecord fake_run(const FakeRunOptions& o = {}) {
+  RunRecord r;
+  r.scenario_name = "fake-square";
+  r.description = "A synthetic square drive among eight landmarks, for renderer tests.";
+  r.mode = o.mode;
+  r.seed = 7;
+  r.dt_s = 0.1;
+  r.sensor_max_range_m = o.sensor_range_m;
+  r.command_line = "slamlab run scenarios/fake-square.json --out out/fake";
+  r.parameters = {{"landmarks", "8"}, {"initial pose", "[0, 0, 0]"}, {"R", "diag(0.01, 0.01, 0.005)^2"},
+                  {"Q", "diag(0.05 m, 0.01 rad)^2"}, {"M", "diag(0.02, 0.01)^2"}, {"Sigma_0", "0"},
+                  {"path", "4 waypoints, 1 loop"}, {"duration", "40 s"}, {"problem type", o.mode},
+                  {"estimators", "ekf, ukf"}};
+  const double lm[8][2] = {{-1, -1}, {3, -1.5}, {7, -1}, {8.5, 3}, {7, 7}, {3, 7.5}, {-1, 7}, {-1.5, 3}};
+  for (int i = 0; i < 8; ++i) r.true_landmarks.push_back({i + 1, lm[i][0], lm[i][1], 0});
+  r.waypoints_m = {{0, 0}, {6, 0}, {6, 6}, {0, 6}, {0, 0}};
+  // Truth: walk the square at constant speed, perimeter 24 m.
+  for (int k = 0; k < o.steps; ++k) {
+    const double s = 24.0 * k / (o.steps - 1);
+    const int side = std::min(3, static_cast<int>(s / 6.0));
+    const double u = s - 6.0 * side;
+    const Eigen::Vector2d a = r.waypoints_m[static_cast<std::size_t>(side)];
+    const Eigen::Vector2d b = r.waypoints_m[static_cast<std::size_t>(side + 1)];
+    const Eigen::Vector2d p = a + (b - a) * (u / 6.0);
+    const double heading = std::atan2((b - a).y(), (b - a).x());
+    r.t_s.push_back(r.dt_s * k);
+    r.true_pose.push_back(Pose2(p.x(), p.y(), heading));
+    r.command.push_back({0.6, 0.0});
+    Observations scan;
+    for (const Landmark& l : r.true_landmarks) {
+      const Eigen::Vector2d d(l.x_m - p.x(), l.y_m - p.y());
+      if (d.norm() <= o.sensor_range_m) {
+        scan.push_back({l.id, d.norm(), std::remainder(std::atan2(d.y(), d.x()) - heading, 2 * M_PI), 0});
+      }
+    }
+    r.scan.push_back(scan);
+  }
+  for (std::size_t f = 0; f < o.filters.size(); ++f) {
+    FilterTrack t;
+    t.name = o.filters[f];
+    const double amp = 0.08 * (1.0 + static_cast<double>(f));
+    std::vector<int> first_seen(8, -1);
+    for (int k = 0; k < o.steps; ++k) {
+      const Pose2& x = r.true_pose[static_cast<std::size_t>(k)];
+      const double ph = 0.05 * k + static_cast<double>(f);
+      t.mean.push_back(x + Pose2(amp * std::sin(ph), amp * std::cos(0.7 * ph), 0.02 * std::sin(ph)));
+      const double sx = 0.03 + 0.05 * (1 + std::sin(0.01 * k)), sy = 0.03 + 0.04 * (1 + std::cos(0.013 * k));
+      Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+      P(0, 0) = sx * sx;
+      P(1, 1) = sy * sy;
+      P(0, 1) = P(1, 0) = 0.3 * sx * sy;
+      P(2, 2) = 0.01 * 0.01;
+      t.pose_cov.push_back(P);
+      for (const Observation& z : r.scan[static_cast<std::size_t>(k)]) {
+        if (first_seen[static_cast<std::size_t>(z.landmark_id - 1)] < 0) first_seen[static_cast<std::size_t>(z.landmark_id - 1)] = k;
+      }
+      if (o.mode == "slam" && (k % 10 == 0 || k == o.steps - 1)) {
+        LandmarkSnapshot snap;
+        snap.step = k;
+        for (int i = 0; i < 8; ++i) {
+          if (first_seen[static_cast<std::size_t>(i)] < 0) continue;
+          LandmarkEstimate e;
+          e.id = i + 1;
+          const double shrink = 1.0 / std::sqrt(1.0 + 0.05 * (k - first_seen[static_cast<std::size_t>(i)]));
+          e.mean_m = Eigen::Vector2d(lm[i][0], lm[i][1]) + Eigen::Vector2d(0.1, -0.05 * (1.0 + static_cast<double>(f))) * shrink;
+          e.cov_m2 = Eigen::Matrix2d::Identity() * 0.04 * shrink * shrink;
+          e.cov_m2(0, 1) = e.cov_m2(1, 0) = 0.01 * shrink * shrink;
+          e.observations = 1 + (k - first_seen[static_cast<std::size_t>(i)]) / 2;
+          snap.landmarks.push_back(e);
+        }
+        t.snapshots.push_back(snap);
+      }
+    }
+    if (o.mode == "slam") {
+      for (const LandmarkEstimate& e : t.snapshots.back().landmarks) t.first_seen_step.push_back(first_seen[static_cast<std::size_t>(e.id - 1)]);
+    }
+    t.runtime_us_per_step = 3.5 + static_cast<double>(f);
+    r.filters.push_back(t);
+  }
+  return r;
+}
+
+// Metrics with the shape compute_metrics gives, filled from the fake record by hand.
+inline std::vector<FilterMetrics> fake_metrics(const RunRecord& r) {
+  std::vector<FilterMetrics> all;
+  for (const FilterTrack& t : r.filters) {
+    FilterMetrics m;
+    m.name = t.name;
+    m.status = t.status;
+    m.reason = t.reason;
+    m.diverged_step = t.diverged_step;
+    double se = 0, sh = 0;
+    for (std::size_t k = 0; k < t.mean.size(); ++k) {
+      const Eigen::Vector3d e = t.mean[k] - r.true_pose[k];
+      se += e.head<2>().squaredNorm();
+      sh += e.z() * e.z();
+      m.nees.push_back(k % 97 == 5 ? std::numeric_limits<double>::quiet_NaN()
+                                   : e.dot(t.pose_cov[k].inverse() * e));
+    }
+    const double n = static_cast<double>(t.mean.size());
+    m.position_rmse_m = std::sqrt(se / n);
+    m.heading_rmse_rad = std::sqrt(sh / n);
+    m.final_position_error_m = (t.mean.back() - r.true_pose.back()).head<2>().norm();
+    double sum = 0, in = 0, defined = 0;
+    for (double v : m.nees) {
+      if (std::isnan(v)) continue;
+      sum += v;
+      defined += 1;
+      in += (v >= 0.2158 && v <= 9.3484) ? 1 : 0;
+    }
+    m.anees = sum / defined;
+    m.nees_in_95_band = in / defined;
+    m.runtime_us_per_step = t.runtime_us_per_step;
+    double sl = 0;
+    for (const Landmark& l : r.true_landmarks) {
+      LandmarkError le;
+      le.id = l.id;
+      le.true_x_m = l.x_m;
+      le.true_y_m = l.y_m;
+      le.observations = 0;
+      for (const Observations& scan : r.scan)
+        for (const Observation& z : scan) le.observations += z.landmark_id == l.id ? 1 : 0;
+      if (r.mode == "slam" && !t.snapshots.empty()) {
+        const auto& final_map = t.snapshots.back().landmarks;
+        for (std::size_t i = 0; i < final_map.size(); ++i) {
+          if (final_map[i].id != l.id) continue;
+          le.mapped = true;
+          le.est_x_m = final_map[i].mean_m.x();
+          le.est_y_m = final_map[i].mean_m.y();
+          le.error_m = std::hypot(le.est_x_m - l.x_m, le.est_y_m - l.y_m);
+          le.std_x_m = std::sqrt(final_map[i].cov_m2(0, 0));
+          le.std_y_m = std::sqrt(final_map[i].cov_m2(1, 1));
+          le.first_seen_step = t.first_seen_step[i];
+          sl += le.error_m * le.error_m;
+          ++m.landmarks_mapped;
+        }
+      }
+      m.landmarks.push_back(le);
+    }
+    if (m.landmarks_mapped > 0) m.landmark_rmse_m = std::sqrt(sl / m.landmarks_mapped);
+    all.push_back(m);
+  }
+  return all;
+}
+
+}  // namespace slamlab::fake

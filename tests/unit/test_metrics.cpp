@@ -1,0 +1,160 @@
+// Metrics: chi-square quantiles against published values, the N-run band, pose NEES by hand
+// (with the heading error wrapped), per-run scores and the Monte-Carlo summary.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "core/angles.hpp"
+#include "metrics/chi_square.hpp"
+#include "metrics/metrics.hpp"
+#include "metrics/montecarlo.hpp"
+#include "record/run_record.hpp"
+
+namespace slamlab {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+TEST(ChiSquare, QuantilesMatchPublishedValues) {
+  // MATLAB chi2inv / R qchisq, 7 significant digits.
+  EXPECT_NEAR(chi_square_quantile(0.975, 3), 9.348404, 1e-6);
+  EXPECT_NEAR(chi_square_quantile(0.025, 3), 0.2157953, 1e-7);
+  EXPECT_NEAR(chi_square_quantile(0.95, 2), 5.991465, 1e-6);
+  EXPECT_NEAR(chi_square_quantile(0.5, 1), 0.4549364, 1e-7);
+  EXPECT_NEAR(chi_square_quantile(0.99, 10), 23.20925, 1e-5);
+  EXPECT_NEAR(chi_square_quantile(0.025, 150), 117.9846, 1e-4);
+  EXPECT_NEAR(chi_square_quantile(0.975, 150), 185.8004, 1e-4);
+}
+
+TEST(ChiSquare, CdfHasTheClosedFormForTwoDof) {
+  for (double x : {0.1, 1.0, 2.0, 5.0, 20.0}) {
+    EXPECT_NEAR(chi_square_cdf(x, 2), 1.0 - std::exp(-x / 2), 1e-14) << x;
+    EXPECT_NEAR(regularized_gamma_p(1.0, x), 1.0 - std::exp(-x), 1e-14) << x;
+  }
+  EXPECT_EQ(chi_square_cdf(0.0, 3), 0.0);
+  EXPECT_NEAR(chi_square_cdf(chi_square_quantile(0.3, 7), 7), 0.3, 1e-12);
+}
+
+TEST(ChiSquare, QuantileRefusesProbabilitiesOutsideZeroOne) {
+  EXPECT_THROW(chi_square_quantile(0.0, 3), std::domain_error);
+  EXPECT_THROW(chi_square_quantile(1.0, 3), std::domain_error);
+  EXPECT_THROW(chi_square_quantile(0.5, 0), std::domain_error);
+}
+
+TEST(ChiSquare, BandOfFiftyRunsOfAThreeDofNees) {
+  // [chi2inv(0.025, 150), chi2inv(0.975, 150)] / 50.
+  const ChiSquareBand band = chi_square_band(3, 50);
+  EXPECT_NEAR(band.lower, 117.9846 / 50, 1e-5);
+  EXPECT_NEAR(band.upper, 185.8004 / 50, 1e-5);
+  EXPECT_TRUE(band.contains(3.0));
+  EXPECT_FALSE(band.contains(2.3));
+  EXPECT_FALSE(band.contains(3.8));
+  const ChiSquareBand one = chi_square_band(3);
+  EXPECT_NEAR(one.lower, 0.2157953, 1e-7);
+  EXPECT_NEAR(one.upper, 9.348404, 1e-6);
+}
+
+TEST(PoseNees, ByHandWithTheHeadingErrorWrapped) {
+  // Truth just below pi, estimate just above -pi: the heading error is -0.1, not 2 pi - 0.1.
+  const Pose2 truth(1.0, 2.0, kPi - 0.05);
+  const Pose2 mean(1.1, 1.9, -kPi + 0.05);
+  const Eigen::Matrix3d diag = Eigen::Vector3d(0.01, 0.04, 0.01).asDiagonal();
+  const std::optional<double> nees = pose_nees(truth, mean, diag);
+  ASSERT_TRUE(nees.has_value());
+  EXPECT_NEAR(*nees, 0.01 / 0.01 + 0.01 / 0.04 + 0.01 / 0.01, 1e-12);  // 2.25
+
+  // With correlations: e^T P^-1 e for e = (-0.1, 0.1, -0.1), P^-1 written out for
+  // P = [[2, 1, 0], [1, 2, 0], [0, 0, 4]] * 0.01: the xy block inverts to [[2, -1], [-1, 2]] / 3.
+  Eigen::Matrix3d P;
+  P << 2, 1, 0, 1, 2, 0, 0, 0, 4;
+  P *= 0.01;
+  const double a = -0.1, b = 0.1;
+  const double xy = (2 * a * a - 2 * a * b + 2 * b * b) / 3 / 0.01;  // = 2
+  const double th = 0.01 / 0.04;
+  EXPECT_NEAR(*pose_nees(truth, mean, P), xy + th, 1e-12);
+}
+
+TEST(PoseNees, UndefinedForASingularCovariance) {
+  EXPECT_FALSE(pose_nees(Pose2::Zero(), Pose2::Zero(), Eigen::Matrix3d::Zero()).has_value());
+  EXPECT_FALSE(pose_nees(Pose2::Zero(), Pose2(0.1, 0, 0),
+                         Eigen::Vector3d(1.0, 1.0, 0.0).asDiagonal().toDenseMatrix())
+                   .has_value());
+}
+
+RunRecord two_step_record() {
+  RunRecord r;
+  r.has_truth = true;
+  r.t_s = {0.0, 0.1};
+  r.true_pose = {Pose2(0, 0, kPi - 0.01), Pose2(1, 0, kPi - 0.01)};
+  r.command = {Control{}, Control{}};
+  r.scan = {Observations{Observation{1, 1.0, 0.0, 0}},
+            Observations{Observation{1, 1.0, 0.0, 0}, Observation{2, 1.0, 0.0, 0}}};
+  r.true_landmarks = {Landmark{1, 1.0, 1.0, 0}, Landmark{2, 3.0, 0.0, 0}, Landmark{3, 9, 9, 0}};
+  return r;
+}
+
+TEST(ComputeMetrics, ScoresATrackByHand) {
+  const RunRecord r = two_step_record();
+  FilterTrack t;
+  t.name = "ekf";
+  t.mean = {Pose2(0.3, 0.4, -kPi + 0.01), Pose2(1.0, 0.0, kPi - 0.01)};
+  t.pose_cov = {Eigen::Matrix3d::Identity() * 0.25, Eigen::Matrix3d::Zero()};
+  LandmarkEstimate l1{1, Eigen::Vector2d(1.0, 1.1), Eigen::Matrix2d::Identity() * 4e-4, 2};
+  LandmarkEstimate l2{2, Eigen::Vector2d(3.3, 0.4), Eigen::Matrix2d::Identity() * 1e-2, 1};
+  t.snapshots = {LandmarkSnapshot{1, {l1, l2}}};
+  const FilterMetrics m = compute_metrics(r, t);
+  EXPECT_NEAR(m.position_rmse_m, std::sqrt(0.25 / 2), 1e-15);       // errors 0.5 and 0
+  EXPECT_NEAR(m.heading_rmse_rad, std::sqrt(0.02 * 0.02 / 2), 1e-14);  // wrapped: 0.02, 0
+  EXPECT_NEAR(m.final_position_error_m, 0.0, 1e-15);
+  ASSERT_TRUE(m.anees.has_value());  // step 1 has no NEES (zero covariance)
+  EXPECT_NEAR(*m.anees, (0.09 + 0.16 + 0.0004) / 0.25, 1e-12);
+  EXPECT_TRUE(std::isnan(m.nees[1]));
+  EXPECT_EQ(m.landmarks_mapped, 2);
+  ASSERT_TRUE(m.landmark_rmse_m.has_value());
+  EXPECT_NEAR(*m.landmark_rmse_m, std::sqrt((0.01 + 0.25) / 2), 1e-12);
+  ASSERT_EQ(m.landmarks.size(), 3u);
+  EXPECT_EQ(m.landmarks[0].observations, 2);
+  EXPECT_EQ(m.landmarks[1].first_seen_step, 1);
+  EXPECT_NEAR(m.landmarks[0].std_x_m, 0.02, 1e-15);
+  EXPECT_FALSE(m.landmarks[2].mapped);
+  EXPECT_EQ(m.landmarks[2].first_seen_step, -1);
+}
+
+FilterMetrics fake_metrics(const std::string& name, std::vector<double> nees,
+                           std::string status = "ok") {
+  FilterMetrics m;
+  m.name = name;
+  m.status = std::move(status);
+  m.nees = std::move(nees);
+  m.position_rmse_m = 0.1;
+  return m;
+}
+
+TEST(MonteCarlo, AveragesOverRunsAndStepsAndSkipsDivergedRuns) {
+  const std::vector<std::vector<FilterMetrics>> runs{
+      {fake_metrics("ekf", {kNaN, 2.0, 4.0}), fake_metrics("ukf", {1.0, 1.0})},
+      {fake_metrics("ekf", {kNaN, 4.0, 2.0}), fake_metrics("ukf", {100.0}, "diverged")},
+      {fake_metrics("ekf", {kNaN, 3.0}), fake_metrics("ukf", {5.0, 3.0})}};
+  const std::vector<MonteCarloFilterSummary> s = summarize_monte_carlo(runs);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[0].name, "ekf");
+  EXPECT_EQ(s[0].runs, 3);
+  EXPECT_EQ(s[0].diverged, 0);
+  EXPECT_NEAR(*s[0].anees, 15.0 / 5, 1e-15);
+  EXPECT_TRUE(std::isnan(s[0].nees_by_step[0]));
+  EXPECT_NEAR(s[0].nees_by_step[1], 3.0, 1e-15);
+  EXPECT_EQ(s[0].runs_by_step, (std::vector<int>{0, 3, 2}));
+  // Judged: step 1 only (all three runs); 3.0 is inside the 3-run band.
+  ASSERT_TRUE(s[0].steps_in_band.has_value());
+  EXPECT_EQ(*s[0].steps_in_band, 1.0);
+
+  EXPECT_EQ(s[1].diverged, 1);
+  EXPECT_NEAR(*s[1].anees, 10.0 / 4, 1e-15);  // the diverged run's 100 is left out
+  EXPECT_DOUBLE_EQ(s[1].band.upper, chi_square_band(3, 2).upper);
+  EXPECT_NEAR(s[1].position_rmse_m.mean, 0.1, 1e-15);
+}
+
+}  // namespace
+}  // namespace slamlab
