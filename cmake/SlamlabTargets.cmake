@@ -29,7 +29,10 @@ function(slamlab_library short_name)
   if(NOT EXISTS ${include_dir}/${folder})
     file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${include_dir}/${folder} SYMBOLIC)
   endif()
+  # Installed, users write <slamlab/core/estimator.hpp>; the headers' own "core/..."
+  # includes resolve through include/slamlab.
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${include_dir}>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/slamlab>)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   slamlab_target_defaults(${target})

@@ -23,6 +23,10 @@ class Context {
   // alive by the caller while current) as the frame's destination.
   bool make_current(unsigned char* bgra, int width_px, int height_px, std::string* error);
 
+  // Whether make_current(bgra, ...) is in effect on this thread (so it can be skipped: with
+  // OSMesa, making current again rebinds the buffer, which costs a frame's worth of work).
+  bool is_current(const unsigned char* bgra) const;
+
   // Resolves the multisampled framebuffer `multisample_fbo` (the size given to
   // make_current) into the BGRA buffer; when it returns, the buffer holds the frame.
   bool resolve(unsigned multisample_fbo, std::string* error);

@@ -115,6 +115,10 @@ bool Context::make_current(unsigned char* bgra, int width_px, int height_px, std
   return true;
 }
 
+bool Context::is_current(const unsigned char* bgra) const {
+  return eglGetCurrentContext() == impl_->context && impl_->bgra == bgra;
+}
+
 bool Context::resolve(unsigned multisample_fbo, std::string* error) {
   Impl& s = *impl_;
   if (!s.resolve_fbo || s.resolve_width_px != s.width_px || s.resolve_height_px != s.height_px) {

@@ -11,6 +11,7 @@ namespace slamlab::render::gl {
 struct Context::Impl {
   OSMesaContext context = nullptr;
   int width_px = 0, height_px = 0;
+  const unsigned char* bgra = nullptr;
   ~Impl() {
     if (context) OSMesaDestroyContext(context);
   }
@@ -44,7 +45,12 @@ bool Context::make_current(unsigned char* bgra, int width_px, int height_px, std
   OSMesaPixelStore(OSMESA_Y_UP, 0);
   impl_->width_px = width_px;
   impl_->height_px = height_px;
+  impl_->bgra = bgra;
   return true;
+}
+
+bool Context::is_current(const unsigned char* bgra) const {
+  return OSMesaGetCurrentContext() == impl_->context && impl_->bgra == bgra;
 }
 
 bool Context::resolve(unsigned multisample_fbo, std::string* error) {

@@ -242,12 +242,14 @@ void robot(Geometry& g, const Pose2& pose, const View3dSizes& s, const Rgba& bod
       Eigen::Vector3d(length / 2, thick / 2, 0.25 * thick), pose.z(), marker);
 }
 
-Geometry build(const Scene3d& scene3d, const View3dSettings& settings) {
+// Fills g (its vectors keep their capacity from frame to frame: no allocation, no page
+// faults in the steady state).
+void build(const Scene3d& scene3d, const View3dSettings& settings, Geometry& g) {
   const Scene& scene = scene3d.scene;
   const View3dSizes s = view3d_sizes(scene);
   const FloorBox f = floor_box(scene, s);
   const double lw = s.line_width_m;
-  Geometry g;
+  for (Mesh* m : {&g.floor, &g.markings, &g.solids, &g.translucent}) m->vertices.clear();
 
   // Floor and grid.
   g.floor.flat_quad({f.x0, f.y0, 0}, {f.x1, f.y0, 0}, {f.x1, f.y1, 0}, {f.x0, f.y1, 0}, colours::kBackground);
@@ -334,7 +336,6 @@ Geometry build(const Scene3d& scene3d, const View3dSettings& settings) {
     if (scene.estimates[i].trajectory_m.empty() || !pose_ellipsoid(scene3d, settings, i, &centre, &axes)) continue;
     ellipsoid(g.translucent, centre, axes, with_alpha(scene.estimates[i].colour, 0.32), 28);
   }
-  return g;
 }
 
 // ---------------------------------------------------------------- shaders
@@ -406,12 +407,13 @@ void draw_labels(cairo_t* cr, const Scene3d& scene3d, const View3dSettings& sett
 
   // Tick labels along the near (south) and left (west) edges of the floor.
   const double label_step = f.step * std::max(1.0, std::ceil((f.x1 - f.x0) / f.step / 12.0));
-  for (double x = std::ceil(f.x0 / label_step) * label_step; x <= f.x1 + 1e-9; x += label_step) {
+  // The corner itself gets no label: an x and a y label would meet there.
+  for (double x = std::floor(f.x0 / label_step + 1.0 + 1e-9) * label_step; x <= f.x1 + 1e-9; x += label_step) {
     const Eigen::Vector3d p = camera.project({x, f.y0 - 0.25 * f.step, 0});
     if (!visible(p)) continue;
     draw_text(cr, format_tick(std::abs(x) < 1e-9 ? 0.0 : x, label_step), p.x(), p.y(), 0.8 * font, Align::kCenter, VAlign::kTop);
   }
-  for (double y = std::ceil(f.y0 / label_step) * label_step; y <= f.y1 + 1e-9; y += label_step) {
+  for (double y = std::floor(f.y0 / label_step + 1.0 + 1e-9) * label_step; y <= f.y1 + 1e-9; y += label_step) {
     const Eigen::Vector3d p = camera.project({f.x0 - 0.3 * f.step, y, 0});
     if (!visible(p)) continue;
     draw_text(cr, format_tick(std::abs(y) < 1e-9 ? 0.0 : y, label_step), p.x(), p.y(), 0.8 * font, Align::kRight, VAlign::kMiddle);
@@ -528,7 +530,9 @@ struct View3dRenderer::Impl {
   GLint view_projection_location = -1, light_location = -1;
   std::vector<std::unique_ptr<Target>> targets;
   Target* current = nullptr;
+  Geometry geometry;
   std::vector<Vertex> upload;
+  std::size_t buffer_capacity = 0;  // vertices the GL buffer holds
 
   ~Impl() {
     std::string ignored;
@@ -603,7 +607,10 @@ bool View3dRenderer::render(const Scene3d& scene, const View3dSettings& settings
     target = t.get();
     s.targets.push_back(std::move(t));
   }
-  if (!s.context->make_current(target->pixels.data(), width_px, height_px, error)) return false;
+  if (!s.context->is_current(target->pixels.data()) &&
+      !s.context->make_current(target->pixels.data(), width_px, height_px, error)) {
+    return false;
+  }
   if (fresh && !gl::make_multisample_target(width_px, height_px, settings.samples, &target->multisample, error)) {
     s.targets.pop_back();
     s.context->make_current(s.bootstrap.data(), 64, 64, error);
@@ -612,7 +619,8 @@ bool View3dRenderer::render(const Scene3d& scene, const View3dSettings& settings
   }
 
   const Camera3d camera = view3d_camera(scene, settings, width_px, height_px);
-  const Geometry g = build(scene, settings);
+  Geometry& g = s.geometry;
+  build(scene, settings, g);
   s.upload.clear();
   s.upload.reserve(g.floor.vertices.size() + g.markings.vertices.size() + g.solids.vertices.size() +
                    g.translucent.vertices.size());
@@ -638,7 +646,12 @@ bool View3dRenderer::render(const Scene3d& scene, const View3dSettings& settings
   glUniform3f(s.light_location, light.x(), light.y(), light.z());
   glBindVertexArray(s.vertex_array.get());
   glBindBuffer(GL_ARRAY_BUFFER, s.vertex_buffer.get());
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(s.upload.size() * sizeof(Vertex)), s.upload.data(), GL_STREAM_DRAW);
+  // Storage is reallocated only when the frame outgrows it.
+  if (s.upload.size() > s.buffer_capacity) {
+    s.buffer_capacity = s.upload.size() + s.upload.size() / 2;
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(s.buffer_capacity * sizeof(Vertex)), nullptr, GL_DYNAMIC_DRAW);
+  }
+  glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(s.upload.size() * sizeof(Vertex)), s.upload.data());
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
 
   // 1. Floor: writes depth so that nothing shows through it from below.

@@ -6,7 +6,12 @@ cd "$(dirname "$0")/.."
 build=${1:-build}
 prefix=$(mktemp -d)
 trap 'rm -rf "$prefix"' EXIT
-cmake --install "$build" --prefix "$prefix/usr" > /dev/null
-cmake -S tests/consumer -B "$prefix/consumer-build" -G Ninja -DCMAKE_PREFIX_PATH="$prefix/usr" > /dev/null
-cmake --build "$prefix/consumer-build" > /dev/null
+log="$prefix/log"
+if ! { cmake --install "$build" --prefix "$prefix/usr" &&
+       cmake -S tests/consumer -B "$prefix/consumer-build" -G Ninja -DCMAKE_PREFIX_PATH="$prefix/usr" &&
+       cmake --build "$prefix/consumer-build"; } > "$log" 2>&1; then
+  cat "$log" >&2
+  echo "check_install: FAILED to build the consumer against the installed slamlab::core" >&2
+  exit 1
+fi
 "$prefix/consumer-build/consumer"

@@ -26,6 +26,7 @@ struct RunArgs {
   int jobs = 2;
   ProgressMode progress = ProgressMode::kAuto;
   std::string command_line;
+  std::string save_log;  // also write the run as a slamlab log (replay with `replay log`)
 };
 
 struct MonteCarloArgs {

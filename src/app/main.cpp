@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--no-frames", run.no_frames, "Do not draw the PNG frame sequence");
   run_cmd->add_option("--every", run.every, "Draw a frame every K steps (default: about 200 frames)")
       ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--save-log", run.save_log,
+                      "Also write the run's commands, sightings and true poses as a slamlab log "
+                      "(read back by 'slamlab replay log FILE')");
   run_cmd->add_option("--jobs", run.jobs, "Threads for encoding frames")->check(CLI::Range(1, 256));
   run_cmd->add_option("--progress", run.progress, "Progress on stderr: auto, always or never")
       ->transform(CLI::CheckedTransformer(kProgressModes, CLI::ignore_case));

@@ -26,7 +26,11 @@ void write_run_outputs(const RunRecord& record, const std::vector<FilterMetrics>
   write_results(record, metrics, out_dir);
   write_file_atomically((std::filesystem::path(out_dir) / "run.json").string(),
                         record_to_json(record));
+  render_outputs(record, metrics, options, out_dir);
+}
 
+void render_outputs(const RunRecord& record, const std::vector<FilterMetrics>& metrics,
+                    const OutputOptions& options, const std::string& out_dir) {
   render::RenderOptions r;
   r.width_px = options.width_px;
   r.height_px = options.height_px;

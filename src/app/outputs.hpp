@@ -26,6 +26,11 @@ struct OutputOptions {
 void write_run_outputs(const RunRecord& record, const std::vector<FilterMetrics>& metrics,
                        const OutputOptions& options, const std::string& out_dir);
 
+// Only the pictures and report.html (what `slamlab render` and replays add to their own
+// result files). Throws std::runtime_error when something cannot be written.
+void render_outputs(const RunRecord& record, const std::vector<FilterMetrics>& metrics,
+                    const OutputOptions& options, const std::string& out_dir);
+
 // The frame interval for a run of `steps` steps: `requested` if > 0, else about 200 frames.
 int frame_interval(int steps, int requested);
 

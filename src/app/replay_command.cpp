@@ -8,10 +8,12 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
+#include "app/outputs.hpp"
 #include "replay/input_error.hpp"
 #include "replay/mrclam.hpp"
 #include "replay/replay.hpp"
 #include "replay/slamlab_log.hpp"
+#include "results/record_io.hpp"
 #include "results/results.hpp"
 
 namespace slamlab {
@@ -99,10 +101,18 @@ Replayed replay_and_score(const ReplayInput& input, ReplayOptions options, const
   return r;
 }
 
-void write_outputs(const Replayed& r, const std::string& out_dir) {
+void write_outputs(const Replayed& r, const ReplayArgs& args, const std::string& out_dir) {
   write_replay_results(r.record, r.scores, out_dir);
-  // Frames, figures and report: render::render_run(r.record, metrics, options, out_dir),
-  // with options.frames = !args.no_frames, is called here once the app links slamlab::render.
+  write_file_atomically((std::filesystem::path(out_dir) / "run.json").string(),
+                        record_to_json(r.record));
+  OutputOptions out;
+  out.frames = !args.no_frames;
+  out.every_steps = r.record.snapshot_every;
+  out.jobs = args.jobs;
+  out.progress = args.progress;
+  std::vector<FilterMetrics> metrics;
+  for (const ReplayScores& s : r.scores) metrics.push_back(s.metrics);
+  render_outputs(r.record, metrics, out, out_dir);
   for (const ReplayScores& s : r.scores) {
     if (s.metrics.status != "ok") {
       std::fprintf(stderr, "slamlab: %s diverged at step %d: %s\n", s.metrics.name.c_str(),
@@ -163,7 +173,7 @@ int replay_mrclam(const ReplayArgs& args) {
   }
   if (robots.size() == 1) {
     const Replayed r = replay_and_score(inputs.front(), options, args, "replaying");
-    write_outputs(r, base);
+    write_outputs(r, args, base);
     std::printf("%s: %d steps, results in %s\n", r.record.scenario_name.c_str(),
                 r.record.step_count(), base.c_str());
     for (const ReplayScores& s : r.scores) {
@@ -186,7 +196,7 @@ int replay_mrclam(const ReplayArgs& args) {
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const std::string robot = "robot" + std::to_string(robots[i]);
     const Replayed r = replay_and_score(inputs[i], options, args, "replaying " + robot);
-    write_outputs(r, (std::filesystem::path(base) / robot).string());
+    write_outputs(r, args, (std::filesystem::path(base) / robot).string());
     for (const ReplayScores& s : r.scores) {
       const FilterMetrics& m = s.metrics;
       auto opt = [](const std::optional<double>& v) { return v ? format_double(*v) : std::string(); };
@@ -234,7 +244,7 @@ int replay_log(const ReplayArgs& args) {
   const Replayed r = replay_and_score(log, options, args, "replaying");
   // Without true poses (x lines) the errors in the results are against zero poses;
   // metrics.json says "has_truth": false.
-  write_outputs(r, out_dir);
+  write_outputs(r, args, out_dir);
   std::printf("%s: %d steps, results in %s\n", r.record.scenario_name.c_str(),
               r.record.step_count(), out_dir.c_str());
   return 0;

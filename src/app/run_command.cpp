@@ -5,6 +5,7 @@
 
 #include "app/commands.hpp"
 #include "app/outputs.hpp"
+#include "app/replay_command.hpp"
 #include "app/scenario_setup.hpp"
 #include "metrics/metrics.hpp"
 #include "results/record_io.hpp"
@@ -43,7 +44,7 @@ int render_command(const RenderArgs& args) {
   out.every_steps = args.every > 0 ? args.every : record.snapshot_every;
   out.jobs = args.jobs;
   out.progress = args.progress;
-  write_run_outputs(record, metrics, out, args.out_dir);
+  render_outputs(record, metrics, out, args.out_dir);
   std::printf("%s: drawn again from %s\n", record.scenario_name.c_str(), path.c_str());
   return 0;
 }
@@ -68,6 +69,10 @@ int run_command(const RunArgs& args) {
   record.description = scenario.description;
   record.command_line = args.command_line;
   record.parameters = scenario_parameters(scenario);
+  if (!args.save_log.empty()) {
+    save_run_log(args.save_log, record,
+                 estimator_setup(scenario.sim, scenario.problem, scenario.unscented));
+  }
 
   std::vector<FilterMetrics> metrics;
   for (const FilterTrack& track : record.filters) metrics.push_back(compute_metrics(record, track));

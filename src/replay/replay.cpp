@@ -12,6 +12,7 @@
 #include "core/gaussian_filter.hpp"
 #include "core/motion_model.hpp"
 #include "core/range_bearing.hpp"
+#include "record/feed.hpp"
 #include "replay/input_error.hpp"
 #include "results/results.hpp"
 
@@ -102,56 +103,6 @@ namespace {
 
 std::string number_text(double v) { return format_double(v); }
 
-// Feeds the recorded steps to one estimator; the same bookkeeping as the simulator's
-// (sim/run_filters.cpp), so the two records read alike.
-void run_one(Estimator* estimator, const RunRecord& record, const ReplayOptions& options,
-             FilterTrack* track) {
-  using Clock = std::chrono::steady_clock;
-  const int steps = record.step_count();
-  track->mean.reserve(static_cast<std::size_t>(steps));
-  track->pose_cov.reserve(static_cast<std::size_t>(steps));
-  const bool slam = options.problem == Problem::kSlam;
-  const int every = std::max(1, options.snapshot_every);
-  Clock::duration busy{};
-  int mapped = 0;
-  for (int k = 0; k < steps; ++k) {
-    const auto start = Clock::now();
-    Status status = Status::ok();
-    if (k > 0) {
-      const auto uk = static_cast<std::size_t>(k);
-      status = estimator->predict(record.command[uk], record.t_s[uk] - record.t_s[uk - 1]);
-    }
-    if (status) status = estimator->update(record.scan[static_cast<std::size_t>(k)]);
-    busy += Clock::now() - start;
-    if (!status) {
-      track->status = "diverged";
-      track->reason = status.reason();
-      track->diverged_step = k;
-      break;
-    }
-    track->mean.push_back(estimator->pose_mean());
-    track->pose_cov.push_back(estimator->pose_covariance());
-    if (!slam) continue;
-    const int count = estimator->landmark_count();
-    const bool last = k + 1 == steps;
-    if (count > mapped || k % every == 0 || last) {
-      std::vector<LandmarkEstimate> map = estimator->landmarks();
-      for (int i = mapped; i < count; ++i) track->first_seen_step.push_back(k);
-      mapped = count;
-      if (k % every == 0 || last) track->snapshots.push_back(LandmarkSnapshot{k, std::move(map)});
-    }
-  }
-  if (slam && track->status != "ok" && !track->mean.empty()) {
-    const int last_good = static_cast<int>(track->mean.size()) - 1;
-    if (track->snapshots.empty() || track->snapshots.back().step != last_good) {
-      track->snapshots.push_back(LandmarkSnapshot{last_good, estimator->landmarks()});
-      track->first_seen_step.resize(track->snapshots.back().landmarks.size(), last_good);
-    }
-  }
-  const double ran = static_cast<double>(std::max<std::size_t>(1, track->mean.size()));
-  track->runtime_us_per_step = std::chrono::duration<double, std::micro>(busy).count() / ran;
-}
-
 template <typename Event>
 bool sorted_by_time(const std::vector<Event>& events) {
   return std::is_sorted(events.begin(), events.end(),
@@ -195,6 +146,7 @@ RunRecord replay_run(const ReplayInput& input, const ReplayOptions& options) {
   record.description = "Replay of " + input.source_path;
   record.mode = options.problem == Problem::kSlam ? "slam" : "localization";
   record.seed = 0;
+  record.snapshot_every = std::max(1, options.snapshot_every);
   record.true_landmarks = input.landmarks;
   record.has_truth = has_truth;
   const std::size_t n = times.size();
@@ -276,7 +228,8 @@ RunRecord replay_run(const ReplayInput& input, const ReplayOptions& options) {
     if (!estimator) throw std::invalid_argument("unknown filter '" + name + "'");
     FilterTrack track;
     track.name = name;
-    run_one(estimator.get(), record, options, &track);
+    feed_estimator(estimator.get(), record, options.problem == Problem::kSlam,
+                   options.snapshot_every, &track);
     if (const auto* g = dynamic_cast<const GaussianFilter*>(estimator.get());
         g && options.gate_probability > 0.0) {
       param(name + ": sightings gated out", std::to_string(g->gated_out_count()));

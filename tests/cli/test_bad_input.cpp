@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+
+#include "support/cli.hpp"
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -16,6 +18,9 @@
 namespace {
 
 namespace fs = std::filesystem;
+using slamlab::testing::read_file;
+using slamlab::testing::Result;
+using slamlab::testing::run_slamlab;
 
 // A valid scenario; each case replaces one piece of it.
 const std::string kGood = R"({
@@ -37,33 +42,6 @@ std::string replaced(const std::string& from, const std::string& to) {
   std::string text = kGood;
   text.replace(at, from.size(), to);
   return text;
-}
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-struct Result {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-// Runs the executable with stdout and stderr captured in files beside the scenario.
-Result run_slamlab(const std::vector<std::string>& args, const fs::path& scratch) {
-  std::string command = "'" SLAMLAB_EXE "'";
-  for (const std::string& arg : args) command += " '" + arg + "'";
-  const fs::path out = scratch / "stdout.txt", err = scratch / "stderr.txt";
-  command += " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
-  const int raw = std::system(command.c_str());
-  Result result;
-  result.status = (raw != -1 && WIFEXITED(raw)) ? WEXITSTATUS(raw) : -1;
-  result.out = read_file(out);
-  result.err = read_file(err);
-  return result;
 }
 
 // Each test gets its own folder, removed afterwards; the scratch files of a run live in it,

@@ -1,5 +1,5 @@
 // Localizes against a known two-landmark map with the installed library; exits non-zero
-// unless the estimate follows the robot.
+// unless the estimate converges onto the robot from a wrong start.
 #include <slamlab/core/estimator.hpp>
 #include <slamlab/core/motion_model.hpp>
 #include <slamlab/core/range_bearing.hpp>
@@ -10,7 +10,9 @@
 int main() {
   slamlab::EstimatorSetup setup;
   setup.problem = slamlab::Problem::kLocalization;
-  setup.initial_cov = Eigen::Vector3d(1e-4, 1e-4, 1e-4).asDiagonal();
+  // The estimate starts 6 cm and 0.02 rad off; only the sightings can pull it back.
+  setup.initial_pose = slamlab::Pose2(0.05, -0.03, 0.02);
+  setup.initial_cov = Eigen::Vector3d(0.05 * 0.05, 0.05 * 0.05, 0.05 * 0.05).asDiagonal();
   setup.noise.control_cov = Eigen::Vector2d(1e-4, 1e-4).asDiagonal();
   setup.noise.process_cov = Eigen::Vector3d(1e-6, 1e-6, 1e-6).asDiagonal();
   setup.noise.sensor_cov = Eigen::Vector2d(1e-4, 1e-4).asDiagonal();
@@ -32,5 +34,5 @@ int main() {
   }
   const double error_m = (filter->pose_mean().head<2>() - truth.head<2>()).norm();
   std::printf("consumer: slamlab::core linked, position error %.2e m\n", error_m);
-  return error_m < 1e-3 ? 0 : 1;
+  return error_m < 5e-3 ? 0 : 1;
 }

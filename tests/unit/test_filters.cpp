@@ -25,18 +25,14 @@
 #include "sim/run_filters.hpp"
 #include "sim/simulation.hpp"
 #include "support/numeric_jacobian.hpp"
+#include "support/random_matrices.hpp"
 
 namespace slamlab {
 namespace {
 
 using testing::matrices_near;
+using testing::random_matrix;
 
-Eigen::MatrixXd random_matrix(int rows, int cols, RandomStream* rng) {
-  Eigen::MatrixXd m(rows, cols);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) m(r, c) = rng->normal();
-  return m;
-}
 
 // SPD with entries of order `scale`, well conditioned enough for 1e-12 comparisons.
 Eigen::MatrixXd random_spd(int n, double scale, RandomStream* rng) {

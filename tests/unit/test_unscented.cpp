@@ -13,18 +13,14 @@
 #include "core/unscented.hpp"
 #include "sim/random.hpp"
 #include "support/numeric_jacobian.hpp"
+#include "support/random_matrices.hpp"
 
 namespace slamlab {
 namespace {
 
 using testing::matrices_near;
+using testing::random_matrix;
 
-Eigen::MatrixXd random_matrix(int rows, int cols, RandomStream* rng) {
-  Eigen::MatrixXd m(rows, cols);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) m(r, c) = rng->normal();
-  return m;
-}
 
 // A random SPD matrix with eigenvalues spread over a few decades.
 Eigen::MatrixXd random_spd(int n, RandomStream* rng) {

@@ -1,0 +1,53 @@
+#include "record/feed.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+namespace slamlab {
+
+void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam,
+                    int snapshot_every, FilterTrack* track) {
+  using Clock = std::chrono::steady_clock;
+  const int steps = record.step_count();
+  track->mean.reserve(static_cast<std::size_t>(steps));
+  track->pose_cov.reserve(static_cast<std::size_t>(steps));
+  const int every = std::max(1, snapshot_every);
+  Clock::duration busy{};
+  int mapped = 0;
+  for (int k = 0; k < steps; ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    const auto start = Clock::now();
+    Status status = Status::ok();
+    if (k > 0) status = estimator->predict(record.command[uk], record.t_s[uk] - record.t_s[uk - 1]);
+    if (status) status = estimator->update(record.scan[uk]);
+    busy += Clock::now() - start;
+    if (!status) {
+      track->status = "diverged";
+      track->reason = status.reason();
+      track->diverged_step = k;
+      break;
+    }
+    track->mean.push_back(estimator->pose_mean());
+    track->pose_cov.push_back(estimator->pose_covariance());
+    if (!slam) continue;
+    const int count = estimator->landmark_count();
+    const bool last = k + 1 == steps;
+    if (count > mapped || k % every == 0 || last) {
+      std::vector<LandmarkEstimate> map = estimator->landmarks();
+      for (int i = mapped; i < count; ++i) track->first_seen_step.push_back(k);
+      mapped = count;
+      if (k % every == 0 || last) track->snapshots.push_back(LandmarkSnapshot{k, std::move(map)});
+    }
+  }
+  if (slam && track->status != "ok" && !track->mean.empty()) {
+    const int last_good = static_cast<int>(track->mean.size()) - 1;
+    if (track->snapshots.empty() || track->snapshots.back().step != last_good) {
+      track->snapshots.push_back(LandmarkSnapshot{last_good, estimator->landmarks()});
+      track->first_seen_step.resize(track->snapshots.back().landmarks.size(), last_good);
+    }
+  }
+  const double ran = static_cast<double>(std::max<std::size_t>(1, track->mean.size()));
+  track->runtime_us_per_step = std::chrono::duration<double, std::micro>(busy).count() / ran;
+}
+
+}  // namespace slamlab
