@@ -164,6 +164,7 @@ RunRecord replay_run(const ReplayInput& input, const ReplayOptions& options) {
   // Each sighting at its own step: times holds every sighting time of the span.
   int dropped = 0;
   double max_range = 0.0;
+  std::vector<double> ranges;
   for (const ObservationEvent& e : input.observations) {
     if (e.t_s < start || e.t_s > end) {
       ++dropped;
@@ -172,7 +173,14 @@ RunRecord replay_run(const ReplayInput& input, const ReplayOptions& options) {
     const auto k = static_cast<std::size_t>(
         std::lower_bound(times.begin(), times.end(), e.t_s) - times.begin());
     record.scan[k].push_back(e.z);
-    max_range = std::max(max_range, e.z.range_m);
+    ranges.push_back(e.z.range_m);
+  }
+  // The sensor's reach as drawn: the 99th percentile of the sighted ranges, since a few
+  // outliers are off by metres (dataset README) and would draw a circle over the whole hall.
+  if (!ranges.empty()) {
+    const auto at = ranges.begin() + static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(ranges.size() - 1));
+    std::nth_element(ranges.begin(), at, ranges.end());
+    max_range = *at;
   }
   if (has_truth) {
     for (std::size_t k = 0; k < n; ++k) record.true_pose[k] = *interpolate_truth(input.truth, times[k]);
