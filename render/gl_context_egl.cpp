@@ -42,7 +42,6 @@ void release_display() {
   std::lock_guard<std::mutex> lock(display_mutex);
   if (--display_users == 0) {
     eglTerminate(shared_display);
-    eglReleaseThread();
     shared_display = EGL_NO_DISPLAY;
   }
 }
@@ -68,6 +67,8 @@ struct Context::Impl {
       resolve_colour.reset();
       eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
       eglDestroyContext(display, context);
+      // EGL keeps state per thread; a worker thread ending without this leaks it.
+      eglReleaseThread();
     }
     if (display != EGL_NO_DISPLAY) release_display();
   }
@@ -84,7 +85,8 @@ std::unique_ptr<Context> Context::create(std::string* error) {
     *error = "EGL: desktop OpenGL is not available (eglBindAPI failed)";
     return nullptr;
   }
-  const EGLint config_attributes[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+  // EGL_SURFACE_TYPE defaults to windows, which a surfaceless display has none of.
+  const EGLint config_attributes[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
   EGLConfig config = nullptr;
   EGLint configs = 0;
   if (!eglChooseConfig(impl->display, config_attributes, &config, 1, &configs) || configs < 1) {

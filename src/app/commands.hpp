@@ -27,6 +27,8 @@ struct RunArgs {
   ProgressMode progress = ProgressMode::kAuto;
   std::string command_line;
   std::string save_log;  // also write the run as a slamlab log (replay with `replay log`)
+  bool view3d = false;    // or the scenario's render.view3d
+  std::string camera = "fixed";
 };
 
 struct MonteCarloArgs {

@@ -52,6 +52,10 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--save-log", run.save_log,
                       "Also write the run's commands, sightings and true poses as a slamlab log "
                       "(read back by 'slamlab replay log FILE')");
+  run_cmd->add_flag("--view3d", run.view3d,
+                    "Also draw the 3-D view (OSMesa): frames3d/, figures/<filter>_3d.png, report");
+  run_cmd->add_option("--camera", run.camera, "3-D camera: fixed (whole workspace) or follow")
+      ->check(CLI::IsMember({"fixed", "follow"}));
   run_cmd->add_option("--jobs", run.jobs, "Threads for encoding frames")->check(CLI::Range(1, 256));
   run_cmd->add_option("--progress", run.progress, "Progress on stderr: auto, always or never")
       ->transform(CLI::CheckedTransformer(kProgressModes, CLI::ignore_case));

@@ -40,6 +40,8 @@ void render_outputs(const RunRecord& record, const std::vector<FilterMetrics>& m
   r.jobs = options.jobs;
   r.frames = options.frames;
   r.animation = options.frames;
+  r.view3d = options.view3d;
+  r.camera = options.camera;
   // One bar per stage ("frames ekf", "report", ...), each closed when the next begins.
   std::unique_ptr<Progress> bar;
   std::string stage_shown;

@@ -85,6 +85,8 @@ int run_command(const RunArgs& args) {
   out.ellipse_sigma = scenario.render.ellipse_sigma;
   out.ellipse_magnification = scenario.render.ellipse_magnification;
   out.progress = args.progress;
+  out.view3d = args.view3d || scenario.render.view3d;
+  out.camera = args.camera;
   write_run_outputs(record, metrics, out, out_dir);
 
   for (const FilterMetrics& m : metrics) {
