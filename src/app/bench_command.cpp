@@ -1,15 +1,9 @@
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
-#include "core/ekf.hpp"
-#include "core/motion_model.hpp"
-#include "core/range_bearing.hpp"
-#include "core/ukf.hpp"
-#include "sim/random.hpp"
 #include "sim/slam_workload.hpp"
 
 namespace slamlab {

@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "support/cli.hpp"
+#include "support/temp_dir.hpp"
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -49,11 +50,7 @@ std::string replaced(const std::string& from, const std::string& to) {
 class CliBadInput : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
-    std::replace(name.begin(), name.end(), '/', '_');
-    dir_ = fs::temp_directory_path() / ("slamlab_cli_" + std::to_string(::getpid()) + "_" + name);
-    fs::remove_all(dir_);
+    dir_ = slamlab::testing::fresh_test_dir("slamlab_cli_");
     fs::create_directories(dir_ / "scratch");
   }
   void TearDown() override { fs::remove_all(dir_); }

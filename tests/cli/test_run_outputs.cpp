@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "support/cli.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -20,13 +21,7 @@ const std::string kScenarios = std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/";
 
 class RunOutputs : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("slamlab_outputs_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = slamlab::testing::fresh_test_dir("slamlab_outputs_"); }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
 };

@@ -14,6 +14,7 @@
 #include "replay/input_error.hpp"
 #include "replay/mrclam.hpp"
 #include "replay/replay.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -31,11 +32,7 @@ const std::string kHeader =
 class FakeMrclam : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("slamlab_fake_mrclam_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = slamlab::testing::fresh_test_dir("slamlab_fake_mrclam_");
     // Subjects 1-5 robots, 6 and 7 landmarks; barcodes chosen unlike the subjects.
     write("Barcodes.dat", "  1 \t  5 \r\n  2 \t 14 \r\n  3 \t 41 \r\n  4 \t 32 \r\n  5 \t 23 \r\n"
                           "  6 \t 63 \r\n  7 \t 81 \r\n");
