@@ -1,10 +1,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "core/association_params.hpp"
+#include "core/particle_params.hpp"
 #include "core/status.hpp"
 #include "core/types.hpp"
 #include "core/unscented.hpp"
@@ -37,6 +40,28 @@ struct EstimatorSetup {
   // covariance too small to admit the true innovations) cannot reject every fix for good.
   // 0: never reopen.
   int gate_reopen_after = 5;
+  // Data association when identities are not trusted (issue 6); known identities by default.
+  AssociationParams association;
+  // Particle filters (pf, fastslam1, fastslam2) only.
+  ParticleParams particles;
+  // Seed of the estimator's own random numbers (particle filters); the run derives it from
+  // the scenario seed and the filter's position, so runs repeat bit for bit.
+  std::uint64_t random_seed = 1;
+};
+
+// A weighted pose hypothesis of a sample-based estimator.
+struct PoseSample {
+  Pose2 pose = Pose2::Zero();
+  double weight = 0.0;  // normalized: the weights of one estimator sum to 1
+};
+
+// What an estimator made of one sighting of the last scan.
+struct SightingAssociation {
+  enum class Kind { kMatched, kNewLandmark, kRejected };
+  Kind kind = Kind::kMatched;
+  // The estimator's landmark the sighting was used as (matched or newly started); in
+  // localization the known map's id. -1 when rejected.
+  int landmark_id = -1;
 };
 
 // The one interface of every estimator: predict with a control over dt, update with the
@@ -55,6 +80,13 @@ class Estimator {
   // SLAM: the landmarks mapped so far, in the order they entered the map. Localization: empty.
   virtual std::vector<LandmarkEstimate> landmarks() const = 0;
   virtual int landmark_count() const = 0;
+
+  // Sample-based estimators: their current particles (poses and normalized weights), for
+  // the pictures. Others: empty.
+  virtual std::vector<PoseSample> pose_samples() const { return {}; }
+  // One entry per observation of the last update's scan, in scan order (for counting
+  // association outcomes against the simulation's truth). Empty if not tracked.
+  virtual std::vector<SightingAssociation> last_association() const { return {}; }
 };
 
 // Names accepted by make_estimator, in the order --help lists them.

@@ -1,2 +1,2 @@
-slamlab_library(sim SOURCES random.cpp controller.cpp simulation.cpp run_filters.cpp slam_workload.cpp
+slamlab_library(sim SOURCES controller.cpp simulation.cpp run_filters.cpp slam_workload.cpp
                 PUBLIC_DEPS slamlab::core slamlab::record)

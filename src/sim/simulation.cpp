@@ -8,7 +8,7 @@
 #include "core/range_bearing.hpp"
 #include "core/unscented.hpp"
 #include "sim/controller.hpp"
-#include "sim/random.hpp"
+#include "core/random.hpp"
 
 namespace slamlab {
 namespace {

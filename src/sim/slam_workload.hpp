@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "core/gaussian_filter.hpp"
-#include "sim/random.hpp"
+#include "core/random.hpp"
 
 namespace slamlab {
 

@@ -2,7 +2,7 @@
 
 #include <Eigen/Core>
 
-#include "sim/random.hpp"
+#include "core/random.hpp"
 
 namespace slamlab::testing {
 

@@ -21,7 +21,7 @@
 #include "core/range_bearing.hpp"
 #include "core/ukf.hpp"
 #include "metrics/metrics.hpp"
-#include "sim/random.hpp"
+#include "core/random.hpp"
 #include "sim/run_filters.hpp"
 #include "sim/simulation.hpp"
 #include "support/numeric_jacobian.hpp"

@@ -11,7 +11,7 @@
 #include "core/angles.hpp"
 #include "core/motion_model.hpp"
 #include "core/range_bearing.hpp"
-#include "sim/random.hpp"
+#include "core/random.hpp"
 #include "support/numeric_jacobian.hpp"
 
 namespace slamlab {

@@ -15,7 +15,7 @@
 #include "results/results.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/controller.hpp"
-#include "sim/random.hpp"
+#include "core/random.hpp"
 #include "sim/run_filters.hpp"
 #include "sim/simulation.hpp"
 

@@ -11,7 +11,7 @@
 
 #include "core/angles.hpp"
 #include "core/unscented.hpp"
-#include "sim/random.hpp"
+#include "core/random.hpp"
 #include "support/numeric_jacobian.hpp"
 #include "support/random_matrices.hpp"
 

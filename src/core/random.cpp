@@ -1,4 +1,4 @@
-#include "sim/random.hpp"
+#include "core/random.hpp"
 
 #include <cmath>
 
