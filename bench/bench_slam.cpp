@@ -3,6 +3,8 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cstdint>
 
 #include "sim/slam_workload.hpp"
 
@@ -23,10 +25,16 @@ void BM_CovariancePass(benchmark::State& state) {
 }
 
 // One SLAM step: predict, then the update with kVisible sightings of mapped landmarks.
-void slam_step(benchmark::State& state, const char* filter_name, bool predict, bool update) {
+// The time per iteration is the mean over many steps, so the compressed filter's occasional
+// global updates are in it, amortized.
+void slam_step(benchmark::State& state, const char* filter_name, bool predict, bool update,
+               bool dense = false) {
   const int landmarks = static_cast<int>(state.range(0));
   slamlab::SlamWorkload workload(landmarks, std::min(kVisible, landmarks));
   auto filter = workload.make_mapped_filter(filter_name);
+  if (dense) filter->set_compression({1 << 30, 1.5, 60});
+  const int global_before = filter->state().global_update_count();
+  std::int64_t steps = 0;
   for (auto _ : state) {
     state.PauseTiming();
     const slamlab::SlamWorkload::Step step = workload.next_step();
@@ -38,25 +46,33 @@ void slam_step(benchmark::State& state, const char* filter_name, bool predict, b
       state.ResumeTiming();
     }
     if (update && !filter->update(step.scan)) state.SkipWithError("update");
+    ++steps;
   }
   state.counters["landmarks"] = landmarks;
+  state.counters["global_updates_per_1000_steps"] =
+      1000.0 * (filter->state().global_update_count() - global_before) /
+      static_cast<double>(std::max<std::int64_t>(1, steps));
 }
 
 void BM_EkfStep(benchmark::State& s) { slam_step(s, "ekf", true, true); }
 void BM_EkfPredict(benchmark::State& s) { slam_step(s, "ekf", true, false); }
 void BM_EkfUpdate(benchmark::State& s) { slam_step(s, "ekf", false, true); }
+void BM_EkfStepDense(benchmark::State& s) { slam_step(s, "ekf", true, true, true); }
 void BM_UkfStep(benchmark::State& s) { slam_step(s, "ukf", true, true); }
 void BM_UkfPredict(benchmark::State& s) { slam_step(s, "ukf", true, false); }
 void BM_UkfUpdate(benchmark::State& s) { slam_step(s, "ukf", false, true); }
+void BM_UkfStepDense(benchmark::State& s) { slam_step(s, "ukf", true, true, true); }
 
 #define SLAMLAB_MAP_SIZES Arg(10)->Arg(100)->Arg(500)->Arg(1000)->Unit(benchmark::kMicrosecond)
 BENCHMARK(BM_CovariancePass)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_EkfStep)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_EkfPredict)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_EkfUpdate)->SLAMLAB_MAP_SIZES;
+BENCHMARK(BM_EkfStepDense)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_UkfStep)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_UkfPredict)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_UkfUpdate)->SLAMLAB_MAP_SIZES;
+BENCHMARK(BM_UkfStepDense)->SLAMLAB_MAP_SIZES;
 
 }  // namespace
 

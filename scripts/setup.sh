@@ -31,7 +31,8 @@ build_dir=build
 extra=()
 if [ "${1:-}" = "--sanitize" ]; then
   build_dir=build-asan
-  extra=(-DSLAMLAB_SANITIZE=ON)
+  # The benchmarks are not run under the sanitizers: skip building them (CI time).
+  extra=(-DSLAMLAB_SANITIZE=ON -DSLAMLAB_BUILD_BENCH=OFF)
 fi
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${extra[@]}"
 cmake --build "$build_dir" -j "$(nproc)"

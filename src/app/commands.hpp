@@ -55,6 +55,7 @@ struct BenchArgs {
   int landmarks = 100;
   int visible = 10;
   int steps = 0;  // 0: chosen from the map size
+  bool dense = false;  // turn the compressed filter off (for comparison)
 };
 
 int run_command(const RunArgs& args);

@@ -100,6 +100,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1000));
   bench_cmd->add_option("--steps", bench.steps, "Steps to time (default: from N)")
       ->check(CLI::Range(1, 1000000));
+  bench_cmd->add_flag("--dense", bench.dense,
+                      "Update the whole covariance every step (no compressed filter)");
 
   // Issue 5: `replay mrclam DATASET_DIR ...` and `replay log FILE ...` (src/app/replay_command.cpp).
   ReplayArgs replay;

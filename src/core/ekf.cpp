@@ -45,13 +45,9 @@ Status ExtendedKalmanFilter::correct(const std::vector<Sighting>& sightings) {
     nu(r + 1) = angle_diff(s.z(1), z_hat(1));
   }
 
-  // H touches d of the state's columns: C = P H^T costs O(n d m), never O(n^2 m).
-  const Eigen::MatrixXd P_cols = state_.columns(idx);
-  const Eigen::MatrixXd C = P_cols * H.transpose();
-  Eigen::MatrixXd P_local(d, d);
-  for (Eigen::Index r = 0; r < d; ++r) P_local.row(r) = P_cols.row(idx[r]);
+  const Eigen::MatrixXd P_local = state_.block(idx);
   const Eigen::MatrixXd S = H * P_local * H.transpose() + stacked_sensor_cov(sightings.size());
-  return gated_update(C, S, nu, sightings);  // the innovation gate, off unless asked (issue 5)
+  return gated_update(idx, H, S, nu, sightings);  // the innovation gate, off unless asked (issue 5)
 }
 
 Status ExtendedKalmanFilter::add_landmark(int landmark_id, const Eigen::Vector2d& z) {
@@ -61,16 +57,15 @@ Status ExtendedKalmanFilter::add_landmark(int landmark_id, const Eigen::Vector2d
       landmark_from_observation(state_.pose(), z, &J_m_pose, &J_m_z);
   // The full linearized initialization: P_mm = Jp P_rr Jp^T + Jz Q Jz^T and
   // P_mx = Jp P_rx, so the new landmark is correlated with the robot and the whole map.
-  const Eigen::MatrixXd P_robot_rows = state_.columns({0, 1, 2}).transpose();  // 3 x dim
-  const Eigen::MatrixXd cross = J_m_pose * P_robot_rows;
-  const Eigen::Matrix2d cov = J_m_pose * state_.pose_cov() * J_m_pose.transpose() +
+  const Eigen::Matrix3d P_rr = state_.pose_cov();
+  const Eigen::Matrix2d cov = J_m_pose * P_rr * J_m_pose.transpose() +
                               J_m_z * setup_.noise.sensor_cov * J_m_z.transpose();
   if (!mean.allFinite() || !cov.allFinite()) {
     return Status::failure("landmark " + std::to_string(landmark_id) +
                            " initialization is not finite");
   }
-  state_.add_landmark(landmark_id, mean, cov, cross);
-  return Status::ok();
+  return state_.add_landmark(landmark_id, mean, cov, J_m_pose, J_m_pose * P_rr);
 }
 
 }  // namespace slamlab
+

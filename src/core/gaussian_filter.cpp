@@ -103,10 +103,11 @@ Eigen::MatrixXd GaussianFilter::stacked_sensor_cov(std::size_t sightings) const 
   return Q;
 }
 
-Status GaussianFilter::gated_update(const Eigen::MatrixXd& C, const Eigen::MatrixXd& S,
+Status GaussianFilter::gated_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
+                                    const Eigen::MatrixXd& S,
                                     const Eigen::VectorXd& nu,
                                     const std::vector<Sighting>& sightings_in) {
-  if (!(setup_.gate_probability > 0.0)) return state_.update(C, S, nu);
+  if (!(setup_.gate_probability > 0.0)) return state_.update(idx, H, S, nu);
   // Chi-square gate per sighting (Bar-Shalom, Li, Kirubarajan 2001, section 5.3.4 on
   // validation regions); for 2 degrees of freedom the quantile is closed form,
   // -2 ln(1 - p).
@@ -161,21 +162,21 @@ Status GaussianFilter::gated_update(const Eigen::MatrixXd& C, const Eigen::Matri
   rejected_in_row_ = keep.empty() ? rejected_in_row_ + rejected : 0;
   if (keep.empty() && std::isfinite(best_inflation)) reopen_inflation_ = best_inflation;
   if (keep.empty()) return Status::ok();
-  if (static_cast<Eigen::Index>(keep.size()) == sightings) return state_.update(C, S, nu);
+  if (static_cast<Eigen::Index>(keep.size()) == sightings) return state_.update(idx, H, S, nu);
 
   const auto m = static_cast<Eigen::Index>(2 * keep.size());
-  Eigen::MatrixXd C_kept(C.rows(), m), S_kept(m, m);
+  Eigen::MatrixXd H_kept(m, H.cols()), S_kept(m, m);
   Eigen::VectorXd nu_kept(m);
   for (std::size_t a = 0; a < keep.size(); ++a) {
     const auto ra = static_cast<Eigen::Index>(2 * a);
-    C_kept.middleCols<2>(ra) = C.middleCols<2>(2 * keep[a]);
+    H_kept.middleRows<2>(ra) = H.middleRows<2>(2 * keep[a]);
     nu_kept.segment<2>(ra) = nu.segment<2>(2 * keep[a]);
     for (std::size_t b = 0; b < keep.size(); ++b) {
       S_kept.block<2, 2>(ra, static_cast<Eigen::Index>(2 * b)) =
           S.block<2, 2>(2 * keep[a], 2 * keep[b]);
     }
   }
-  return state_.update(C_kept, S_kept, nu_kept);
+  return state_.update(idx, H_kept, S_kept, nu_kept);
 }
 
 }  // namespace slamlab

@@ -25,6 +25,11 @@ class GaussianFilter : public Estimator {
   // For benchmarks and callers that know their map size in advance.
   void reserve_landmarks(int count) { state_.reserve_landmarks(count); }
 
+  // The Gaussian state, read-only (tests, benchmarks).
+  const GaussianState& state() const { return state_; }
+  // The compressed filter's settings (GaussianState::Compression).
+  void set_compression(const GaussianState::Compression& c) { state_.set_compression(c); }
+
   // Sightings the innovation gate has left out so far (0 with the gate off).
   int gated_out_count() const { return gated_out_count_; }
 
@@ -48,10 +53,11 @@ class GaussianFilter : public Estimator {
   // Q repeated along the diagonal, once per sighting.
   Eigen::MatrixXd stacked_sensor_cov(std::size_t sightings) const;
 
-  // state_.update(C, S, nu) through the innovation gate of setup_.gate_probability (issue
-  // 5): the sightings that fail it are dropped by taking the row/column subset of C, S and
-  // nu. With the gate off this is exactly state_.update(C, S, nu).
-  Status gated_update(const Eigen::MatrixXd& C, const Eigen::MatrixXd& S,
+  // state_.update(idx, H, S, nu) through the innovation gate of setup_.gate_probability
+  // (issue 5): the sightings that fail it are dropped by taking the row/column subset of H,
+  // S and nu. With the gate off this is exactly state_.update(idx, H, S, nu).
+  Status gated_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
+                      const Eigen::MatrixXd& S,
                       const Eigen::VectorXd& nu, const std::vector<Sighting>& sightings);
 
   EstimatorSetup setup_;

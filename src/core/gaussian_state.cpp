@@ -1,10 +1,10 @@
 #include "core/gaussian_state.hpp"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "core/angles.hpp"
 
@@ -17,9 +17,52 @@ GaussianState::GaussianState(const Pose2& pose, const Eigen::Matrix3d& pose_cov)
   cov_.topLeftCorner<3, 3>() = pose_cov;
 }
 
+GaussianState::GaussianState(const Eigen::VectorXd& mean, const Eigen::MatrixXd& cov,
+                             const std::vector<int>& landmark_ids) {
+  const auto n = static_cast<int>(mean.size());
+  grow_to(n);
+  mean_ = mean;
+  mean_(2) = wrap_angle(mean_(2));
+  cov_.triangularView<Eigen::Lower>() = 0.5 * (cov + cov.transpose());
+  dim_ = n;
+  for (int id : landmark_ids) {
+    slot_by_id_[id] = static_cast<int>(ids_.size());
+    ids_.push_back(id);
+  }
+}
+
 int GaussianState::slot_of(int landmark_id) const {
   auto it = slot_by_id_.find(landmark_id);
   return it == slot_by_id_.end() ? -1 : it->second;
+}
+
+// ---------------------------------------------------------------------------------------
+// Readers: the stored values, corrected by the postponed global update while compressed.
+
+Eigen::VectorXd GaussianState::mean() const {
+  Eigen::VectorXd m = mean_.head(dim_);
+  if (compressed()) m.noalias() += P_BA0_.topRows(dim_) * theta_;  // zero rows for A
+  return m;
+}
+
+double GaussianState::mean_at(int i) const {
+  if (!compressed() || active_pos_[i] >= 0) return mean_(i);
+  return mean_(i) + P_BA0_.row(i).dot(theta_);
+}
+
+Eigen::Vector2d GaussianState::landmark_mean(int slot) const {
+  const int k = index_of_slot(slot);
+  return Eigen::Vector2d(mean_at(k), mean_at(k + 1));
+}
+
+double GaussianState::cov(int i, int j) const {
+  if (!compressed()) return stored(i, j);
+  const int a = active_pos_[i], b = active_pos_[j];
+  if (a >= 0 && b >= 0) return P_AA_(a, b);
+  // P_BA = P_BA(0) phi^T.
+  if (b >= 0) return P_BA0_.row(i).dot(phi_.row(b));
+  if (a >= 0) return P_BA0_.row(j).dot(phi_.row(a));
+  return stored(i, j) - P_BA0_.row(i).dot(psi_ * P_BA0_.row(j).transpose());
 }
 
 Eigen::Matrix3d GaussianState::pose_cov() const {
@@ -32,7 +75,7 @@ Eigen::Matrix3d GaussianState::pose_cov() const {
 Eigen::Matrix2d GaussianState::landmark_cov(int slot) const {
   const int k = index_of_slot(slot);
   Eigen::Matrix2d p;
-  p << cov_(k, k), cov_(k + 1, k), cov_(k + 1, k), cov_(k + 1, k + 1);
+  p << cov(k, k), cov(k + 1, k), cov(k + 1, k), cov(k + 1, k + 1);
   return p;
 }
 
@@ -40,6 +83,10 @@ Eigen::MatrixXd GaussianState::columns(const std::vector<int>& idx) const {
   Eigen::MatrixXd out(dim_, static_cast<Eigen::Index>(idx.size()));
   for (std::size_t c = 0; c < idx.size(); ++c) {
     const int j = idx[c];
+    if (compressed()) {
+      for (int i = 0; i < dim_; ++i) out(i, static_cast<Eigen::Index>(c)) = cov(i, j);
+      continue;
+    }
     // Rows above the diagonal live in row j of the lower triangle.
     out.col(c).head(j) = cov_.row(j).head(j).transpose();
     out.col(c).tail(dim_ - j) = cov_.col(j).segment(j, dim_ - j);
@@ -55,11 +102,26 @@ Eigen::MatrixXd GaussianState::block(const std::vector<int>& idx) const {
   return out;
 }
 
+// ---------------------------------------------------------------------------------------
+// Prediction and update
+
 void GaussianState::predict(const Pose2& pose, const Eigen::Matrix3d& pose_cov,
                             const Eigen::Matrix3d& G) {
   mean_.head<3>() = pose;
   mean_(2) = wrap_angle(mean_(2));
   const Eigen::Matrix3d symmetric = 0.5 * (pose_cov + pose_cov.transpose());
+  if (compressed()) {
+    // The robot is the first three states of A; P_rB = G P_rB becomes phi_r = G phi_r.
+    const auto na = static_cast<Eigen::Index>(active_.size());
+    P_AA_.topLeftCorner<3, 3>() = symmetric;
+    if (na > 3) {
+      auto robot_rows = P_AA_.block(0, 3, 3, na - 3);
+      robot_rows = (G * robot_rows).eval();
+      P_AA_.block(3, 0, na - 3, 3) = robot_rows.transpose();
+    }
+    phi_.topRows<3>() = (G * phi_.topRows<3>()).eval();
+    return;
+  }
   cov_.topLeftCorner<3, 3>() = symmetric;
   const int map_dim = dim_ - 3;
   if (map_dim > 0) {
@@ -69,34 +131,79 @@ void GaussianState::predict(const Pose2& pose, const Eigen::Matrix3d& pose_cov,
   }
 }
 
-Status GaussianState::update(const Eigen::MatrixXd& C, const Eigen::MatrixXd& S,
-                             const Eigen::VectorXd& nu) {
+Status GaussianState::update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
+                             const Eigen::MatrixXd& S, const Eigen::VectorXd& nu) {
   Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (S + S.transpose()));
   if (llt.info() != Eigen::Success) {
     return Status::failure("innovation covariance is not positive definite");
   }
-  // W = C L^-T; then K nu = W L^-1 nu and K S K^T = W W^T.
-  const Eigen::MatrixXd Wt = llt.matrixL().solve(C.transpose());
-  const Eigen::VectorXd whitened_nu = llt.matrixL().solve(nu);
-  mean_.head(dim_).noalias() += Wt.transpose() * whitened_nu;
-  mean_(2) = wrap_angle(mean_(2));
-  lower_downdate(Wt.transpose());
+  if (compressed() && !all_active(idx)) {
+    if (Status s = global_update(); !s) return s;
+  }
+  if (!compressed() && dim_ >= compression_.min_dim) activate(idx);
+  return compressed() ? active_update(idx, H, llt, nu) : dense_update(idx, H, llt, nu);
+}
 
+Status GaussianState::dense_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
+                                   const Eigen::LLT<Eigen::MatrixXd>& llt,
+                                   const Eigen::VectorXd& nu) {
+  // H touches idx.size() of the state's columns: C = P H^T costs O(n d m), never O(n^2 m).
+  const Eigen::MatrixXd C = columns(idx) * H.transpose();
+  // W = C L^-T; then K nu = W L^-1 nu and K S K^T = W W^T.
+  const Eigen::MatrixXd W = llt.matrixL().solve(C.transpose()).transpose();
+  const Eigen::VectorXd whitened_nu = llt.matrixL().solve(nu);
+  mean_.head(dim_).noalias() += W * whitened_nu;
+  mean_(2) = wrap_angle(mean_(2));
+  lower_subtract(W, W);
   if (!mean_.head(dim_).allFinite()) return Status::failure("state mean is not finite");
-  for (int i = 0; i < dim_; ++i) {
-    if (!(cov_(i, i) >= 0.0)) {  // zero is valid: a quantity known exactly
+  return check_variances(cov_.diagonal().head(dim_), nullptr);
+}
+
+Status GaussianState::active_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
+                                    const Eigen::LLT<Eigen::MatrixXd>& llt,
+                                    const Eigen::VectorXd& nu) {
+  const auto na = static_cast<Eigen::Index>(active_.size());
+  std::vector<int> pos(idx.size());
+  for (std::size_t c = 0; c < idx.size(); ++c) pos[c] = active_pos_[idx[c]];
+  // Inside A this is the dense update; C_A = P_A,idx H^T.
+  const Eigen::MatrixXd C_A = P_AA_(Eigen::all, pos) * H.transpose();
+  const Eigen::MatrixXd Wt = llt.matrixL().solve(C_A.transpose());  // m x |A|
+  const Eigen::VectorXd whitened_nu = llt.matrixL().solve(nu);
+  const Eigen::VectorXd dx = Wt.transpose() * whitened_nu;
+  for (Eigen::Index k = 0; k < na; ++k) mean_(active_[static_cast<std::size_t>(k)]) += dx(k);
+  mean_(2) = wrap_angle(mean_(2));
+  P_AA_.selfadjointView<Eigen::Lower>().rankUpdate(Wt.transpose(), -1.0);
+  P_AA_.triangularView<Eigen::StrictlyUpper>() = P_AA_.transpose();
+  if (dim_ > na) {
+    // The rest of the map, postponed (Guivant and Nebot 2001, eq. 14-17): with Y =
+    // L^-1 H_A phi, psi += Y^T Y, theta += Y^T L^-1 nu, phi -= K_A H_A phi = W^T Y.
+    const Eigen::MatrixXd Y = llt.matrixL().solve(H * phi_(pos, Eigen::all));
+    psi_.selfadjointView<Eigen::Lower>().rankUpdate(Y.transpose(), 1.0);
+    psi_.triangularView<Eigen::StrictlyUpper>() = psi_.transpose();
+    theta_.noalias() += Y.transpose() * whitened_nu;
+    phi_.noalias() -= Wt.transpose() * Y;
+  }
+  if (!dx.allFinite() || !P_AA_.allFinite()) return Status::failure("state mean is not finite");
+  return check_variances(P_AA_.diagonal(), &active_);
+}
+
+Status GaussianState::check_variances(const Eigen::Ref<const Eigen::VectorXd>& variances,
+                                      const std::vector<int>* index) const {
+  for (Eigen::Index i = 0; i < variances.size(); ++i) {
+    if (!(variances(i) >= 0.0)) {  // zero is valid: a quantity known exactly
+      const int state = index ? (*index)[static_cast<std::size_t>(i)] : static_cast<int>(i);
       return Status::failure("covariance lost positive definiteness (variance of state " +
-                             std::to_string(i) + " is " + std::to_string(cov_(i, i)) + ")");
+                             std::to_string(state) + " is " + std::to_string(variances(i)) + ")");
     }
   }
   return Status::ok();
 }
 
-void GaussianState::lower_downdate(const Eigen::MatrixXd& W) {
-  // P -= W W^T on the lower triangle, as GEMMs over column panels: panel j gets rows
-  // j0.. of the columns j0..j0+w. Those GEMMs run at the speed of the machine's best
-  // kernel, and panels are independent, so two threads share them. The partition depends on
-  // the dimension only, never on the thread count, so results are the same bit for bit.
+void GaussianState::lower_subtract(const Eigen::MatrixXd& U, const Eigen::MatrixXd& V) {
+  // P -= U V^T on the lower triangle, as GEMMs over column panels: panel j gets rows j0..
+  // of the columns j0..j0+w. Those GEMMs run at the speed of the machine's best kernel, and
+  // panels are independent, so two threads share them. The partition depends on the
+  // dimension only, never on the thread count, so results are the same bit for bit.
   const int n = dim_;
   const int panels = (n + kPanelWidth - 1) / kPanelWidth;
   auto run_panels = [&](int first, int stride) {
@@ -104,7 +211,8 @@ void GaussianState::lower_downdate(const Eigen::MatrixXd& W) {
       const int j0 = p * kPanelWidth;
       const int w = std::min(kPanelWidth, n - j0);
       // Also writes the upper part of the diagonal block, which is never read.
-      cov_.block(j0, j0, n - j0, w).noalias() -= W.middleRows(j0, n - j0) * W.middleRows(j0, w).transpose();
+      cov_.block(j0, j0, n - j0, w).noalias() -=
+          U.middleRows(j0, n - j0) * V.middleRows(j0, w).transpose();
     }
   };
   if (n < kParallelMinDim || threads_ < 2) {
@@ -118,18 +226,144 @@ void GaussianState::lower_downdate(const Eigen::MatrixXd& W) {
   helper.join();
 }
 
-void GaussianState::add_landmark(int landmark_id, const Eigen::Vector2d& mean_m,
-                                 const Eigen::Matrix2d& cov_m2, const Eigen::MatrixXd& cross) {
+// ---------------------------------------------------------------------------------------
+// The compressed filter's bookkeeping
+
+bool GaussianState::all_active(const std::vector<int>& idx) const {
+  return std::all_of(idx.begin(), idx.end(), [&](int i) { return active_pos_[i] >= 0; });
+}
+
+void GaussianState::activate(const std::vector<int>& idx) {
+  // The landmarks sighted now, and those about as near the robot: while the robot stays
+  // among them, no update needs the rest of the map.
+  const Eigen::Vector2d robot = mean_.head<2>();
+  std::vector<char> chosen(ids_.size(), 0);
+  int chosen_count = 0;
+  double sighted_range_m = 0.0;
+  for (int i : idx) {
+    if (i < 3 || (i - 3) % 2) continue;
+    const int slot = (i - 3) / 2;
+    if (!chosen[slot]) ++chosen_count;
+    chosen[slot] = 1;
+    sighted_range_m = std::max(sighted_range_m, (mean_.segment<2>(i) - robot).norm());
+  }
+  const double radius_m = compression_.radius_factor * sighted_range_m;
+  std::vector<std::pair<double, int>> near;
+  for (int slot = 0; slot < landmark_count(); ++slot) {
+    if (chosen[slot]) continue;
+    const double d = (mean_.segment<2>(index_of_slot(slot)) - robot).norm();
+    if (d <= radius_m) near.emplace_back(d, slot);
+  }
+  std::sort(near.begin(), near.end());
+  for (const auto& [d, slot] : near) {
+    if (chosen_count >= compression_.max_active_landmarks) break;
+    chosen[slot] = 1;
+    ++chosen_count;
+  }
+  if (chosen_count == landmark_count()) return;  // nothing to postpone: stay dense
+
+  std::vector<int> a{0, 1, 2};
+  for (int slot = 0; slot < landmark_count(); ++slot) {
+    if (!chosen[slot]) continue;
+    a.push_back(index_of_slot(slot));
+    a.push_back(index_of_slot(slot) + 1);
+  }
+  const auto na = static_cast<Eigen::Index>(a.size());
+  const Eigen::MatrixXd cols = columns(a);  // still dense: the stored, current values
+  P_AA_ = cols(a, Eigen::all);
+  P_BA0_ = Eigen::MatrixXd::Zero(cov_.rows(), na);
+  P_BA0_.topRows(dim_) = cols;
+  for (int i : a) P_BA0_.row(i).setZero();
+  phi_ = Eigen::MatrixXd::Identity(na, na);
+  psi_ = Eigen::MatrixXd::Zero(na, na);
+  theta_ = Eigen::VectorXd::Zero(na);
+  active_pos_.assign(static_cast<std::size_t>(dim_), -1);
+  for (Eigen::Index k = 0; k < na; ++k) active_pos_[a[static_cast<std::size_t>(k)]] = static_cast<int>(k);
+  active_ = std::move(a);
+}
+
+Status GaussianState::global_update() {
+  const auto na = static_cast<Eigen::Index>(active_.size());
+  if (dim_ > na) {
+    const auto P_BA0 = P_BA0_.topRows(dim_);  // zero rows for A, so A is left alone
+    mean_.head(dim_).noalias() += P_BA0 * theta_;
+    const Eigen::MatrixXd T = P_BA0 * psi_;
+    lower_subtract(T, P_BA0_.topRows(dim_));
+    const Eigen::MatrixXd cross = P_BA0 * phi_.transpose();  // the current P(B, A)
+    for (Eigen::Index k = 0; k < na; ++k) {
+      const int j = active_[static_cast<std::size_t>(k)];
+      for (int i = 0; i < dim_; ++i) {
+        if (active_pos_[i] < 0) set_stored(i, j, cross(i, k));
+      }
+    }
+  }
+  for (Eigen::Index a = 0; a < na; ++a)
+    for (Eigen::Index b = 0; b <= a; ++b)
+      set_stored(active_[static_cast<std::size_t>(a)], active_[static_cast<std::size_t>(b)], P_AA_(a, b));
+  active_.clear();
+  active_pos_.clear();
+  P_AA_.resize(0, 0);
+  P_BA0_.resize(0, 0);
+  phi_.resize(0, 0);
+  psi_.resize(0, 0);
+  theta_.resize(0);
+  ++global_updates_;
+  if (!mean_.head(dim_).allFinite()) return Status::failure("state mean is not finite");
+  return check_variances(cov_.diagonal().head(dim_), nullptr);
+}
+
+Status GaussianState::add_landmark(int landmark_id, const Eigen::Vector2d& mean_m,
+                                   const Eigen::Matrix2d& cov_m2,
+                                   const Eigen::Matrix<double, 2, 3>& J_pose,
+                                   const Eigen::Matrix<double, 2, 3>& cross_pose) {
+  if (compressed() && active_dim() + 2 > 3 + 2 * compression_.max_active_landmarks) {
+    if (Status s = global_update(); !s) return s;
+  }
   const int k = dim_;
   if (k + 2 > cov_.rows()) grow_to(std::max(k + 2, static_cast<int>(1.5 * cov_.rows()) + 2));
   mean_.segment<2>(k) = mean_m;
-  cov_.block(k, 0, 2, k) = cross;
-  cov_(k, k) = cov_m2(0, 0);
-  cov_(k + 1, k) = 0.5 * (cov_m2(1, 0) + cov_m2(0, 1));
-  cov_(k + 1, k + 1) = cov_m2(1, 1);
+  const Eigen::Matrix2d cov_sym = 0.5 * (cov_m2 + cov_m2.transpose());
+  if (compressed()) {
+    // The new landmark joins A: its current cross covariances are J_pose P(pose, :), and
+    // extending phi with the identity (psi, theta with zeros) keeps the postponed
+    // corrections of B valid.
+    const auto na = static_cast<Eigen::Index>(active_.size());
+    const Eigen::MatrixXd cross_B =  // dim x 2; zero rows for A
+        P_BA0_.topRows(dim_) * (J_pose * phi_.topRows<3>()).transpose();
+    Eigen::MatrixXd cross_A = J_pose * P_AA_.topRows<3>();  // 2 x |A|
+    cross_A.leftCols<3>() = cross_pose;
+    P_AA_.conservativeResize(na + 2, na + 2);
+    P_AA_.bottomLeftCorner(2, na) = cross_A;
+    P_AA_.topRightCorner(na, 2) = cross_A.transpose();
+    P_AA_.bottomRightCorner<2, 2>() = cov_sym;
+    P_BA0_.conservativeResize(Eigen::NoChange, na + 2);
+    P_BA0_.rightCols<2>().setZero();
+    P_BA0_.block(0, na, dim_, 2) = cross_B;
+    phi_.conservativeResize(na + 2, na + 2);
+    phi_.rightCols<2>().setZero();
+    phi_.bottomRows<2>().setZero();
+    phi_.bottomRightCorner<2, 2>().setIdentity();
+    psi_.conservativeResize(na + 2, na + 2);
+    psi_.rightCols<2>().setZero();
+    psi_.bottomRows<2>().setZero();
+    theta_.conservativeResize(na + 2);
+    theta_.tail<2>().setZero();
+    active_.push_back(k);
+    active_.push_back(k + 1);
+    active_pos_.push_back(static_cast<int>(na));
+    active_pos_.push_back(static_cast<int>(na) + 1);
+  } else {
+    Eigen::MatrixXd cross = J_pose * columns({0, 1, 2}).transpose();
+    cross.leftCols<3>() = cross_pose;
+    cov_.block(k, 0, 2, k) = cross;
+    cov_(k, k) = cov_sym(0, 0);
+    cov_(k + 1, k) = cov_sym(1, 0);
+    cov_(k + 1, k + 1) = cov_sym(1, 1);
+  }
   slot_by_id_[landmark_id] = static_cast<int>(ids_.size());
   ids_.push_back(landmark_id);
   dim_ += 2;
+  return Status::ok();
 }
 
 void GaussianState::reserve_landmarks(int count) {
@@ -148,6 +382,11 @@ void GaussianState::grow_to(int capacity) {
   }
   mean_.swap(mean);
   cov_.swap(cov);
+  if (compressed()) {
+    Eigen::MatrixXd P_BA0 = Eigen::MatrixXd::Zero(capacity, P_BA0_.cols());
+    P_BA0.topRows(dim_) = P_BA0_.topRows(dim_);
+    P_BA0_.swap(P_BA0);
+  }
 }
 
 }  // namespace slamlab

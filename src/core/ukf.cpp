@@ -70,10 +70,8 @@ Status UnscentedKalmanFilter::correct(const std::vector<Sighting>& sightings) {
   const auto m = static_cast<Eigen::Index>(2 * sightings.size());
 
   Eigen::VectorXd mean_a(d);
-  for (Eigen::Index i = 0; i < d; ++i) mean_a(i) = state_.mean()(idx[i]);
-  const Eigen::MatrixXd P_cols = state_.columns(idx);
-  Eigen::MatrixXd P_aa(d, d);
-  for (Eigen::Index r = 0; r < d; ++r) P_aa.row(r) = P_cols.row(idx[r]);
+  for (Eigen::Index i = 0; i < d; ++i) mean_a(i) = state_.mean_at(idx[i]);
+  const Eigen::MatrixXd P_aa = state_.block(idx);
 
   std::vector<bool> state_angles(static_cast<std::size_t>(d), false);
   state_angles[2] = true;
@@ -104,8 +102,9 @@ Status UnscentedKalmanFilter::correct(const std::vector<Sighting>& sightings) {
       dz * w.covariance.asDiagonal() * dz.transpose() + stacked_sensor_cov(sightings.size());
   const Eigen::MatrixXd P_az = dx * w.covariance.asDiagonal() * dz.transpose();
 
-  Eigen::MatrixXd C = P_cols * psd_solve(P_aa, P_az);
-  for (Eigen::Index r = 0; r < d; ++r) C.row(idx[r]) = P_az.row(r);  // exact where known
+  // The statistical linearization H = P_az^T P_aa^-1: the rest of the state correlates
+  // with z only through the sighted states, Cov(x, z) = P(:, idx) H^T.
+  const Eigen::MatrixXd H = psd_solve(P_aa, P_az).transpose();
 
   Eigen::VectorXd nu(m);
   for (std::size_t i = 0; i < sightings.size(); ++i) {
@@ -113,7 +112,7 @@ Status UnscentedKalmanFilter::correct(const std::vector<Sighting>& sightings) {
     nu(r) = sightings[i].z(0) - z_mean(r);
     nu(r + 1) = angle_diff(sightings[i].z(1), z_mean(r + 1));
   }
-  return gated_update(C, S, nu, sightings);  // the innovation gate, off unless asked (issue 5)
+  return gated_update(idx, H, S, nu, sightings);  // the innovation gate, off unless asked (issue 5)
 }
 
 Status UnscentedKalmanFilter::add_landmark(int landmark_id, const Eigen::Vector2d& z) {
@@ -146,14 +145,11 @@ Status UnscentedKalmanFilter::add_landmark(int landmark_id, const Eigen::Vector2
   // Cov(m, x) = J P_rx with J = C_mr P_rr^-1 the statistical linearization; exact C_mr for
   // the robot columns.
   const Eigen::Matrix<double, 2, 3> J = psd_solve(P_rr, C_mr.transpose()).transpose();
-  Eigen::MatrixXd cross = J * state_.columns({0, 1, 2}).transpose();
-  cross.leftCols<3>() = C_mr;
-  if (!mean.allFinite() || !cov.allFinite() || !cross.allFinite()) {
+  if (!mean.allFinite() || !cov.allFinite() || !J.allFinite() || !C_mr.allFinite()) {
     return Status::failure("landmark " + std::to_string(landmark_id) +
                            " initialization is not finite");
   }
-  state_.add_landmark(landmark_id, mean, cov, cross);
-  return Status::ok();
+  return state_.add_landmark(landmark_id, mean, cov, J, C_mr);
 }
 
 }  // namespace slamlab

@@ -1,6 +1,8 @@
 #include "sim/slam_workload.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <stdexcept>
 
 #include "core/angles.hpp"
@@ -57,10 +59,20 @@ SlamWorkload::Step SlamWorkload::next_step() {
   Step step;
   step.command = Control{0.2, 0.1};
   pose_ = motion_step(pose_, step.command, dt_s());
+  // The K landmarks nearest the robot, as a range-limited sensor in a mapped area sees
+  // them: the set changes slowly as the robot drives, as it does on a real floor.
+  std::vector<std::pair<double, int>> by_distance;
+  by_distance.reserve(landmarks_.size());
+  for (std::size_t i = 0; i < landmarks_.size(); ++i) {
+    const Landmark& l = landmarks_[i];
+    by_distance.emplace_back(std::hypot(l.x_m - pose_(0), l.y_m - pose_(1)), static_cast<int>(i));
+  }
+  const auto k = std::min<std::size_t>(static_cast<std::size_t>(visible_), by_distance.size());
+  std::partial_sort(by_distance.begin(), by_distance.begin() + static_cast<std::ptrdiff_t>(k),
+                    by_distance.end());
   std::vector<int> ids;
-  const int n = static_cast<int>(landmarks_.size());
-  for (int i = 0; i < visible_; ++i) ids.push_back((next_id_ + i) % n);
-  next_id_ = (next_id_ + visible_) % n;
+  for (std::size_t i = 0; i < k; ++i) ids.push_back(by_distance[i].second);
+  std::sort(ids.begin(), ids.end());
   step.scan = sight(ids);
   return step;
 }

@@ -9,8 +9,9 @@
 
 namespace slamlab {
 
-// A synthetic SLAM workload for timing: N landmarks on a grid, all mapped from the start,
-// and a robot driving a slow circle that sees K of them (taken in turn) at every step.
+// A synthetic SLAM workload for timing: N landmarks on a grid 1 m apart, all mapped from the
+// start, and a robot driving a slow circle (radius 2 m) that sees the K landmarks nearest to
+// it at every step.
 // Shared by `slamlab bench` and the Google Benchmark programs, so both time the same thing.
 class SlamWorkload {
  public:
@@ -35,7 +36,6 @@ class SlamWorkload {
   int visible_;
   EstimatorSetup setup_;
   Pose2 pose_ = Pose2::Zero();
-  int next_id_ = 0;
   RandomStream noise_;
 };
 

@@ -51,11 +51,15 @@ Observation sighting(int id, const Pose2& pose, const Eigen::Vector2d& landmark,
 
 // A GaussianState holding exactly the given full mean and covariance (3 + 2k states).
 GaussianState state_from(const Eigen::VectorXd& mean, const Eigen::MatrixXd& P) {
-  GaussianState s(mean.head<3>(), P.topLeftCorner<3, 3>());
-  for (int k = 3; k < mean.size(); k += 2) {
-    s.add_landmark(100 + k, mean.segment<2>(k), P.block<2, 2>(k, k), P.block(k, 0, 2, k));
-  }
-  return s;
+  std::vector<int> ids;
+  for (int k = 3; k < mean.size(); k += 2) ids.push_back(100 + k);
+  return GaussianState(mean, P, ids);
+}
+
+std::vector<int> all_states(int n) {
+  std::vector<int> idx(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) idx[static_cast<std::size_t>(i)] = i;
+  return idx;
 }
 
 Eigen::MatrixXd full_cov(const GaussianState& s) {
@@ -212,7 +216,7 @@ void expect_update_matches_joseph(int landmarks, bool sparse_h, std::uint64_t se
 
   GaussianState s = state_from(x, P);
   const Eigen::MatrixXd S = H * P * H.transpose() + R;
-  ASSERT_TRUE(s.update(P * H.transpose(), S, nu));
+  ASSERT_TRUE(s.update(all_states(n), H, S, nu));
 
   const Eigen::MatrixXd K = P * H.transpose() * S.inverse();
   Eigen::VectorXd x_expected = x + K * nu;
@@ -247,8 +251,8 @@ TEST(GaussianState, UpdateRefusesAnIndefiniteSAndChangesNothing) {
   const Eigen::MatrixXd P = random_spd(5, 1.0, &rng);
   GaussianState s = state_from(x, P);
   const Eigen::MatrixXd before = full_cov(s);
-  const Eigen::MatrixXd C = random_matrix(5, 2, &rng);
-  const Status st = s.update(C, -Eigen::Matrix2d::Identity(), Eigen::Vector2d(0.1, 0.1));
+  const Eigen::MatrixXd H = random_matrix(2, 5, &rng);
+  const Status st = s.update(all_states(5), H, -Eigen::Matrix2d::Identity(), Eigen::Vector2d(0.1, 0.1));
   EXPECT_FALSE(st);
   EXPECT_NE(st.reason().find("positive definite"), std::string::npos) << st.reason();
   EXPECT_EQ(Eigen::VectorXd(s.mean()), x);
@@ -505,14 +509,14 @@ TEST(LandmarkInit, EkfCrossCovarianceIsJpTimesRobotCovariance) {
   // robot: proof that the check above can fail.
   GaussianState wrong(c.pose, c.P_rr);
   wrong.add_landmark(7, m, Jp * c.P_rr * Jp.transpose() + Jz * c.noise.sensor_cov * Jz.transpose(),
-                     Eigen::MatrixXd::Zero(2, 3));
+                     Eigen::Matrix<double, 2, 3>::Zero(), Eigen::Matrix<double, 2, 3>::Zero());
   Eigen::Matrix<double, 2, 3> Hp;
   Eigen::Matrix2d Hm;
   observe_landmark(c.pose, m, &Hp, &Hm);
   Eigen::MatrixXd H(2, 5);
   H << Hp, Hm;
   const Eigen::MatrixXd P = full_cov(wrong);
-  ASSERT_TRUE(wrong.update(P * H.transpose(), H * P * H.transpose() + c.noise.sensor_cov, nu));
+  ASSERT_TRUE(wrong.update(all_states(5), H, H * P * H.transpose() + c.noise.sensor_cov, nu));
   EXPECT_GT((wrong.pose_cov() - c.P_rr).cwiseAbs().maxCoeff(), 1e-6);
 }
 
