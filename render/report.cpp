@@ -185,6 +185,40 @@ void landmark_table(std::ostringstream& out, const RunRecord& record, const Filt
   out << "</tbody></table>\n";
 }
 
+// Issue 6: what each filter made of the sightings, against the simulation's truth. Shown
+// when at least one filter's outcomes could be counted.
+void association_table(std::ostringstream& out, const RunRecord& record,
+                       const std::vector<FilterMetrics>& metrics) {
+  bool any = false;
+  for (const FilterMetrics& m : metrics) any = any || m.association.has_value();
+  if (!any) return;
+  out << "<h2>Data association</h2>\n<p class=\"muted\">Every sighting of the steps a filter ran, "
+         "against where it really came from: <b>correct</b> used as its own landmark, <b>wrong</b> "
+         "used as another, <b>missed</b> a real sighting left out, <b>new landmarks</b> the first "
+         "estimate of a landmark, <b>false new</b> a landmark started from clutter or a second "
+         "estimate of one already mapped, <b>clutter</b> false sightings left out or used.</p>\n";
+  out << "<table class=\"association\"><thead><tr><th>filter</th><th>method</th>"
+         "<th class=\"n\">sightings</th><th class=\"n\">correct</th><th class=\"n\">wrong</th>"
+         "<th class=\"n\">missed</th><th class=\"n\">new landmarks</th><th class=\"n\">false new</th>"
+         "<th class=\"n\">clutter rejected</th><th class=\"n\">clutter accepted</th></tr></thead><tbody>\n";
+  for (std::size_t i = 0; i < record.filters.size(); ++i) {
+    const FilterMetrics* m = find_metrics(metrics, record.filters[i].name);
+    if (!m) continue;
+    out << "<tr data-filter=\"" << html_escape(m->name) << "\"><th><span class=\"swatch\" style=\"background:"
+        << filter_colour(m->name, static_cast<int>(i)).css() << "\"></span>" << html_escape(m->name)
+        << "</th><td>" << html_escape(m->association_method.empty() ? "\u2014" : m->association_method) << "</td>";
+    if (const auto& a = m->association) {
+      out << integer(a->sightings) << integer(a->correct) << integer(a->wrong) << integer(a->missed)
+          << integer(a->new_landmarks) << integer(a->false_new_landmarks()) << integer(a->clutter_rejected)
+          << integer(a->clutter_accepted());
+    } else {
+      for (int c = 0; c < 8; ++c) out << empty_cell();
+    }
+    out << "</tr>\n";
+  }
+  out << "</tbody></table>\n";
+}
+
 struct MetricRow {
   const char* label;
   std::string (*cell)(const FilterMetrics&);
@@ -337,6 +371,8 @@ std::string report_html(const ReportInput& input, const View3dReport& view3d) {
     out << "</tbody></table>\n";
     for (const ReportImage& image : input.comparison) out << image_tag(image, "comparison");
   }
+
+  association_table(out, record, metrics);
 
   for (std::size_t i = 0; i < record.filters.size(); ++i) {
     const FilterTrack& track = record.filters[i];

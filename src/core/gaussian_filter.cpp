@@ -6,6 +6,9 @@
 #include <limits>
 #include <unordered_set>
 
+#include "core/association.hpp"
+#include "core/range_bearing.hpp"
+
 namespace slamlab {
 
 GaussianFilter::GaussianFilter(const EstimatorSetup& setup)
@@ -16,27 +19,38 @@ GaussianFilter::GaussianFilter(const EstimatorSetup& setup)
 }
 
 Status GaussianFilter::update(const Observations& scan) {
+  using Kind = SightingAssociation::Kind;
+  last_association_.assign(scan.size(), SightingAssociation{Kind::kRejected, -1});
   std::vector<Sighting> sightings;
-  std::vector<const Observation*> new_landmarks;
+  std::vector<NewLandmark> new_landmarks;
   std::unordered_set<int> starting;
-  for (const Observation& o : scan) {
-    Sighting s;
-    s.z = Eigen::Vector2d(o.range_m, o.bearing_rad);
-    if (setup_.problem == Problem::kLocalization) {
-      auto it = known_map_.find(o.landmark_id);
-      if (it == known_map_.end()) continue;  // not on the map: nothing to correct with
-      s.known_position_m = it->second;
-    } else {
-      s.slot = state_.slot_of(o.landmark_id);
-      if (s.slot < 0) {
-        // A landmark is started from its first sighting only; a second sighting of it in
-        // the same scan would be correlated with the first through the new state.
-        if (starting.insert(o.landmark_id).second) new_landmarks.push_back(&o);
-        continue;
+  if (setup_.association.method != AssociationMethod::kKnown) {
+    associate_scan(scan, &sightings, &new_landmarks);
+  } else {
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      const Observation& o = scan[i];
+      Sighting s;
+      s.z = Eigen::Vector2d(o.range_m, o.bearing_rad);
+      if (setup_.problem == Problem::kLocalization) {
+        auto it = known_map_.find(o.landmark_id);
+        if (it == known_map_.end()) continue;  // not on the map: nothing to correct with
+        s.known_position_m = it->second;
+      } else {
+        s.slot = state_.slot_of(o.landmark_id);
+        if (s.slot < 0) {
+          // A landmark is started from its first sighting only; a second sighting of it in
+          // the same scan would be correlated with the first through the new state.
+          if (starting.insert(o.landmark_id).second) {
+            new_landmarks.push_back(NewLandmark{i, o.landmark_id});
+            last_association_[i] = SightingAssociation{Kind::kNewLandmark, o.landmark_id};
+          }
+          continue;
+        }
       }
+      sightings.push_back(s);
+      ++observation_count_[o.landmark_id];
+      last_association_[i] = SightingAssociation{Kind::kMatched, o.landmark_id};
     }
-    sightings.push_back(s);
-    ++observation_count_[o.landmark_id];
   }
   if (!sightings.empty()) {
     // Gate lock-out protection (issue 5), second stage: when a reopened scan (taken whole)
@@ -53,14 +67,76 @@ Status GaussianFilter::update(const Observations& scan) {
     }
     if (Status st = correct(sightings); !st) return st;
   }
-  for (const Observation* o : new_landmarks) {
-    if (Status st = add_landmark(o->landmark_id, Eigen::Vector2d(o->range_m, o->bearing_rad));
-        !st) {
-      return st;
-    }
-    observation_count_[o->landmark_id] = 1;
+  for (const NewLandmark& n : new_landmarks) {
+    const Observation& o = scan[n.index];
+    if (Status st = add_landmark(n.id, Eigen::Vector2d(o.range_m, o.bearing_rad)); !st) return st;
+    observation_count_[n.id] = 1;
+    signature_of_[n.id] = o.signature;
   }
   return Status::ok();
+}
+
+void GaussianFilter::associate_scan(const Observations& scan, std::vector<Sighting>* sightings,
+                                    std::vector<NewLandmark>* new_landmarks) {
+  const Pose2 pose = state_.pose();
+  const double reach_m = setup_.association.candidate_range_m;
+  AssociationInput in;
+  in.sensor_cov = setup_.noise.sensor_cov;
+  std::vector<int> idx{0, 1, 2};  // P over the robot and the candidates in the state
+  std::vector<Sighting> as_sighting;  // per candidate: what a pairing with it corrects
+  auto offer = [&](int id, int signature, const Eigen::Vector2d& position_m, int slot) {
+    const double range_m = (position_m - pose.head<2>()).norm();
+    // Beyond the reach, or at the robot's centre (no bearing): not a candidate.
+    if ((reach_m > 0.0 && range_m > reach_m) || !(range_m > 1e-9)) return;
+    AssociationInput::Candidate c;
+    c.id = id;
+    c.signature = signature;
+    c.z_hat = observe_landmark(pose, position_m, &c.H_pose, &c.H_landmark);
+    Sighting s;
+    s.z = Eigen::Vector2d::Zero();  // the paired sighting's, filled in below
+    s.slot = slot;
+    if (slot >= 0) {
+      c.offset = static_cast<int>(idx.size());
+      idx.push_back(GaussianState::index_of_slot(slot));
+      idx.push_back(GaussianState::index_of_slot(slot) + 1);
+    } else {
+      c.H_landmark.setZero();
+      s.known_position_m = position_m;
+    }
+    in.candidates.push_back(c);
+    as_sighting.push_back(s);
+  };
+  if (setup_.problem == Problem::kLocalization) {
+    for (const Landmark& l : setup_.known_map) offer(l.id, l.signature, {l.x_m, l.y_m}, -1);
+  } else {
+    for (int slot = 0; slot < state_.landmark_count(); ++slot) {
+      const int id = state_.id_at(slot);
+      const auto sig = signature_of_.find(id);
+      offer(id, sig == signature_of_.end() ? 0 : sig->second, state_.landmark_mean(slot), slot);
+    }
+  }
+  in.P = state_.block(idx);
+  for (const Observation& o : scan) {
+    in.z.emplace_back(o.range_m, o.bearing_rad);
+    in.z_signature.push_back(o.signature);
+  }
+  const AssociationResult result = associate(setup_.association, in);
+  using Kind = SightingAssociation::Kind;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const int c = result.candidate_of_z[i];
+    if (c >= 0) {
+      Sighting s = as_sighting[static_cast<std::size_t>(c)];
+      s.z = in.z[i];
+      sightings->push_back(s);
+      const int id = in.candidates[static_cast<std::size_t>(c)].id;
+      ++observation_count_[id];
+      last_association_[i] = SightingAssociation{Kind::kMatched, id};
+    } else if (setup_.problem == Problem::kSlam && result.starts_landmark[i]) {
+      const int id = next_own_id_++;
+      new_landmarks->push_back(NewLandmark{i, id});
+      last_association_[i] = SightingAssociation{Kind::kNewLandmark, id};
+    }
+  }
 }
 
 std::vector<LandmarkEstimate> GaussianFilter::landmarks() const {

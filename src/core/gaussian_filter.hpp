@@ -30,6 +30,9 @@ class GaussianFilter : public Estimator {
   // The compressed filter's settings (GaussianState::Compression).
   void set_compression(const GaussianState::Compression& c) { state_.set_compression(c); }
 
+  // What the last update made of each sighting (issue 6), for every association method.
+  std::vector<SightingAssociation> last_association() const final { return last_association_; }
+
   // Sightings the innovation gate has left out so far (0 with the gate off).
   int gated_out_count() const { return gated_out_count_; }
 
@@ -64,7 +67,20 @@ class GaussianFilter : public Estimator {
   GaussianState state_;
 
  private:
+  // A landmark to start from sighting `index` of the scan, with this id.
+  struct NewLandmark {
+    std::size_t index = 0;
+    int id = 0;
+  };
+  // Nearest neighbour or JCBB (issue 6) over the landmarks near the estimate: fills the
+  // sightings to correct with, the landmarks to start (SLAM) and last_association_.
+  void associate_scan(const Observations& scan, std::vector<Sighting>* sightings,
+                      std::vector<NewLandmark>* new_landmarks);
+
   std::unordered_map<int, Eigen::Vector2d> known_map_;
+  std::vector<SightingAssociation> last_association_;
+  std::unordered_map<int, int> signature_of_;  // SLAM, own ids: the founding sighting's class
+  int next_own_id_ = 1;                        // ids of landmarks started by association
   std::unordered_map<int, int> observation_count_;
   int rejected_in_row_ = 0;  // gated-out sightings since the last accepted one
   std::unordered_map<int, int> rejected_in_row_by_slot_;  // the same per mapped landmark

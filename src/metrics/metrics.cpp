@@ -22,6 +22,75 @@ std::optional<double> pose_nees(const Pose2& truth, const Pose2& mean, const Eig
   return whitened.squaredNorm();
 }
 
+namespace {
+
+// Whether the record has the truth of every sighting the track saw, and the track what it
+// made of each.
+bool association_known(const RunRecord& record, const FilterTrack& track) {
+  const std::size_t steps = track.mean.size();
+  if (track.association.size() < steps || record.scan_truth.size() < steps) return false;
+  for (std::size_t k = 0; k < steps; ++k) {
+    const std::size_t n = record.scan[k].size();
+    if (record.scan_truth[k].size() != n || track.association[k].size() != n) return false;
+  }
+  return true;
+}
+
+// The truth of the sighting that started each estimated landmark, by estimator id.
+std::unordered_map<int, SightingTruth> landmark_founders(const RunRecord& record,
+                                                         const FilterTrack& track) {
+  std::unordered_map<int, SightingTruth> founders;
+  for (std::size_t k = 0; k < track.mean.size(); ++k) {
+    for (std::size_t i = 0; i < track.association[k].size(); ++i) {
+      const SightingAssociation& a = track.association[k][i];
+      if (a.kind == SightingAssociation::Kind::kNewLandmark) {
+        founders.try_emplace(a.landmark_id, record.scan_truth[k][i]);
+      }
+    }
+  }
+  return founders;
+}
+
+}  // namespace
+
+std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
+                                                        const FilterTrack& track) {
+  if (!association_known(record, track)) return std::nullopt;
+  const bool slam = record.mode == "slam";
+  AssociationOutcomes out;
+  std::unordered_map<int, SightingTruth> founders;  // grows in step order
+  std::unordered_map<int, int> estimates_of;        // true landmark id -> estimates started
+  using Kind = SightingAssociation::Kind;
+  for (std::size_t k = 0; k < track.mean.size(); ++k) {
+    for (std::size_t i = 0; i < track.association[k].size(); ++i) {
+      const SightingAssociation& a = track.association[k][i];
+      const SightingTruth& t = record.scan_truth[k][i];
+      ++out.sightings;
+      if (a.kind == Kind::kRejected) {
+        ++(t.clutter ? out.clutter_rejected : out.missed);
+      } else if (a.kind == Kind::kNewLandmark) {
+        founders.try_emplace(a.landmark_id, t);
+        if (t.clutter) {
+          ++out.clutter_landmarks;
+        } else {
+          ++(estimates_of[t.landmark_id]++ == 0 ? out.new_landmarks : out.duplicate_landmarks);
+        }
+      } else if (t.clutter) {
+        ++out.clutter_matched;
+      } else {
+        // Localization: the id is the known map's. SLAM: the landmark it was started from.
+        bool same = a.landmark_id == t.landmark_id;
+        if (slam) {
+          const auto f = founders.find(a.landmark_id);
+          same = f != founders.end() && !f->second.clutter && f->second.landmark_id == t.landmark_id;
+        }
+        ++(same ? out.correct : out.wrong);
+      }
+    }
+  }
+  return out;
+}
+
 FilterMetrics compute_metrics(const RunRecord& record, const FilterTrack& track) {
   FilterMetrics m;
   m.name = track.name;
@@ -58,17 +127,40 @@ FilterMetrics compute_metrics(const RunRecord& record, const FilterTrack& track)
     m.nees_in_95_band = static_cast<double>(nees_inside) / nees_count;
   }
 
-  // Sightings per landmark as fed to the filter, up to the last step it ran.
+  m.association_method = track.association_method;
+  m.association = association_outcomes(record, track);
+
+  // Sightings per landmark as fed to the filter, up to the last step it ran: of the landmark
+  // really seen when the truth is known, else of the id reported.
+  const bool truth_known = record.scan_truth.size() >= steps;
   std::unordered_map<int, int> sightings, first_seen;
   for (std::size_t k = 0; k < steps && k < record.scan.size(); ++k) {
-    for (const Observation& o : record.scan[k]) {
-      ++sightings[o.landmark_id];
-      first_seen.try_emplace(o.landmark_id, static_cast<int>(k));
+    for (std::size_t i = 0; i < record.scan[k].size(); ++i) {
+      int id = record.scan[k][i].landmark_id;
+      if (truth_known && i < record.scan_truth[k].size()) {
+        const SightingTruth& t = record.scan_truth[k][i];
+        if (t.clutter) continue;
+        id = t.landmark_id;
+      }
+      ++sightings[id];
+      first_seen.try_emplace(id, static_cast<int>(k));
     }
   }
+  // The estimate standing for each true landmark (see the header).
   std::unordered_map<int, const LandmarkEstimate*> mapped;
   if (!track.snapshots.empty()) {
-    for (const LandmarkEstimate& e : track.snapshots.back().landmarks) mapped[e.id] = &e;
+    const bool by_founder = m.association.has_value();
+    const std::unordered_map<int, SightingTruth> founders =
+        by_founder ? landmark_founders(record, track) : std::unordered_map<int, SightingTruth>{};
+    for (const LandmarkEstimate& e : track.snapshots.back().landmarks) {
+      int true_id = e.id;
+      if (by_founder) {
+        const auto f = founders.find(e.id);
+        if (f == founders.end() || f->second.clutter) continue;
+        true_id = f->second.landmark_id;
+      }
+      mapped.try_emplace(true_id, &e);
+    }
   }
   double landmark_sq = 0.0;
   for (const Landmark& l : record.true_landmarks) {

@@ -27,6 +27,27 @@ struct LandmarkError {
   int first_seen_step = -1;   // -1: never seen
 };
 
+// What a filter made of the sightings of a simulated run, against their truth (issue 6).
+// Every sighting of the steps the filter ran falls in exactly one count.
+struct AssociationOutcomes {
+  int sightings = 0;
+  int correct = 0;              // a real sighting used as its own landmark
+  int wrong = 0;                // a real sighting used as another landmark (or a clutter one)
+  int missed = 0;               // a real sighting the filter left out
+  int new_landmarks = 0;        // a real sighting starting the first estimate of its landmark
+  int duplicate_landmarks = 0;  // a real sighting starting another estimate of a mapped one
+  int clutter_rejected = 0;     // a false sighting left out
+  int clutter_matched = 0;      // a false sighting used as a landmark
+  int clutter_landmarks = 0;    // a false sighting starting a landmark
+  int false_new_landmarks() const { return duplicate_landmarks + clutter_landmarks; }
+  int clutter_accepted() const { return clutter_matched + clutter_landmarks; }
+};
+
+// The outcomes, or empty when they cannot be counted: no truth of the sightings (replays)
+// or no association reported by the filter for every scan (dead reckoning).
+std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
+                                                        const FilterTrack& track);
+
 struct FilterMetrics {
   std::string name;
   std::string status = "ok";
@@ -41,11 +62,18 @@ struct FilterMetrics {
   std::optional<double> nees_in_95_band;  // fraction of those inside the 3-dof 95% band
   double runtime_us_per_step = 0.0;
 
+  std::string association_method;                 // "known", "nearest", "jcbb"; "" unknown
+  std::optional<AssociationOutcomes> association;  // see association_outcomes
+
   std::vector<double> nees;  // per step; NaN where undefined
   std::vector<LandmarkError> landmarks;
 };
 
-// Scores a filter against the record's truth. Requires record.has_truth.
+// Scores a filter against the record's truth. Requires record.has_truth. In SLAM an
+// estimated landmark stands for the true landmark of the sighting that started it when the
+// sightings' truth and the filter's association are known (estimators that associate by
+// themselves choose their own ids), and for the true landmark of its id otherwise; a true
+// landmark with several estimates is scored with the first one mapped.
 FilterMetrics compute_metrics(const RunRecord& record, const FilterTrack& track);
 
 }  // namespace slamlab

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/estimator.hpp"
 #include "core/types.hpp"
 
 namespace slamlab {
@@ -15,6 +16,20 @@ struct LandmarkSnapshot {
   int step = 0;
   std::vector<LandmarkEstimate> landmarks;
 };
+
+// Where a simulated sighting really came from (issue 6). Metrics only: never an estimator.
+struct SightingTruth {
+  bool clutter = false;  // a false sighting of nothing
+  int landmark_id = -1;  // the landmark really seen (not clutter)
+};
+
+// The particles of a sample-based estimator at one step (issue 6): at most
+// kMaxRecordedSamples of them (every k-th, weights renormalized), for the pictures.
+struct SampleSnapshot {
+  int step = 0;
+  std::vector<PoseSample> samples;
+};
+inline constexpr int kMaxRecordedSamples = 1000;
 
 // What one estimator produced over a run.
 struct FilterTrack {
@@ -27,6 +42,13 @@ struct FilterTrack {
   std::string reason;                      // why it diverged
   int diverged_step = -1;
   double runtime_us_per_step = 0.0;        // estimator work only
+  // Particle filters: their particles every snapshot_every steps and at the last step run
+  // (ascending step; empty for the Gaussian filters).
+  std::vector<SampleSnapshot> samples;
+  // Data association (issue 6): the method's name, and per step that ran what the estimator
+  // made of each sighting of the scan (Estimator::last_association; empty when not tracked).
+  std::string association_method;
+  std::vector<std::vector<SightingAssociation>> association;
 };
 
 // The spine of the program: what went into the estimators and what came out, step by step.
@@ -52,6 +74,9 @@ struct RunRecord {
   std::vector<Pose2> true_pose;
   std::vector<Control> command;
   std::vector<Observations> scan;
+  // Simulations: per step, the truth of each sighting of scan (same lengths). Empty for a
+  // replay, whose sightings' truth is unknown.
+  std::vector<std::vector<SightingTruth>> scan_truth;
 
   std::vector<FilterTrack> filters;
   int snapshot_every = 1;  // steps between the filters' landmark snapshots
@@ -66,5 +91,16 @@ namespace slamlab {
 // The snapshot a picture of `step` shows: the latest one taken at or before it; null when
 // there is none yet.
 const LandmarkSnapshot* snapshot_at(const FilterTrack& track, int step);
+
+// The particles a picture of `step` shows: those recorded at exactly that step, else the
+// latest before it; null when there are none.
+inline const SampleSnapshot* samples_at(const FilterTrack& track, int step) {
+  const SampleSnapshot* found = nullptr;
+  for (const SampleSnapshot& s : track.samples) {
+    if (s.step > step) break;
+    found = &s;
+  }
+  return found;
+}
 
 }  // namespace slamlab

@@ -1,5 +1,6 @@
 #include "results/record_io.hpp"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -122,6 +123,14 @@ std::string record_to_json(const RunRecord& r) {
                      {"true_pose", pose_json(r.true_pose[k])},
                      {"command", Json::array({r.command[k].v_mps, r.command[k].omega_radps})},
                      {"scan", scan_json(r.scan[k])}});
+    if (static_cast<std::size_t>(k) < r.scan_truth.size()) {
+      // Issue 6: per sighting [clutter (0 or 1), true landmark id].
+      Json truth = Json::array();
+      for (const SightingTruth& t : r.scan_truth[static_cast<std::size_t>(k)]) {
+        truth.push_back(Json::array({t.clutter ? 1 : 0, t.landmark_id}));
+      }
+      steps.back()["truth"] = truth;
+    }
   }
   j["steps"] = steps;
   Json filters = Json::array();
@@ -152,6 +161,32 @@ std::string record_to_json(const RunRecord& r) {
     }
     f["snapshots"] = snapshots;
     f["first_seen_step"] = t.first_seen_step;
+    if (!t.association_method.empty()) f["association_method"] = t.association_method;
+    if (std::any_of(t.association.begin(), t.association.end(),
+                    [](const auto& scan) { return !scan.empty(); })) {
+      // Issue 6: per step, per sighting [kind (0 matched, 1 new landmark, 2 rejected), id].
+      Json association = Json::array();
+      for (const auto& scan : t.association) {
+        Json row = Json::array();
+        for (const SightingAssociation& a : scan) {
+          row.push_back(Json::array({static_cast<int>(a.kind), a.landmark_id}));
+        }
+        association.push_back(row);
+      }
+      f["association"] = association;
+    }
+    if (!t.samples.empty()) {
+      // Particles: [x, y, theta, weight] rows per recorded step.
+      Json samples = Json::array();
+      for (const SampleSnapshot& s : t.samples) {
+        Json poses = Json::array();
+        for (const PoseSample& p : s.samples) {
+          poses.push_back(Json::array({p.pose(0), p.pose(1), p.pose(2), p.weight}));
+        }
+        samples.push_back({{"step", s.step}, {"particles", poses}});
+      }
+      f["samples"] = samples;
+    }
     filters.push_back(f);
   }
   j["filters"] = filters;
@@ -217,6 +252,19 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
     const Json& u = in.array(in.at(steps[k], "command", p), p + "command", 2);
     r.command.push_back(Control{in.number(u[0], p + "command[0]"), in.number(u[1], p + "command[1]")});
     r.scan.push_back(in.scan(in.at(steps[k], "scan", p), p + "scan"));
+    if (steps[k].contains("truth")) {  // simulated runs
+      const Json& truth = in.array(steps[k].at("truth"), p + "truth");
+      if (truth.size() != r.scan.back().size()) in.fail(p + "truth", "expected one per sighting");
+      std::vector<SightingTruth> row;
+      for (std::size_t i = 0; i < truth.size(); ++i) {
+        const std::string tp = p + "truth[" + std::to_string(i) + "]";
+        in.array(truth[i], tp, 2);
+        row.push_back(SightingTruth{in.integer(truth[i][0], tp + "[0]") != 0,
+                                    in.integer(truth[i][1], tp + "[1]")});
+      }
+      if (r.scan_truth.size() != k) in.fail(p + "truth", "given for some steps only");
+      r.scan_truth.push_back(std::move(row));
+    }
   }
   const Json& filters = in.array(in.at(j, "filters", ""), "filters");
   for (std::size_t f = 0; f < filters.size(); ++f) {
@@ -257,6 +305,47 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
     const Json& first = in.array(in.at(fj, "first_seen_step", p), p + "first_seen_step");
     for (std::size_t i = 0; i < first.size(); ++i) {
       t.first_seen_step.push_back(in.integer(first[i], p + "first_seen_step[" + std::to_string(i) + "]"));
+    }
+    if (fj.contains("association_method")) {
+      t.association_method = in.string(fj.at("association_method"), p + "association_method");
+    }
+    if (fj.contains("association")) {  // estimators that report it
+      const Json& association = in.array(fj.at("association"), p + "association");
+      if (association.size() != t.mean.size()) in.fail(p + "association", "expected one per step");
+      for (std::size_t k = 0; k < association.size(); ++k) {
+        const std::string ap = p + "association[" + std::to_string(k) + "]";
+        const Json& row = in.array(association[k], ap);
+        std::vector<SightingAssociation> scan;
+        for (std::size_t i = 0; i < row.size(); ++i) {
+          const std::string ip = ap + "[" + std::to_string(i) + "]";
+          in.array(row[i], ip, 2);
+          const int kind = in.integer(row[i][0], ip + "[0]");
+          if (kind < 0 || kind > 2) in.fail(ip + "[0]", "expected 0, 1 or 2");
+          scan.push_back(SightingAssociation{static_cast<SightingAssociation::Kind>(kind),
+                                             in.integer(row[i][1], ip + "[1]")});
+        }
+        t.association.push_back(std::move(scan));
+      }
+    }
+    if (fj.contains("samples")) {  // particle filters only
+      const Json& samples = in.array(fj.at("samples"), p + "samples");
+      for (std::size_t s = 0; s < samples.size(); ++s) {
+        const std::string sp = p + "samples[" + std::to_string(s) + "].";
+        SampleSnapshot snapshot;
+        snapshot.step = in.integer(in.at(samples[s], "step", sp), sp + "step");
+        const Json& rows = in.array(in.at(samples[s], "particles", sp), sp + "particles");
+        snapshot.samples.reserve(rows.size());
+        for (std::size_t i = 0; i < rows.size(); ++i) {
+          const std::string rp = sp + "particles[" + std::to_string(i) + "]";
+          in.array(rows[i], rp, 4);
+          PoseSample sample;
+          sample.pose = Pose2(in.number(rows[i][0], rp + "[0]"), in.number(rows[i][1], rp + "[1]"),
+                              in.number(rows[i][2], rp + "[2]"));
+          sample.weight = in.number(rows[i][3], rp + "[3]");
+          snapshot.samples.push_back(sample);
+        }
+        t.samples.push_back(std::move(snapshot));
+      }
     }
     r.filters.push_back(std::move(t));
   }

@@ -76,6 +76,26 @@ std::string metrics_json(const RunRecord& record, const std::vector<FilterMetric
     f["anees"] = optional_number(m.anees);
     f["nees_in_95_band"] = optional_number(m.nees_in_95_band);
     f["runtime_us_per_step"] = m.runtime_us_per_step;
+    // Issue 6: the association method and, with the sightings' truth, what became of them.
+    if (!m.association_method.empty() || m.association) {
+      nlohmann::ordered_json a;
+      a["method"] = m.association_method.empty() ? nlohmann::ordered_json(nullptr)
+                                                 : nlohmann::ordered_json(m.association_method);
+      if (const auto& o = m.association) {
+        a["sightings"] = o->sightings;
+        a["correct"] = o->correct;
+        a["wrong"] = o->wrong;
+        a["missed"] = o->missed;
+        a["new_landmarks"] = o->new_landmarks;
+        a["false_new_landmarks"] = o->false_new_landmarks();
+        a["duplicate_landmarks"] = o->duplicate_landmarks;
+        a["clutter_rejected"] = o->clutter_rejected;
+        a["clutter_accepted"] = o->clutter_accepted();
+        a["clutter_matched"] = o->clutter_matched;
+        a["clutter_landmarks"] = o->clutter_landmarks;
+      }
+      f["association"] = a;
+    }
     filters[m.name] = f;
   }
   j["filters"] = filters;

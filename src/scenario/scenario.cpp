@@ -29,7 +29,7 @@ std::vector<std::string> known_filter_names() { return estimator_names(); }
 // Keys of every object the format has, in the order messages list them.
 const std::vector<std::string> kTopKeys = {"name", "description", "mode",      "filters", "seed",
                                            "dt",   "duration",    "landmarks", "robot",   "sensor",
-                                           "path", "ukf",         "render"};
+                                           "path", "ukf",         "render",    "particles"};
 const std::vector<std::string> kRobotKeys = {"pose",
                                              "pose_std",
                                              "pose_cov",
@@ -39,7 +39,24 @@ const std::vector<std::string> kRobotKeys = {"pose",
                                              "control_noise_cov",
                                              "process_noise_std",
                                              "process_noise_cov"};
-const std::vector<std::string> kSensorKeys = {"max_range", "noise_std", "noise_cov"};
+const std::vector<std::string> kSensorKeys = {"max_range",
+                                              "noise_std",
+                                              "noise_cov",
+                                              "association",
+                                              "association_gate",
+                                              "new_landmark_gate",
+                                              "use_signature",
+                                              "misidentification_probability",
+                                              "detection_probability",
+                                              "clutter_rate"};
+const std::vector<std::string> kParticleKeys = {"count", "resample_threshold"};
+// Estimators that solve one problem only: Monte Carlo localization needs the known map,
+// FastSLAM builds one.
+const std::vector<std::string> kLocalizationOnly = {"pf"};
+const std::vector<std::string> kSlamOnly = {"fastslam1", "fastslam2"};
+// The largest clutter_rate: Poisson draws by a product of uniforms need exp(-rate) to be a
+// normal double, and a scan of a hundred false sightings is already all clutter.
+constexpr double kMaxClutterRate = 100.0;
 const std::vector<std::string> kPathKeys = {"waypoints", "tolerance", "loops"};
 const std::vector<std::string> kUkfKeys = {"alpha", "beta", "kappa"};
 const std::vector<std::string> kRenderKeys = {
@@ -472,6 +489,89 @@ void read_robot(const Reader& reader, const json& robot, RobotOptions* out) {
   }
 }
 
+AssociationMethod read_association_method(const Reader& reader, const json& value,
+                                          const std::string& path,
+                                          const std::string& expected) {
+  if (value == "known") return AssociationMethod::kKnown;
+  if (value == "nearest") return AssociationMethod::kNearest;
+  if (value == "jcbb") return AssociationMethod::kJcbb;
+  reader.fail(path, expected, value);
+}
+
+// sensor.association and its gates (issue 6): one method for every filter, or an object
+// naming a method per filter (filters it does not name keep identities, "known").
+void read_association(const Reader& reader, const json& sensor,
+                      const std::vector<std::string>& filters, EstimatorOptions* out) {
+  const std::string methods = "\"known\", \"nearest\" or \"jcbb\"";
+  if (const json* association = find(sensor, "association")) {
+    const std::string expected = methods + ", or an object giving one of them per filter";
+    if (association->is_object()) {
+      reader.check_object(*association, "sensor.association", filters, expected);
+      for (const std::string& f : filters) {
+        if (const json* method = find(*association, f)) {
+          out->association_by_filter.emplace_back(
+              f, read_association_method(reader, *method, join("sensor.association", f), methods));
+        }
+      }
+    } else {
+      out->association.method =
+          read_association_method(reader, *association, "sensor.association", expected);
+    }
+  }
+  if (const json* gate = find(sensor, "association_gate")) {
+    out->association.gate_probability =
+        reader.number(*gate, "sensor.association_gate", "a probability > 0 and < 1",
+                      [](double p) { return p > 0.0 && p < 1.0; });
+  }
+  if (const json* gate = find(sensor, "new_landmark_gate")) {
+    const double lower = out->association.gate_probability;
+    out->association.new_landmark_probability = reader.number(
+        *gate, "sensor.new_landmark_gate",
+        "a probability >= sensor.association_gate (" + dump(json(lower)) + ") and < 1",
+        [lower](double p) { return p >= lower && p < 1.0; });
+  } else if (out->association.new_landmark_probability < out->association.gate_probability) {
+    reader.fail("sensor.association_gate",
+                "a probability <= sensor.new_landmark_gate (" +
+                    dump(json(out->association.new_landmark_probability)) + ")",
+                *find(sensor, "association_gate"));
+  }
+  if (const json* use = find(sensor, "use_signature")) {
+    if (!use->is_boolean()) reader.fail("sensor.use_signature", "true or false", *use);
+    out->association.use_signature = use->get<bool>();
+  }
+}
+
+void read_sensor_failures(const Reader& reader, const json& sensor, SensorOptions* out) {
+  auto probability = [](double p) { return p >= 0.0 && p <= 1.0; };
+  if (const json* p = find(sensor, "misidentification_probability")) {
+    out->misidentification_probability = reader.number(
+        *p, "sensor.misidentification_probability", "a probability from 0 to 1", probability);
+  }
+  if (const json* p = find(sensor, "detection_probability")) {
+    out->detection_probability =
+        reader.number(*p, "sensor.detection_probability", "a probability from 0 to 1", probability);
+  }
+  if (const json* rate = find(sensor, "clutter_rate")) {
+    out->clutter_rate =
+        reader.number(*rate, "sensor.clutter_rate",
+                      "a number from 0 to " + std::to_string(static_cast<int>(kMaxClutterRate)) +
+                          " (mean false sightings per scan)",
+                      [](double r) { return r >= 0.0 && r <= kMaxClutterRate; });
+  }
+}
+
+void read_particles(const Reader& reader, const json& particles, ParticleParams* out) {
+  if (const json* count = find(particles, "count")) {
+    out->count = reader.integer(*count, "particles.count", "an integer from 1 to 1000000", 1,
+                                1000000);
+  }
+  if (const json* threshold = find(particles, "resample_threshold")) {
+    out->resample_threshold =
+        reader.number(*threshold, "particles.resample_threshold", "a number from 0 to 1",
+                      [](double x) { return x >= 0.0 && x <= 1.0; });
+  }
+}
+
 void read_sensor(const Reader& reader, const json& sensor, SensorOptions* out) {
   const json* range = find(sensor, "max_range");
   if (!range) reader.missing("sensor.max_range", "a number > 0");
@@ -558,8 +658,16 @@ std::vector<Landmark> read_landmarks(const Reader& reader, const json& list) {
   return out;
 }
 
-std::vector<std::string> read_filters(const Reader& reader, const json& list) {
+std::vector<std::string> read_filters(const Reader& reader, const json& list, Problem problem) {
   const std::vector<std::string> known = known_filter_names();
+  const bool slam = problem == Problem::kSlam;
+  const std::vector<std::string>& wrong_mode = slam ? kLocalizationOnly : kSlamOnly;
+  std::vector<std::string> for_mode;
+  for (const std::string& name : known) {
+    if (std::find(wrong_mode.begin(), wrong_mode.end(), name) == wrong_mode.end()) {
+      for_mode.push_back(name);
+    }
+  }
   const std::string names = quoted_list(known);
   if (!list.is_array() || list.empty()) {
     reader.fail("filters", "a non-empty list of filter names (" + names + ")", list);
@@ -570,6 +678,14 @@ std::vector<std::string> read_filters(const Reader& reader, const json& list) {
     const std::string name = reader.string(list[i], path, "a filter name (" + names + ")");
     if (std::find(known.begin(), known.end(), name) == known.end()) {
       reader.fail(path, names, list[i]);
+    }
+    if (std::find(wrong_mode.begin(), wrong_mode.end(), name) != wrong_mode.end()) {
+      reader.fail_text(path,
+                       std::string("a filter for mode \"") + (slam ? "slam" : "localization") +
+                           "\" (" + quoted_list(for_mode) + ")",
+                       describe(list[i]) + (slam ? ", which needs the known map of mode "
+                                                   "\"localization\""
+                                                 : ", which builds a map (mode \"slam\")"));
     }
     const auto previous = std::find(out.begin(), out.end(), name);
     if (previous != out.end()) {
@@ -687,7 +803,9 @@ Scenario parse_scenario(const std::string& json_text, const std::string& file_la
     reader.fail("mode", modes, *mode);
   }
 
-  if (const json* filters = find(doc, "filters")) scenario.filters = read_filters(reader, *filters);
+  if (const json* filters = find(doc, "filters")) {
+    scenario.filters = read_filters(reader, *filters, scenario.problem);
+  }
 
   SimulationOptions& sim = scenario.sim;
   if (const json* seed = find(doc, "seed")) {
@@ -725,6 +843,8 @@ Scenario parse_scenario(const std::string& json_text, const std::string& file_la
   if (!sensor) reader.missing("sensor", "an object with max_range and noise_std");
   reader.check_object(*sensor, "sensor", kSensorKeys, "an object with max_range and noise_std");
   read_sensor(reader, *sensor, &sim.sensor);
+  read_association(reader, *sensor, scenario.filters, &sim.estimators);
+  read_sensor_failures(reader, *sensor, &sim.sensor);
 
   const json* path = find(doc, "path");
   if (!path) reader.missing("path", "an object with waypoints");
@@ -734,6 +854,11 @@ Scenario parse_scenario(const std::string& json_text, const std::string& file_la
   if (const json* ukf = find(doc, "ukf")) {
     reader.check_object(*ukf, "ukf", kUkfKeys, "an object with alpha, beta, kappa");
     read_unscented(reader, *ukf, &scenario.unscented);
+  }
+  if (const json* particles = find(doc, "particles")) {
+    reader.check_object(*particles, "particles", kParticleKeys,
+                        "an object with count and resample_threshold");
+    read_particles(reader, *particles, &sim.estimators.particles);
   }
   if (const json* render = find(doc, "render")) {
     reader.check_object(*render, "render", kRenderKeys, "an object of render settings");

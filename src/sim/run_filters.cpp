@@ -1,5 +1,6 @@
 #include "sim/run_filters.hpp"
 
+#include "core/random.hpp"
 #include "record/feed.hpp"
 
 #include <stdexcept>
@@ -17,7 +18,22 @@ EstimatorSetup estimator_setup(const SimulationOptions& sim, Problem problem,
   setup.noise.sensor_cov = sim.sensor.noise_cov;
   if (problem == Problem::kLocalization) setup.known_map = sim.landmarks;
   setup.unscented = unscented;
+  setup.association = sim.estimators.association;
+  // Landmarks predicted a little beyond the sensor's reach are still offered as candidates:
+  // the predicted range is off by the pose error.
+  if (setup.association.candidate_range_m <= 0.0) {
+    setup.association.candidate_range_m = 1.5 * sim.sensor.max_range_m;
+  }
+  setup.particles = sim.estimators.particles;
+  setup.random_seed = filter_random_seed(sim.seed, 0);
   return setup;
+}
+
+std::uint64_t filter_random_seed(std::uint64_t scenario_seed, int filter_index) {
+  // Mixed twice, so that neighbouring scenario seeds and filter positions give unrelated
+  // streams (and none equals the simulation's own streams of scenario_seed).
+  return splitmix64(splitmix64(scenario_seed) ^
+                    splitmix64(0x5EED0000ULL + static_cast<std::uint64_t>(filter_index)));
 }
 
 
@@ -37,16 +53,21 @@ RunRecord run_filters(const SimulationOptions& sim, const SimulatedRun& run,
     record.true_pose.push_back(s.true_pose);
     record.command.push_back(s.command);
     record.scan.push_back(s.scan);
+    record.scan_truth.push_back(s.truth);
   }
 
   const EstimatorSetup setup = estimator_setup(sim, options.problem, options.unscented);
   const int total = static_cast<int>(options.filters.size());
   for (int f = 0; f < total; ++f) {
     const std::string& name = options.filters[static_cast<std::size_t>(f)];
-    std::unique_ptr<Estimator> estimator = make_estimator(name, setup);
+    EstimatorSetup own = setup;
+    own.association.method = sim.estimators.method_for(name);
+    own.random_seed = filter_random_seed(sim.seed, f);
+    std::unique_ptr<Estimator> estimator = make_estimator(name, own);
     if (!estimator) throw std::invalid_argument("unknown filter '" + name + "'");
     FilterTrack track;
     track.name = name;
+    track.association_method = association_method_name(own.association.method);
     feed_estimator(estimator.get(), record, options.problem == Problem::kSlam,
                    options.snapshot_every, &track);
     record.filters.push_back(std::move(track));

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -21,12 +22,19 @@ struct FilterRunOptions {
 };
 
 // The estimator setup a simulation implies: the true initial pose with Sigma_0, the noise
-// model the world was simulated with, and in localization the true map.
+// model the world was simulated with, in localization the true map, and sim.estimators'
+// association (candidate range 1.5 max_range unless set) and particle settings. The random
+// seed is the first filter's; run_filters gives each filter its own.
 EstimatorSetup estimator_setup(const SimulationOptions& sim, Problem problem,
                                const UnscentedParams& unscented);
 
+// The seed of the estimator at position filter_index of the filter list: SplitMix64 of the
+// scenario seed and the position, so every filter has its own reproducible stream.
+std::uint64_t filter_random_seed(std::uint64_t scenario_seed, int filter_index);
+
 // Runs every listed filter over the same simulated steps (the same commands and scans) and
-// collects the run record. A filter whose operation fails is marked "diverged" at that step
+// collects the run record, with the truth of every sighting. Each filter gets its
+// association method (sim.estimators.method_for) and its own random seed. A filter whose operation fails is marked "diverged" at that step
 // and stops; the others go on. Throws std::invalid_argument for an unknown filter name.
 RunRecord run_filters(const SimulationOptions& sim, const SimulatedRun& run,
                       const FilterRunOptions& options);

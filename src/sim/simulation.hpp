@@ -2,9 +2,14 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
+#include <utility>
 #include <vector>
 
+#include "core/association_params.hpp"
+#include "core/particle_params.hpp"
 #include "core/types.hpp"
+#include "record/run_record.hpp"
 
 namespace slamlab {
 
@@ -20,6 +25,33 @@ struct RobotOptions {
 struct SensorOptions {
   double max_range_m = 0.0;
   Eigen::Matrix2d noise_cov = Eigen::Matrix2d::Zero();  // Q on (range, bearing)
+  // What goes wrong (issue 6). The defaults are the perfect sensor of before, and with them
+  // no extra random number is drawn, so earlier runs repeat bit for bit.
+  double detection_probability = 1.0;  // a landmark in range is seen with this probability
+  // A sighting reports the id of another landmark, chosen uniformly among all the others
+  // of the map (its range, bearing and signature stay those of the landmark really seen).
+  double misidentification_probability = 0.0;
+  // Mean number of false sightings per scan (Poisson): range uniform in (0, max_range],
+  // bearing uniform in (-pi, pi] (the sensor sees all around), the id of a landmark chosen
+  // uniformly from the map (-1 with an empty map), signature 0.
+  double clutter_rate = 0.0;
+};
+
+// What the estimators are told beyond the world's noise (scenario keys sensor.association*
+// and particles.*). It travels with the simulation options so that every caller of
+// run_filters hands it on.
+struct EstimatorOptions {
+  AssociationParams association;  // method, gates; method for every filter not named below
+  // Per-filter methods (the scenario's sensor.association given as an object).
+  std::vector<std::pair<std::string, AssociationMethod>> association_by_filter;
+  ParticleParams particles;
+
+  AssociationMethod method_for(const std::string& filter) const {
+    for (const auto& [name, method] : association_by_filter) {
+      if (name == filter) return method;
+    }
+    return association.method;
+  }
 };
 
 struct PathOptions {
@@ -37,6 +69,7 @@ struct SimulationOptions {
   RobotOptions robot;
   SensorOptions sensor;
   PathOptions path;
+  EstimatorOptions estimators;
 };
 
 // One control period of the simulated world: the command issued at the start of the step
@@ -46,6 +79,7 @@ struct SimStep {
   Control command;
   Pose2 true_pose = Pose2::Zero();
   Observations scan;
+  std::vector<SightingTruth> truth;  // per sighting of scan: where it really came from
 };
 
 // The world of one run: the waypoint controller steers the true robot (an ideal path
@@ -64,9 +98,25 @@ SimulatedRun simulate(const SimulationOptions& options);
 
 class RandomStream;
 // The scan from a pose: every landmark within max_range, range and bearing with noise
-// L e (L L^T = Q) drawn from `noise`.
+// L e (L L^T = Q) drawn from `noise`. The perfect sensor: sensor's failure settings are
+// not applied (see scan_world).
 Observations scan_landmarks(const Pose2& pose, const std::vector<Landmark>& landmarks,
                             const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
                             RandomStream* noise);
+
+// The random streams of the sensor's failures, each drawn only when its failure is on.
+struct SensorFailureStreams {
+  RandomStream* detection = nullptr;
+  RandomStream* misidentification = nullptr;
+  RandomStream* clutter = nullptr;
+};
+
+// The scan with the sensor's failures (missed detections, misidentified ids, clutter) and
+// the truth of each sighting in `truth`. With the failures off it equals scan_landmarks,
+// draw for draw.
+Observations scan_world(const Pose2& pose, const std::vector<Landmark>& landmarks,
+                        const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
+                        RandomStream* noise, const SensorFailureStreams& failures,
+                        std::vector<SightingTruth>* truth);
 
 }  // namespace slamlab

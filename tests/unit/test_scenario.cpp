@@ -254,6 +254,87 @@ std::string filter_names() {
   return out;
 }
 
+// The same for the estimators of one mode: all but those that solve the other problem.
+std::string filter_names_except(const std::vector<std::string>& left_out) {
+  std::vector<std::string> names;
+  for (const std::string& n : estimator_names()) {
+    if (std::find(left_out.begin(), left_out.end(), n) == left_out.end()) names.push_back(n);
+  }
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) out += (i + 1 == names.size()) ? " or " : ", ";
+    out += "\"" + names[i] + "\"";
+  }
+  return out;
+}
+
+// The association, sensor failure and particle keys (issue 6).
+std::vector<BadCase> issue6_cases() {
+  const std::string sensor = R"("max_range": 0.5)";
+  auto in_sensor = [&](const std::string& keys) { return with(sensor, sensor + ", " + keys); };
+  const std::string methods = "\"known\", \"nearest\" or \"jcbb\"";
+  const std::string any_method = methods + ", or an object giving one of them per filter";
+  return {
+      {"AssociationUnknown", in_sensor(R"("association": "closest")"),
+       "sensor.association: expected " + any_method + ", found the string \"closest\""},
+      {"AssociationIsNumber", in_sensor(R"("association": 1)"),
+       "sensor.association: expected " + any_method + ", found 1"},
+      {"AssociationForAFilterNotListed", in_sensor(R"("association": {"ukf": "jcbb"})"),
+       "sensor.association.ukf: expected one of the keys ekf, found unknown key \"ukf\"; did "
+       "you mean 'ekf'?"},
+      {"AssociationPerFilterUnknownMethod", in_sensor(R"("association": {"ekf": "nn"})"),
+       "sensor.association.ekf: expected " + methods + ", found the string \"nn\""},
+      {"AssociationGateZero", in_sensor(R"("association_gate": 0)"),
+       "sensor.association_gate: expected a probability > 0 and < 1, found 0"},
+      {"AssociationGateOne", in_sensor(R"("association_gate": 1.0)"),
+       "sensor.association_gate: expected a probability > 0 and < 1, found 1.0"},
+      {"NewLandmarkGateBelowTheAssociationGate",
+       in_sensor(R"("association_gate": 0.99, "new_landmark_gate": 0.9)"),
+       "sensor.new_landmark_gate: expected a probability >= sensor.association_gate (0.99) and "
+       "< 1, found 0.9"},
+      {"AssociationGateAboveTheDefaultNewLandmarkGate", in_sensor(R"("association_gate": 0.99999)"),
+       "sensor.association_gate: expected a probability <= sensor.new_landmark_gate (0.9999), "
+       "found 0.99999"},
+      {"UseSignatureIsString", in_sensor(R"("use_signature": "yes")"),
+       "sensor.use_signature: expected true or false, found the string \"yes\""},
+      {"MisidentificationNegative", in_sensor(R"("misidentification_probability": -0.1)"),
+       "sensor.misidentification_probability: expected a probability from 0 to 1, found -0.1"},
+      {"DetectionAboveOne", in_sensor(R"("detection_probability": 1.2)"),
+       "sensor.detection_probability: expected a probability from 0 to 1, found 1.2"},
+      {"DetectionIsString", in_sensor(R"("detection_probability": "high")"),
+       "sensor.detection_probability: expected a probability from 0 to 1, found the string "
+       "\"high\""},
+      {"ClutterRateTooHigh", in_sensor(R"("clutter_rate": 101)"),
+       "sensor.clutter_rate: expected a number from 0 to 100 (mean false sightings per scan), "
+       "found 101"},
+      {"ClutterRateNegative", in_sensor(R"("clutter_rate": -0.5)"),
+       "sensor.clutter_rate: expected a number from 0 to 100 (mean false sightings per scan), "
+       "found -0.5"},
+      {"ParticlesIsNumber", with(R"("mode")", R"("particles": 5, "mode")"),
+       "particles: expected an object with count and resample_threshold, found 5"},
+      {"ParticleCountZero", with(R"("mode")", R"("particles": {"count": 0}, "mode")"),
+       "particles.count: expected an integer from 1 to 1000000, found 0"},
+      {"ParticleCountFractional", with(R"("mode")", R"("particles": {"count": 10.5}, "mode")"),
+       "particles.count: expected an integer from 1 to 1000000, found 10.5"},
+      {"ParticleCountTooLarge", with(R"("mode")", R"("particles": {"count": 2000000}, "mode")"),
+       "particles.count: expected an integer from 1 to 1000000, found 2000000"},
+      {"ResampleThresholdAboveOne",
+       with(R"("mode")", R"("particles": {"resample_threshold": 1.5}, "mode")"),
+       "particles.resample_threshold: expected a number from 0 to 1, found 1.5"},
+      {"UnknownParticleKey", with(R"("mode")", R"("particles": {"cuont": 5}, "mode")"),
+       "particles.cuont: expected one of the keys count, resample_threshold, found unknown key "
+       "\"cuont\"; did you mean 'count'?"},
+      {"LocalizationFilterInSlam", with(R"("mode")", R"("filters": ["ekf", "pf"], "mode")"),
+       "filters[1]: expected a filter for mode \"slam\" (" + filter_names_except({"pf"}) +
+           "), found the string \"pf\", which needs the known map of mode \"localization\""},
+      {"SlamFilterInLocalization",
+       with(R"("mode": "slam")", R"("mode": "localization", "filters": ["fastslam2"])"),
+       "filters[0]: expected a filter for mode \"localization\" (" +
+           filter_names_except({"fastslam1", "fastslam2"}) +
+           "), found the string \"fastslam2\", which builds a map (mode \"slam\")"},
+  };
+}
+
 std::vector<BadCase> bad_cases() {
   const std::string std3 = "[sx, sy, stheta] in m, m, rad, each >= 0 (3 numbers)";
   const std::string names = filter_names();
@@ -408,8 +489,8 @@ std::vector<BadCase> bad_cases() {
        "robot.control_noise_cov: expected a positive semi-definite matrix, found a matrix with "
        "eigenvalue -0.0001"},
       // Unknown filter or mode.
-      {"UnknownFilter", with(R"("mode")", R"("filters": ["ekf", "pf"], "mode")"),
-       "filters[1]: expected " + names + ", found the string \"pf\""},
+      {"UnknownFilter", with(R"("mode")", R"("filters": ["ekf", "kalman"], "mode")"),
+       "filters[1]: expected " + names + ", found the string \"kalman\""},
       {"FilterNotString", with(R"("mode")", R"("filters": [1], "mode")"),
        "filters[0]: expected a filter name (" + names + "), found 1"},
       {"FiltersEmpty", with(R"("mode")", R"("filters": [], "mode")"),
@@ -431,11 +512,12 @@ std::vector<BadCase> bad_cases() {
        "unknown key \"sped\"; did you mean 'speed'?"},
       {"UnknownTopKeyTransposed", with(R"("mode")", R"("seeed": 3, "mode")"),
        "seeed: expected one of the keys name, description, mode, filters, seed, dt, duration, "
-       "landmarks, robot, sensor, path, ukf, render, found unknown key \"seeed\"; did you mean "
-       "'seed'?"},
+       "landmarks, robot, sensor, path, ukf, render, particles, found unknown key \"seeed\"; did "
+       "you mean 'seed'?"},
       {"UnknownKeyFarFromAll", with(R"("max_range": 0.5)", R"("max_range": 0.5, "colour": 1)"),
-       "sensor.colour: expected one of the keys max_range, noise_std, noise_cov, found unknown "
-       "key \"colour\""},
+       "sensor.colour: expected one of the keys max_range, noise_std, noise_cov, association, "
+       "association_gate, new_landmark_gate, use_signature, misidentification_probability, "
+       "detection_probability, clutter_rate, found unknown key \"colour\""},
       {"UnknownPathKey",
        with(R"("waypoints": [[1, 0]])", R"("waypoints": [[1, 0]], "tolerence": 1)"),
        "path.tolerence: expected one of the keys waypoints, tolerance, loops, found unknown key "
@@ -477,6 +559,62 @@ INSTANTIATE_TEST_SUITE_P(Contract, ScenarioBadInput, ::testing::ValuesIn(bad_cas
                          [](const ::testing::TestParamInfo<BadCase>& param_info) {
                            return param_info.param.label;
                          });
+INSTANTIATE_TEST_SUITE_P(Issue6, ScenarioBadInput, ::testing::ValuesIn(issue6_cases()),
+                         [](const ::testing::TestParamInfo<BadCase>& param_info) {
+                           return param_info.param.label;
+                         });
+
+TEST(ScenarioLoad, AssociationFailureAndParticleDefaultsKeepThePerfectSensor) {
+  const Scenario s = parse_scenario(kMinimal, kLabel);
+  EXPECT_EQ(s.sim.estimators.association.method, AssociationMethod::kKnown);
+  EXPECT_EQ(s.sim.estimators.method_for("ekf"), AssociationMethod::kKnown);
+  EXPECT_DOUBLE_EQ(s.sim.estimators.association.gate_probability, 0.99);
+  EXPECT_DOUBLE_EQ(s.sim.estimators.association.new_landmark_probability, 0.9999);
+  EXPECT_TRUE(s.sim.estimators.association.use_signature);
+  EXPECT_EQ(s.sim.sensor.detection_probability, 1.0);
+  EXPECT_EQ(s.sim.sensor.misidentification_probability, 0.0);
+  EXPECT_EQ(s.sim.sensor.clutter_rate, 0.0);
+  EXPECT_EQ(s.sim.estimators.particles.count, 500);
+  EXPECT_DOUBLE_EQ(s.sim.estimators.particles.resample_threshold, 0.5);
+}
+
+TEST(ScenarioLoad, AssociationFailureAndParticleKeysAreRead) {
+  const Scenario s = parse_scenario(
+      with(R"("max_range": 0.5)",
+           R"("max_range": 0.5, "association": "jcbb", "association_gate": 0.95,
+              "new_landmark_gate": 0.999, "use_signature": false,
+              "misidentification_probability": 0.1, "detection_probability": 0.8,
+              "clutter_rate": 2.5)",
+           with(R"("mode")", R"("particles": {"count": 64, "resample_threshold": 0.25}, "mode")")),
+      kLabel);
+  EXPECT_EQ(s.sim.estimators.association.method, AssociationMethod::kJcbb);
+  EXPECT_DOUBLE_EQ(s.sim.estimators.association.gate_probability, 0.95);
+  EXPECT_DOUBLE_EQ(s.sim.estimators.association.new_landmark_probability, 0.999);
+  EXPECT_FALSE(s.sim.estimators.association.use_signature);
+  EXPECT_DOUBLE_EQ(s.sim.sensor.misidentification_probability, 0.1);
+  EXPECT_DOUBLE_EQ(s.sim.sensor.detection_probability, 0.8);
+  EXPECT_DOUBLE_EQ(s.sim.sensor.clutter_rate, 2.5);
+  EXPECT_EQ(s.sim.estimators.particles.count, 64);
+  EXPECT_DOUBLE_EQ(s.sim.estimators.particles.resample_threshold, 0.25);
+}
+
+TEST(ScenarioLoad, AssociationPerFilterLeavesTheOthersKnown) {
+  const Scenario s = parse_scenario(
+      with(R"("max_range": 0.5)", R"("max_range": 0.5, "association": {"ukf": "nearest"})",
+           with(R"("mode")", R"("filters": ["ekf", "ukf"], "mode")")),
+      kLabel);
+  EXPECT_EQ(s.sim.estimators.method_for("ukf"), AssociationMethod::kNearest);
+  EXPECT_EQ(s.sim.estimators.method_for("ekf"), AssociationMethod::kKnown);
+}
+
+TEST(ScenarioLoad, FiltersOfTheRightModeAreAccepted) {
+  const Scenario slam =
+      parse_scenario(with(R"("mode")", R"("filters": ["fastslam1", "fastslam2"], "mode")"), kLabel);
+  EXPECT_EQ(slam.filters, (std::vector<std::string>{"fastslam1", "fastslam2"}));
+  const Scenario localization = parse_scenario(
+      with(R"("mode": "slam")", R"("mode": "localization", "filters": ["pf", "ekf"])"), kLabel);
+  EXPECT_EQ(localization.filters, (std::vector<std::string>{"pf", "ekf"}));
+}
 
 TEST(ScenarioErrors, InvalidJsonPositionCountsCharactersNotBytes) {
   // "é" is two bytes in UTF-8 but one column for the reader of the file: the x is byte 23
