@@ -1,14 +1,12 @@
 // The EGL backend of gl::Context, for systems without OSMesa (Mesa >= 25.1): a surfaceless
-// Mesa display (EGL_PLATFORM_SURFACELESS_MESA) has no framebuffer 0, so a frame is
-// resolved into a single-sampled FBO and read back, bottom row first, then flipped.
+// Mesa display (EGL_PLATFORM_SURFACELESS_MESA) has no framebuffer 0, which the 3-D view
+// does not need (it draws into framebuffer objects and reads them back).
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
 #include <cstdio>
-#include <cstring>
 #include <mutex>
-#include <vector>
 
 #include "render/gl_context.hpp"
 #include "render/gl_objects.hpp"
@@ -51,20 +49,9 @@ void release_display() {
 struct Context::Impl {
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
-  unsigned char* bgra = nullptr;
-  int width_px = 0, height_px = 0;
-  // Resolve target; declared after the context handles so it is deleted first (~Impl).
-  Renderbuffer resolve_colour;
-  Framebuffer resolve_fbo;
-  int resolve_width_px = 0, resolve_height_px = 0;
-  std::vector<unsigned char> row;
 
   ~Impl() {
     if (context != EGL_NO_CONTEXT) {
-      // GL names need their context current to be deleted.
-      eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context);
-      resolve_fbo.reset();
-      resolve_colour.reset();
       eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
       eglDestroyContext(display, context);
       // EGL keeps state per thread; a worker thread ending without this leaks it.
@@ -106,61 +93,15 @@ std::unique_ptr<Context> Context::create(std::string* error) {
   return std::unique_ptr<Context>(new Context(std::move(impl)));
 }
 
-bool Context::make_current(unsigned char* bgra, int width_px, int height_px, std::string* error) {
+bool Context::make_current(std::string* error) {
   if (!eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, impl_->context)) {
     *error = "EGL: eglMakeCurrent without a surface failed (EGL_KHR_surfaceless_context missing?)";
     return false;
   }
-  impl_->bgra = bgra;
-  impl_->width_px = width_px;
-  impl_->height_px = height_px;
   return true;
 }
 
-bool Context::is_current(const unsigned char* bgra) const {
-  return eglGetCurrentContext() == impl_->context && impl_->bgra == bgra;
-}
-
-bool Context::resolve(unsigned multisample_fbo, std::string* error) {
-  Impl& s = *impl_;
-  if (!s.resolve_fbo || s.resolve_width_px != s.width_px || s.resolve_height_px != s.height_px) {
-    s.resolve_fbo.reset();
-    s.resolve_colour = make_renderbuffer();
-    glBindRenderbuffer(GL_RENDERBUFFER, s.resolve_colour.get());
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, s.width_px, s.height_px);
-    s.resolve_fbo = make_framebuffer();
-    glBindFramebuffer(GL_FRAMEBUFFER, s.resolve_fbo.get());
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, s.resolve_colour.get());
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-      *error = "EGL: the resolve framebuffer is incomplete";
-      return false;
-    }
-    s.resolve_width_px = s.width_px;
-    s.resolve_height_px = s.height_px;
-  }
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, multisample_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, s.resolve_fbo.get());
-  glBlitFramebuffer(0, 0, s.width_px, s.height_px, 0, 0, s.width_px, s.height_px, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, s.resolve_fbo.get());
-  glPixelStorei(GL_PACK_ALIGNMENT, 4);
-  glReadPixels(0, 0, s.width_px, s.height_px, GL_BGRA, GL_UNSIGNED_BYTE, s.bgra);
-  const std::string errors = take_errors();
-  if (!errors.empty()) {
-    *error = "reading the frame back failed: " + errors;
-    return false;
-  }
-  // GL rows run bottom-up; Cairo's top-down.
-  const std::size_t stride = static_cast<std::size_t>(s.width_px) * 4;
-  s.row.resize(stride);
-  for (int top = 0, bottom = s.height_px - 1; top < bottom; ++top, --bottom) {
-    unsigned char* a = s.bgra + stride * static_cast<std::size_t>(top);
-    unsigned char* b = s.bgra + stride * static_cast<std::size_t>(bottom);
-    std::memcpy(s.row.data(), a, stride);
-    std::memcpy(a, b, stride);
-    std::memcpy(b, s.row.data(), stride);
-  }
-  return true;
-}
+bool Context::is_current() const { return eglGetCurrentContext() == impl_->context; }
 
 std::string Context::description() const {
   const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));

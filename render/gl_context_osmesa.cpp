@@ -1,5 +1,5 @@
-// The OSMesa backend of gl::Context: llvmpipe renders into our buffer directly, so framebuffer
-// 0 *is* the BGRA buffer and a frame needs no copy (see shared/notes/rendering.md).
+// The OSMesa backend of gl::Context. OSMesa needs a buffer to make a context current; ours
+// is a token 1x1 one, since frames go to framebuffer objects (see gl_context.hpp).
 
 #include <GL/osmesa.h>
 
@@ -10,8 +10,7 @@ namespace slamlab::render::gl {
 
 struct Context::Impl {
   OSMesaContext context = nullptr;
-  int width_px = 0, height_px = 0;
-  const unsigned char* bgra = nullptr;
+  unsigned char token[4] = {0, 0, 0, 0};
   ~Impl() {
     if (context) OSMesaDestroyContext(context);
   }
@@ -36,36 +35,15 @@ std::unique_ptr<Context> Context::create(std::string* error) {
   return std::unique_ptr<Context>(new Context(std::move(impl)));
 }
 
-bool Context::make_current(unsigned char* bgra, int width_px, int height_px, std::string* error) {
-  if (!OSMesaMakeCurrent(impl_->context, bgra, GL_UNSIGNED_BYTE, width_px, height_px)) {
-    *error = "OSMesaMakeCurrent failed for a " + std::to_string(width_px) + "x" + std::to_string(height_px) + " buffer";
-    return false;
-  }
-  // Row 0 of the buffer is the top row, as Cairo expects.
-  OSMesaPixelStore(OSMESA_Y_UP, 0);
-  impl_->width_px = width_px;
-  impl_->height_px = height_px;
-  impl_->bgra = bgra;
-  return true;
-}
-
-bool Context::is_current(const unsigned char* bgra) const {
-  return OSMesaGetCurrentContext() == impl_->context && impl_->bgra == bgra;
-}
-
-bool Context::resolve(unsigned multisample_fbo, std::string* error) {
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, multisample_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-  glBlitFramebuffer(0, 0, impl_->width_px, impl_->height_px, 0, 0, impl_->width_px, impl_->height_px,
-                    GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  glFinish();  // the buffer is complete only after the pipeline drained
-  const std::string errors = take_errors();
-  if (!errors.empty()) {
-    *error = "resolving the multisampled frame failed: " + errors;
+bool Context::make_current(std::string* error) {
+  if (!OSMesaMakeCurrent(impl_->context, impl_->token, GL_UNSIGNED_BYTE, 1, 1)) {
+    *error = "OSMesaMakeCurrent failed";
     return false;
   }
   return true;
 }
+
+bool Context::is_current() const { return OSMesaGetCurrentContext() == impl_->context; }
 
 std::string Context::description() const {
   const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));

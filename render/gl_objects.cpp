@@ -1,5 +1,6 @@
 #include "render/gl_objects.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <vector>
 
@@ -27,6 +28,12 @@ Renderbuffer make_renderbuffer() {
   GLuint id = 0;
   glGenRenderbuffers(1, &id);
   return Renderbuffer(id);
+}
+
+Texture make_texture() {
+  GLuint id = 0;
+  glGenTextures(1, &id);
+  return Texture(id);
 }
 
 namespace {
@@ -99,40 +106,56 @@ std::string take_errors() {
   return text;
 }
 
-bool make_multisample_target(int width_px, int height_px, int samples, MultisampleTarget* target,
-                             std::string* error) {
-  GLint max_samples = 0;
+namespace {
+
+bool complete(const char* what, int width_px, int height_px, std::string* error) {
+  const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+  const std::string errors = take_errors();
+  if (status == GL_FRAMEBUFFER_COMPLETE && errors.empty()) return true;
+  char code[32];
+  std::snprintf(code, sizeof code, "0x%04x", static_cast<unsigned>(status));
+  *error = std::string(what) + " framebuffer " + std::to_string(width_px) + "x" + std::to_string(height_px) +
+           " is incomplete (status " + code + (errors.empty() ? "" : ", " + errors) + ")";
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  return false;
+}
+
+}  // namespace
+
+bool make_frame_targets(int width_px, int height_px, int samples, FrameTargets* targets, std::string* error) {
+  GLint max_samples = 0, max_texture_samples = 0;
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
-  if (samples > max_samples) {
-    *error = std::to_string(samples) + "x multisampling is not available (GL_MAX_SAMPLES is " +
-             std::to_string(max_samples) + ")";
+  glGetIntegerv(GL_MAX_COLOR_TEXTURE_SAMPLES, &max_texture_samples);
+  const GLint available = std::min(max_samples, max_texture_samples);
+  if (samples > available) {
+    *error = std::to_string(samples) + "x multisampling is not available (GL_MAX_SAMPLES " + std::to_string(max_samples) +
+             ", GL_MAX_COLOR_TEXTURE_SAMPLES " + std::to_string(max_texture_samples) + ")";
     return false;
   }
-  MultisampleTarget t;
+  FrameTargets t;
   t.width_px = width_px;
   t.height_px = height_px;
   t.samples = samples;
-  t.colour = make_renderbuffer();
-  glBindRenderbuffer(GL_RENDERBUFFER, t.colour.get());
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, width_px, height_px);
+  t.colour = make_texture();
+  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, t.colour.get());
+  glTexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, samples, GL_RGBA8, width_px, height_px, GL_TRUE);
+  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
   t.depth = make_renderbuffer();
   glBindRenderbuffer(GL_RENDERBUFFER, t.depth.get());
   glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, width_px, height_px);
   t.framebuffer = make_framebuffer();
   glBindFramebuffer(GL_FRAMEBUFFER, t.framebuffer.get());
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t.colour.get());
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE, t.colour.get(), 0);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t.depth.get());
-  const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-  const std::string errors = take_errors();
-  if (status != GL_FRAMEBUFFER_COMPLETE || !errors.empty()) {
-    char code[32];
-    std::snprintf(code, sizeof code, "0x%04x", static_cast<unsigned>(status));
-    *error = "multisampled framebuffer " + std::to_string(width_px) + "x" + std::to_string(height_px) +
-             " is incomplete (status " + code + (errors.empty() ? "" : ", " + errors) + ")";
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    return false;
-  }
-  *target = std::move(t);
+  if (!complete("multisampled", width_px, height_px, error)) return false;
+  t.resolved = make_renderbuffer();
+  glBindRenderbuffer(GL_RENDERBUFFER, t.resolved.get());
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width_px, height_px);
+  t.resolved_framebuffer = make_framebuffer();
+  glBindFramebuffer(GL_FRAMEBUFFER, t.resolved_framebuffer.get());
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t.resolved.get());
+  if (!complete("resolve", width_px, height_px, error)) return false;
+  *targets = std::move(t);
   return true;
 }
 

@@ -87,9 +87,10 @@ class Progress {
   std::mutex mutex_;
 };
 
-// Shaded, anti-aliased 3-D frames pack best with the "sub" filter at zlib level 1 (8 ms and
-// 126 KB a 1280x720 frame, against 10 ms and 127 KB with the 2-D frames' settings).
-const PngSettings k3dFramePng{1, false, 1};
+// 3-D frames and the report player's small 3-D frames: no filter at zlib level 1 is the
+// fastest and about the smallest (measured in bench/README.md, "3-D view": level 9 took
+// 40 ms a small frame, more than drawing it, for a 4% smaller file).
+const PngSettings k3dFramePng{1, false, 0};
 
 struct FrameWork {
   int filter = 0;
@@ -167,6 +168,8 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
     if (!view3d_failed.exchange(true)) view3d_error = e;
   };
 
+  std::unique_ptr<View3dRenderer> main_renderer3d;  // this thread's, made by the frames or the figures
+
   // ---- Frames: all filters in one work list, spread over the threads.
   std::vector<FrameWork> work;
   std::vector<int> frames_per_filter(record.filters.size(), 0);
@@ -221,9 +224,9 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
     std::vector<std::atomic<int>> done3d(record.filters.size());
     std::mutex error_mutex;
     std::string frame_error;
-    auto worker = [&] {
-      // One GL context per thread (a context is current on one thread), made on first use.
-      std::unique_ptr<View3dRenderer> renderer3d;
+    // One GL context per thread (a context is current on one thread), made on first use;
+    // the calling thread's is kept for the final 3-D figures.
+    auto worker = [&](std::unique_ptr<View3dRenderer>& renderer3d) {
       for (std::size_t i = next++; i < work.size() && !failed; i = next++) {
         const FrameWork& w = work[i];
         if (w.view3d) {
@@ -254,7 +257,7 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
                 cairo_paint(cr.get());
               }
               cairo_surface_flush(small.get());
-              const std::vector<unsigned char> png = encode_png(small.get(), PngSettings{9, false, 2});
+              const std::vector<unsigned char> png = encode_png(small.get(), k3dFramePng);
               report3d.filters[static_cast<std::size_t>(w.filter)].player_frames_png[static_cast<std::size_t>(w.player_slot)] =
                   std::string(png.begin(), png.end());
             }
@@ -289,8 +292,13 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
     };
     const int threads = std::clamp(options.jobs, 1, 64);
     std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-    worker();
+    for (int t = 1; t < threads; ++t) {
+      pool.emplace_back([&worker] {
+        std::unique_ptr<View3dRenderer> renderer3d;
+        worker(renderer3d);
+      });
+    }
+    worker(main_renderer3d);
     for (std::thread& t : pool) t.join();
     if (failed) return fail(frame_error);
   }
@@ -332,7 +340,8 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
   // ---- Final 3-D figures: figures/<filter>_3d.png.
   if (options.view3d && !view3d_failed) {
     std::string e;
-    std::unique_ptr<View3dRenderer> renderer3d = View3dRenderer::create(&e);
+    std::unique_ptr<View3dRenderer> renderer3d = std::move(main_renderer3d);
+    if (!renderer3d) renderer3d = View3dRenderer::create(&e);
     if (!renderer3d) view3d_fail(e);
     for (int f = 0; f < filter_count && !view3d_failed; ++f) {
       const std::string& name = record.filters[static_cast<std::size_t>(f)].name;
@@ -341,7 +350,7 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
         view3d_fail(e);
         break;
       }
-      const std::vector<unsigned char> png = encode_png(renderer3d->image());
+      const std::vector<unsigned char> png = encode_png(renderer3d->image(), k3dFramePng);
       const fs::path path = figures / (name + "_3d.png");
       if (!write_file_atomic(path.string(), png, &error)) return fail(error);
       ReportImage& image = report3d.filters[static_cast<std::size_t>(f)].figure;

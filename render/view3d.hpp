@@ -42,6 +42,10 @@ struct View3dSettings {
   double heading_scale_m_per_rad = 10.0;
   // Height of the ellipsoid's centre above the floor (the estimated heading's level).
   double ellipsoid_center_height_m = 0.5;
+  // The fixed camera keeps this height in view over robot_area_m, where the robot drives:
+  // the top of most of the run's ellipsoids. 0 or an empty area: not framed.
+  double ellipsoid_top_m = 0.0;
+  WorldBounds robot_area_m;
 };
 
 // Chooses the heading scale (a 1-2-5 number making the typical 3-sigma heading extent about
@@ -60,12 +64,24 @@ struct View3dSizes {
 };
 View3dSizes view3d_sizes(const Scene& scene);
 
-// The floor: the workspace rounded out to whole grid cells (1 m up to a 30 m span).
+// The floor: the workspace rounded out to whole grid cells, the cell a 1-2-5 number of
+// metres giving about 14 cells along the longer side (0.2 m for a 2 m lab, 2 m for a 40 m hall).
 struct View3dFloor {
   double min_x_m = 0, max_x_m = 1, min_y_m = 0, max_y_m = 1;
   double grid_step_m = 1.0;
 };
 View3dFloor view3d_floor(const Scene& scene);
+
+// The tick values labelled along the floor's near (south) edge (x) and left (west) edge
+// (y); the near-left corner is left out, where the two rows of labels meet.
+struct View3dTicks {
+  double step_m = 1.0;
+  std::vector<double> x_m, y_m;
+};
+View3dTicks view3d_ticks(const View3dFloor& floor);
+
+// The label font size of a picture of this height (14 px at 720 px).
+double view3d_font_px(int height_px);
 
 // The centre of the top face of a landmark's pillar.
 Eigen::Vector3d pillar_top_m(const Scene& scene, const Landmark& landmark);
@@ -82,9 +98,11 @@ struct Camera3d {
   Eigen::Vector3d project(const Eigen::Vector3d& world_m) const;
 };
 
-// The camera a frame of this scene is drawn with: fixed (the whole workspace, oblique from
-// the south-west) or following the robot (the same direction, framing the robot's
-// surroundings). Leaves the right part of the picture for the legend.
+// The camera a frame of this scene is drawn with: fixed (oblique from the south-south-west,
+// the whole floor with its tick labels, the pillars and the ellipsoids' height framed as
+// large as the picture allows, beside or under the legend in the top right corner; it
+// depends only on what is constant over a run, so frames do not jump) or following the
+// robot (the same direction, framing the robot's surroundings left of the legend).
 Camera3d view3d_camera(const Scene3d& scene, const View3dSettings& settings, int width_px, int height_px);
 
 // The ellipsoid of estimate `index` as centre + axes * u over unit vectors u: the columns
@@ -97,6 +115,15 @@ bool pose_ellipsoid(const Scene3d& scene, const View3dSettings& settings, std::s
 // mapped to height as the renderer does), empty when there is none; for tests.
 std::vector<Eigen::Vector3d> pose_ellipsoid_points(const Scene3d& scene, const View3dSettings& settings,
                                                    std::size_t index, int rings = 48);
+
+// Where the last render's time went (wall clock, seconds), for the benchmark.
+struct View3dTimings {
+  double geometry_s = 0;   // solids built on the CPU, their screen coverage
+  double floor_s = 0;      // the floor with Cairo (the unchanging part copied when it can be)
+  double solids_s = 0;     // OpenGL: clear, draw, resolve, read back
+  double composite_s = 0;  // the solids over the floor
+  double labels_s = 0;     // Cairo text and legend
+};
 
 // Owns an off-screen GL context and its buffers and shaders; one per thread.
 class View3dRenderer {
@@ -115,6 +142,7 @@ class View3dRenderer {
   cairo_surface_t* image() const;
   // Which backend, renderer and OpenGL version draw.
   std::string description() const;
+  const View3dTimings& timings() const;
 
   struct Impl;
 

@@ -73,9 +73,17 @@ Eigen::Matrix4d perspective(double fovy_rad, double aspect, double near_m, doubl
 }
 
 constexpr double kFovyRad = 30.0 * M_PI / 180.0;
-// Where the framed points go in normalized device coordinates: the right quarter is the
-// legend's, the top strip the title's.
-constexpr double kBoxLeft = -0.95, kBoxRight = 0.47, kBoxBottom = -0.93, kBoxTop = 0.78;
+
+// A point the camera must show, with room in pixels around its projection for a label.
+struct FramePoint {
+  Eigen::Vector3d p;
+  double left_px = 0, right_px = 0, up_px = 0, down_px = 0;
+};
+
+// A rectangle in pixels (y down).
+struct PixelBox {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
 
 Camera3d make_camera(const Eigen::Vector3d& target, const Eigen::Vector3d& direction, double distance_m,
                      double near_m, double far_m, int width_px, int height_px) {
@@ -89,54 +97,141 @@ Camera3d make_camera(const Eigen::Vector3d& target, const Eigen::Vector3d& direc
   return camera;
 }
 
-// The smallest distance along `direction` at which the points fit the box, the box centred
-// on them: a few rounds of (bisect the distance, shift the target sideways).
-Camera3d fit_camera(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& direction, int width_px,
-                    int height_px) {
-  Eigen::Vector3d target = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& p : points) target += p;
-  target /= static_cast<double>(points.size());
+// The camera looking along -direction whose picture of the points (with their label room)
+// fits `box` as large as possible, centred in it. In the camera's rotated frame a point p
+// sits at R p - (a, b, c + d) for target offsets a, b (sideways, up) and distance d, so
+// each trial is a few flops per point: the search bisects d and re-centres (a, b).
+struct Fit {
+  Camera3d camera;
+  double distance_m = 0;
+  std::vector<Eigen::Vector2d> hull_px;  // convex hull of the points with their label room
+};
+
+std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (p.size() < 3) return p;
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+// Whether a convex polygon and a rectangle overlap (separating axes).
+bool overlaps(const std::vector<Eigen::Vector2d>& hull, const PixelBox& r) {
+  if (hull.empty()) return false;
+  Eigen::Vector2d lo = hull[0], hi = hull[0];
+  for (const Eigen::Vector2d& q : hull) {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  if (hi.x() <= r.x0 || lo.x() >= r.x1 || hi.y() <= r.y0 || lo.y() >= r.y1) return false;
+  const Eigen::Vector2d corners[4] = {{r.x0, r.y0}, {r.x1, r.y0}, {r.x1, r.y1}, {r.x0, r.y1}};
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d a = hull[i], b = hull[(i + 1) % hull.size()];
+    const Eigen::Vector2d n(b.y() - a.y(), a.x() - b.x());  // outward for a counter-clockwise hull
+    double polygon_max = -1e300, rect_min = 1e300;
+    for (const Eigen::Vector2d& q : hull) polygon_max = std::max(polygon_max, n.dot(q - a));
+    for (const Eigen::Vector2d& c : corners) rect_min = std::min(rect_min, n.dot(c - a));
+    if (rect_min >= polygon_max - 1e-9) return false;
+  }
+  return true;
+}
+
+Fit fit_camera(const std::vector<FramePoint>& points, const Eigen::Vector3d& direction, int width_px, int height_px,
+               const PixelBox& box) {
+  const Eigen::Matrix3d rotation = look_at(direction, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()).topLeftCorner<3, 3>();
+  const double w = width_px, h = height_px, aspect = w / h, focal = 1.0 / std::tan(kFovyRad / 2);
+  std::vector<Eigen::Vector3d> rotated;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const FramePoint& p : points) {
+    rotated.push_back(rotation * p.p);
+    mean += rotated.back();
+  }
+  mean /= static_cast<double>(points.size());
   double radius = 1e-3;
-  for (const Eigen::Vector3d& p : points) radius = std::max(radius, (p - target).norm());
-  auto ndc_box = [&](const Camera3d& c, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
-    *lo = Eigen::Vector2d::Constant(1e300);
-    *hi = Eigen::Vector2d::Constant(-1e300);
-    for (const Eigen::Vector3d& p : points) {
-      const Eigen::Vector4d clip = c.projection * c.view * p.homogeneous();
-      if (clip.w() <= 1e-9) return false;
-      const Eigen::Vector2d ndc = clip.head<2>() / clip.w();
-      *lo = lo->cwiseMin(ndc);
-      *hi = hi->cwiseMax(ndc);
+  for (const Eigen::Vector3d& r : rotated) radius = std::max(radius, (r - mean).norm());
+  // Pixel bounds of everything at offsets (a, b) and distance d; false if a point is behind.
+  auto bounds = [&](double a, double b, double d, PixelBox* out) {
+    out->x0 = out->y0 = 1e300;
+    out->x1 = out->y1 = -1e300;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const double depth = d + mean.z() - rotated[i].z();
+      if (depth <= 1e-6 * radius) return false;
+      const double x = 0.5 * w * (1 + focal / aspect * (rotated[i].x() - a) / depth);
+      const double y = 0.5 * h * (1 - focal * (rotated[i].y() - b) / depth);
+      out->x0 = std::min(out->x0, x - points[i].left_px);
+      out->x1 = std::max(out->x1, x + points[i].right_px);
+      out->y0 = std::min(out->y0, y - points[i].up_px);
+      out->y1 = std::max(out->y1, y + points[i].down_px);
     }
     return true;
   };
-  const double aspect = static_cast<double>(width_px) / height_px;
-  double distance = 3 * radius;
-  for (int round = 0; round < 5; ++round) {
-    double near_d = 0.05 * radius, far_d = 400 * radius;
-    for (int i = 0; i < 50; ++i) {
+  double a = mean.x(), b = mean.y(), distance = 3 * radius;
+  for (int round = 0; round < 4; ++round) {
+    double near_d = 1e-3 * radius, far_d = 1e3 * radius;
+    for (int i = 0; i < 44; ++i) {
       const double d = 0.5 * (near_d + far_d);
-      Eigen::Vector2d lo, hi;
-      const Camera3d c = make_camera(target, direction, d, 1e-3 * radius, 1e4 * radius, width_px, height_px);
-      const bool fits = ndc_box(c, &lo, &hi) && hi.x() - lo.x() <= kBoxRight - kBoxLeft &&
-                        hi.y() - lo.y() <= kBoxTop - kBoxBottom;
+      PixelBox r;
+      const bool fits = bounds(a, b, d, &r) && r.x1 - r.x0 <= box.x1 - box.x0 && r.y1 - r.y0 <= box.y1 - box.y0;
       (fits ? far_d : near_d) = d;
     }
     distance = far_d;
-    const Camera3d c = make_camera(target, direction, distance, 1e-3 * radius, 1e4 * radius, width_px, height_px);
-    Eigen::Vector2d lo, hi;
-    if (!ndc_box(c, &lo, &hi)) break;
-    const Eigen::Vector2d off = 0.5 * (lo + hi) - Eigen::Vector2d(0.5 * (kBoxLeft + kBoxRight), 0.5 * (kBoxBottom + kBoxTop));
-    const Eigen::Vector3d right = c.view.block<1, 3>(0, 0).transpose();
-    const Eigen::Vector3d up = c.view.block<1, 3>(1, 0).transpose();
-    const double half_h = distance * std::tan(kFovyRad / 2);
-    target += right * off.x() * half_h * aspect + up * off.y() * half_h;
+    PixelBox r;
+    if (!bounds(a, b, distance, &r)) break;
+    // Shift the picture's centre onto the box's: a pixel is about depth * 2 / (focal * h) metres there.
+    const double metres_per_px = 2 * distance / (focal * h);
+    a += (0.5 * (r.x0 + r.x1) - 0.5 * (box.x0 + box.x1)) * metres_per_px;
+    b -= (0.5 * (r.y0 + r.y1) - 0.5 * (box.y0 + box.y1)) * metres_per_px;
   }
+  Fit fit;
+  fit.distance_m = distance;
+  const Eigen::Vector3d target = rotation.transpose() * Eigen::Vector3d(a, b, mean.z());
   // Depth range: everything framed, and the floor well beyond it.
-  return make_camera(target, direction, distance, 0.02 * distance, distance + 60 * radius, width_px, height_px);
+  fit.camera = make_camera(target, direction, distance, 0.02 * distance, distance + 60 * radius, width_px, height_px);
+  std::vector<Eigen::Vector2d> corners;
+  for (const FramePoint& p : points) {
+    const Eigen::Vector3d q = fit.camera.project(p.p);
+    corners.emplace_back(q.x() - p.left_px, q.y() - p.up_px);
+    corners.emplace_back(q.x() + p.right_px, q.y() - p.up_px);
+    corners.emplace_back(q.x() + p.right_px, q.y() + p.down_px);
+    corners.emplace_back(q.x() - p.left_px, q.y() + p.down_px);
+  }
+  fit.hull_px = convex_hull(corners);
+  return fit;
+}
+
+// Where the legend and the facts under it go (draw_labels): the top right corner, as large
+// as the most it may hold in this scene, so that the framing does not change with it.
+PixelBox legend_box(const Scene3d& scene3d, int width_px, int height_px) {
+  const Scene& scene = scene3d.scene;
+  const double font = view3d_font_px(height_px), lf = 0.9 * font;
+  const double estimates = static_cast<double>(std::max<std::size_t>(1, scene.estimates.size()));
+  const double entries = 7 + estimates;  // planned, truth, estimates, pillar, disc, sensor, ray, ellipsoid, true pose
+  const double lines = 4 + static_cast<double>(scene.info_lines.size()) + estimates;
+  PixelBox box;
+  box.x1 = width_px - 1.0 * font;
+  box.x0 = box.x1 - 19.0 * lf;
+  box.y0 = 3.4 * font;
+  box.y1 = box.y0 + 1.2 * lf + 1.45 * lf * entries + 1.6 * font + 1.5 * lf * lines;
+  return box;
 }
 
 }  // namespace
+
+double view3d_font_px(int height_px) { return std::max(8.0, 14.0 * height_px / 720.0); }
 
 Scene3d frame_scene3d(const RunRecord& record, int filter_index, int step, const SceneOptions& options) {
   Scene3d out;
@@ -176,14 +271,31 @@ View3dSizes view3d_sizes(const Scene& scene) {
 View3dFloor view3d_floor(const Scene& scene) {
   const View3dSizes sizes = view3d_sizes(scene);
   View3dFloor f;
-  f.grid_step_m = sizes.span_m <= 30 ? 1.0 : nice_number(sizes.span_m / 24.0, true);
+  f.grid_step_m = nice_number(sizes.span_m / 14.0, true);
   const WorldBounds& w = scene.workspace;
   const double step = f.grid_step_m;
-  f.min_x_m = std::floor((w.empty ? -0.5 : w.min_x_m) / step) * step;
-  f.max_x_m = std::ceil((w.empty ? 0.5 : w.max_x_m) / step) * step;
-  f.min_y_m = std::floor((w.empty ? -0.5 : w.min_y_m) / step) * step;
-  f.max_y_m = std::ceil((w.empty ? 0.5 : w.max_y_m) / step) * step;
+  // Rounded out to whole cells, with a little room so nothing sits on the edge.
+  const double margin = 0.01 * sizes.span_m;
+  f.min_x_m = std::floor(((w.empty ? -0.5 : w.min_x_m) - margin) / step) * step;
+  f.max_x_m = std::ceil(((w.empty ? 0.5 : w.max_x_m) + margin) / step) * step;
+  f.min_y_m = std::floor(((w.empty ? -0.5 : w.min_y_m) - margin) / step) * step;
+  f.max_y_m = std::ceil(((w.empty ? 0.5 : w.max_y_m) + margin) / step) * step;
   return f;
+}
+
+View3dTicks view3d_ticks(const View3dFloor& f) {
+  View3dTicks t;
+  const double cells = std::max(f.max_x_m - f.min_x_m, f.max_y_m - f.min_y_m) / f.grid_step_m;
+  t.step_m = f.grid_step_m * std::max(1.0, std::ceil(cells / 12.0 - 1e-9));
+  auto ticks = [&](double lo, double hi, std::vector<double>* out) {
+    for (double i = std::floor(lo / t.step_m + 1e-9) + 1; i * t.step_m <= hi + 1e-9 * t.step_m; i += 1.0) {
+      const double v = i * t.step_m;
+      out->push_back(std::abs(v) < 1e-9 * t.step_m ? 0.0 : v);
+    }
+  };
+  ticks(f.min_x_m, f.max_x_m, &t.x_m);
+  ticks(f.min_y_m, f.max_y_m, &t.y_m);
+  return t;
 }
 
 Eigen::Vector3d pillar_top_m(const Scene& scene, const Landmark& landmark) {
@@ -218,6 +330,26 @@ View3dSettings view3d_settings(const RunRecord& record, const SceneOptions& opti
                                        settings.heading_scale_m_per_rad * median(heading_sigmas);
   settings.ellipsoid_center_height_m =
       sizes.robot_height_m * 1.6 + std::min(1.15 * typical_half_height_m, 0.25 * sizes.span_m);
+  // The fixed camera frames the top of all but the largest tenth of the ellipsoids.
+  std::vector<double> sorted = heading_sigmas;
+  std::sort(sorted.begin(), sorted.end());
+  const double high_sigma = sorted.empty() ? 0.0 : sorted[static_cast<std::size_t>(0.9 * static_cast<double>(sorted.size() - 1))];
+  const double high_half_height_m =
+      options.ellipse_sigma * options.ellipse_magnification * settings.heading_scale_m_per_rad * high_sigma;
+  settings.ellipsoid_top_m = settings.ellipsoid_center_height_m + std::min(high_half_height_m, 0.3 * sizes.span_m);
+  if (record.has_truth) {
+    for (const Pose2& pose : record.true_pose) settings.robot_area_m.include(pose.head<2>());
+  }
+  if (settings.robot_area_m.empty) {
+    const WorldBounds& w = probe.workspace;
+    for (const FilterTrack& track : record.filters) {
+      for (const Pose2& mean : track.mean) {
+        if (!w.empty && mean.x() >= w.min_x_m && mean.x() <= w.max_x_m && mean.y() >= w.min_y_m && mean.y() <= w.max_y_m) {
+          settings.robot_area_m.include(mean.head<2>());
+        }
+      }
+    }
+  }
   return settings;
 }
 
@@ -236,8 +368,11 @@ Camera3d view3d_camera(const Scene3d& scene3d, const View3dSettings& settings, i
   const Eigen::Vector2d horizontal = Eigen::Vector2d(-0.42, -1.0).normalized();
   const Eigen::Vector3d direction(std::cos(elevation) * horizontal.x(), std::cos(elevation) * horizontal.y(),
                                   std::sin(elevation));
-  const double top_m = std::max(sizes.pillar_height_m, settings.ellipsoid_center_height_m * 1.3);
-  std::vector<Eigen::Vector3d> points;
+  const double font = view3d_font_px(height_px);
+  const PixelBox legend = legend_box(scene3d, width_px, height_px);
+  // Below the title line, half a letter from the other edges.
+  const PixelBox frame{0.5 * font, 2.9 * font, width_px - 0.5 * font, height_px - 0.5 * font};
+  std::vector<FramePoint> points;
   if (settings.camera == CameraMode::kFollow) {
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();
     if (scene.has_truth) centre = scene.true_pose.head<2>();
@@ -247,21 +382,75 @@ Camera3d view3d_camera(const Scene3d& scene3d, const View3dSettings& settings, i
     for (int i = 0; i < 16; ++i) {
       const double a = 2 * M_PI * i / 16;
       const Eigen::Vector2d p = centre + radius * Eigen::Vector2d(std::cos(a), std::sin(a));
-      points.emplace_back(p.x(), p.y(), 0.0);
+      points.push_back({{p.x(), p.y(), 0.0}});
     }
-    points.emplace_back(centre.x(), centre.y(), top_m);
-  } else {
-    // The whole floor and, in front of and left of it, room for the tick labels.
-    const View3dFloor f = view3d_floor(scene);
-    const double x0 = f.min_x_m - 1.2 * f.grid_step_m, x1 = f.max_x_m;
-    const double y0 = f.min_y_m - 1.3 * f.grid_step_m, y1 = f.max_y_m;
-    for (double z : {0.0, top_m}) {
-      for (double x : {x0, x1}) {
-        for (double y : {y0, y1}) points.emplace_back(x, y, z);
-      }
+    const double top_m = std::max(sizes.pillar_height_m, settings.ellipsoid_center_height_m * 1.3);
+    points.push_back({{centre.x(), centre.y(), top_m}});
+    // The surroundings move under the legend: keep the robot's circle left of it.
+    PixelBox box = frame;
+    box.x1 = legend.x0 - 0.5 * font;
+    return fit_camera(points, direction, width_px, height_px, box).camera;
+  }
+
+  // The floor with room for the tick labels (draw_labels puts them there), the pillar tops
+  // with their ids, and the ellipsoids' height over where the robot drives.
+  const View3dFloor f = view3d_floor(scene);
+  const View3dTicks ticks = view3d_ticks(f);
+  std::size_t widest_y = 1;
+  for (double y : ticks.y_m) widest_y = std::max(widest_y, format_tick(y, ticks.step_m).size());
+  const double digit_px = 0.62 * 0.8 * font;  // DejaVu Sans digits are about 0.62 em wide
+  const double tick_width = static_cast<double>(widest_y) * digit_px, tick_height = 1.0 * font;
+  const double gap = 0.6 * font, name_width = 2.8 * 0.9 * font;
+  const double x0 = f.min_x_m, x1 = f.max_x_m, y0 = f.min_y_m, y1 = f.max_y_m;
+  points.push_back({{x0, y0, 0}, gap + tick_width, 0, 0, gap + tick_height});
+  points.push_back({{x1, y0, 0}, 0, 0.5 * digit_px * 5, 0, gap + tick_height});
+  points.push_back({{0.5 * (x0 + x1), y0, 0}, 0, 0, 0, gap + tick_height + 0.4 * font + 1.1 * font});
+  points.push_back({{x0, y1, 0}, gap + tick_width, 0, 0.6 * font, 0});
+  points.push_back({{x1, y1, 0}});
+  points.push_back({{x0, 0.5 * (y0 + y1), 0}, 2 * gap + tick_width + name_width, 0, 0, 0});
+  // Pillar tops: a perspective view keeps convexity, so only the corners of the landmarks'
+  // convex hull can be outermost (each given room for the longest id).
+  std::vector<Eigen::Vector2d> landmarks;
+  std::size_t id_digits = 1;
+  for (const Landmark& l : scene.true_landmarks) {
+    landmarks.emplace_back(l.x_m, l.y_m);
+    id_digits = std::max(id_digits, std::to_string(l.id).size());
+  }
+  const double id_width = 0.45 * font + 0.62 * 0.9 * font * static_cast<double>(id_digits);
+  for (const Eigen::Vector2d& l : convex_hull(landmarks)) {
+    points.push_back({{l.x(), l.y(), sizes.pillar_height_m}, 0.3 * font, id_width, 1.3 * font, 0});
+  }
+  const WorldBounds& area = settings.robot_area_m;
+  if (!area.empty && settings.ellipsoid_top_m > 0) {
+    for (double x : {area.min_x_m, area.max_x_m}) {
+      for (double y : {area.min_y_m, area.max_y_m}) points.push_back({{x, y, settings.ellipsoid_top_m}});
     }
   }
-  return fit_camera(points, direction, width_px, height_px);
+  // The legend sits in the top right corner. Try the picture left of it, then boxes ever
+  // wider (reaching under it) and lower (their top down to its bottom): the largest picture
+  // that misses the legend wins.
+  const PixelBox keep_clear{legend.x0 - 0.5 * font, legend.y0 - 0.5 * font, legend.x1 + 0.5 * font, legend.y1 + 0.5 * font};
+  std::vector<PixelBox> boxes;
+  for (int i = 0; i <= 6; ++i) {
+    for (int j = 0; j <= 4; ++j) {
+      PixelBox b = frame;
+      b.x1 = keep_clear.x0 + (frame.x1 - keep_clear.x0) * i / 6.0;
+      b.y0 = frame.y0 + std::max(0.0, keep_clear.y1 - frame.y0) * j / 4.0;
+      if (b.y1 - b.y0 > 0.3 * height_px) boxes.push_back(b);
+      if (i == 0) break;  // left of the legend, lowering the top only loses room
+    }
+  }
+  Fit best;
+  bool found = false;
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    Fit fit = fit_camera(points, direction, width_px, height_px, boxes[i]);
+    const bool clear = i == 0 || !overlaps(fit.hull_px, keep_clear);
+    if (clear && (!found || fit.distance_m < best.distance_m)) {
+      best = std::move(fit);
+      found = true;
+    }
+  }
+  return best.camera;
 }
 
 bool pose_ellipsoid(const Scene3d& scene3d, const View3dSettings& settings, std::size_t index,

@@ -201,12 +201,31 @@ TEST(View3d, CamerasFrameWhatTheyShould) {
   View3dSettings settings = view3d_settings(record, SceneOptions{}, CameraMode::kFixed);
   const Camera3d fixed = view3d_camera(scene, settings, 1280, 720);
   for (const Landmark& l : record.true_landmarks) {
-    const Eigen::Vector3d p = fixed.project({l.x_m, l.y_m, 0});
+    const Eigen::Vector3d p = fixed.project(pillar_top_m(scene.scene, l));
     EXPECT_GT(p.x(), 0);
-    EXPECT_LT(p.x(), 0.75 * 1280) << "the legend's strip stays clear";
-    EXPECT_GT(p.y(), 0.1 * 720);
+    EXPECT_LT(p.x(), 1280);
+    EXPECT_GT(p.y(), 0.05 * 720) << "below the title";
     EXPECT_LT(p.y(), 720);
+    EXPECT_FALSE(p.x() > 0.78 * 1280 && p.y() < 0.45 * 720) << "under the legend, top right";
   }
+  // The floor fills the picture (it filled a third of it before the framing was fitted).
+  const View3dFloor floor = view3d_floor(scene.scene);
+  double lo_x = 1e9, hi_x = -1e9, lo_y = 1e9, hi_y = -1e9;
+  for (double x : {floor.min_x_m, floor.max_x_m}) {
+    for (double y : {floor.min_y_m, floor.max_y_m}) {
+      const Eigen::Vector3d p = fixed.project({x, y, 0});
+      EXPECT_GE(p.x(), 0);
+      EXPECT_LE(p.x(), 1280);
+      EXPECT_GE(p.y(), 0);
+      EXPECT_LE(p.y(), 720);
+      lo_x = std::min(lo_x, p.x());
+      hi_x = std::max(hi_x, p.x());
+      lo_y = std::min(lo_y, p.y());
+      hi_y = std::max(hi_y, p.y());
+    }
+  }
+  EXPECT_GT(hi_x - lo_x, 0.65 * 1280);
+  EXPECT_GT(hi_y - lo_y, 0.65 * 720);
   settings.camera = CameraMode::kFollow;
   const Camera3d follow = view3d_camera(scene, settings, 1280, 720);
   const Eigen::Vector3d robot = follow.project({scene.scene.true_pose.x(), scene.scene.true_pose.y(), 0});
