@@ -32,7 +32,7 @@ void slam_step(benchmark::State& state, const char* filter_name, bool predict, b
   const int landmarks = static_cast<int>(state.range(0));
   slamlab::SlamWorkload workload(landmarks, std::min(kVisible, landmarks));
   auto filter = workload.make_mapped_filter(filter_name);
-  if (dense) filter->set_compression({1 << 30, 1.5, 60});
+  if (dense) filter->set_compression({1 << 30, 1.5, 40, 100});
   const int global_before = filter->state().global_update_count();
   std::int64_t steps = 0;
   for (auto _ : state) {

@@ -23,7 +23,7 @@ int bench_command(const BenchArgs& args) {
   }
   SlamWorkload workload(args.landmarks, args.visible);
   std::unique_ptr<GaussianFilter> filter = workload.make_mapped_filter(args.filter);
-  if (args.dense) filter->set_compression({1 << 30, 1.5, 60});
+  if (args.dense) filter->set_compression({1 << 30, 1.5, 40, 100});
   const int global_before = filter->state().global_update_count();
   const int steps = args.steps > 0 ? args.steps
                     : args.landmarks <= 100 ? 2000

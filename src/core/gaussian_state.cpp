@@ -1,5 +1,6 @@
 #include "core/gaussian_state.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -255,8 +256,9 @@ void GaussianState::activate(const std::vector<int>& idx) {
     if (d <= radius_m) near.emplace_back(d, slot);
   }
   std::sort(near.begin(), near.end());
+  int near_count = 0;
   for (const auto& [d, slot] : near) {
-    if (chosen_count >= compression_.max_active_landmarks) break;
+    if (near_count++ >= compression_.max_near_landmarks) break;
     chosen[slot] = 1;
     ++chosen_count;
   }
@@ -287,8 +289,24 @@ Status GaussianState::global_update() {
   if (dim_ > na) {
     const auto P_BA0 = P_BA0_.topRows(dim_);  // zero rows for A, so A is left alone
     mean_.head(dim_).noalias() += P_BA0 * theta_;
-    const Eigen::MatrixXd T = P_BA0 * psi_;
-    lower_subtract(T, P_BA0_.topRows(dim_));
+    // P_BB -= P_BA0 psi P_AB0 as a rank-r update, r = rank(psi) <= the measurement rows
+    // since activation: a global update soon after one costs no more than a dense update.
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(psi_);
+    if (eigen.info() != Eigen::Success) {
+      return Status::failure("global update: eigendecomposition of the postponed information failed");
+    }
+    const Eigen::VectorXd lambda = eigen.eigenvalues();
+    const double floor = 1e-14 * std::max(0.0, lambda.maxCoeff());
+    std::vector<Eigen::Index> kept;
+    for (Eigen::Index k = 0; k < lambda.size(); ++k) {
+      if (lambda(k) > floor) kept.push_back(k);
+    }
+    Eigen::MatrixXd V(na, static_cast<Eigen::Index>(kept.size()));
+    for (std::size_t c = 0; c < kept.size(); ++c) {
+      V.col(static_cast<Eigen::Index>(c)) = eigen.eigenvectors().col(kept[c]) * std::sqrt(lambda(kept[c]));
+    }
+    const Eigen::MatrixXd W = P_BA0 * V;
+    lower_subtract(W, W);
     const Eigen::MatrixXd cross = P_BA0 * phi_.transpose();  // the current P(B, A)
     for (Eigen::Index k = 0; k < na; ++k) {
       const int j = active_[static_cast<std::size_t>(k)];

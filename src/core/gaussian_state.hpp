@@ -90,8 +90,11 @@ class GaussianState {
     // Landmarks at most this many times as far from the robot as the farthest one sighted
     // join the active set when it is chosen, nearest first ...
     double radius_factor = 1.5;
-    // ... up to this many; a landmark added beyond it first folds the postponed updates.
-    int max_active_landmarks = 60;
+    // ... up to this many besides the sighted ones ...
+    int max_near_landmarks = 40;
+    // ... and landmarks started later join it up to this size; one more first folds the
+    // postponed updates in.
+    int max_active_landmarks = 100;
   };
   void set_compression(const Compression& c) { compression_ = c; }
   const Compression& compression() const { return compression_; }

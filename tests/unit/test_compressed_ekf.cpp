@@ -70,9 +70,9 @@ template <class Filter>
 void expect_compressed_equals_dense(double tolerance) {
   const EstimatorSetup setup = grid_setup();
   Filter dense(setup), compressed(setup);
-  dense.set_compression({1 << 30, 1.5, 60});
+  dense.set_compression({1 << 30, 1.5, 40, 100});
   // A small active set, so the run changes it often.
-  compressed.set_compression({0, 1.2, 8});
+  compressed.set_compression({0, 1.2, 4, 8});
   GridWorld world;
   int steps_compressed = 0;
   double worst = 0.0;
@@ -132,8 +132,8 @@ TEST(CompressedFilter, StateEqualsDenseStateUnderRandomOperations) {
   std::vector<int> ids;
   for (int i = 0; i < 30; ++i) ids.push_back(i + 1);
   GaussianState dense(x, P, ids), compressed(x, P, ids);
-  dense.set_compression({1 << 30, 1.5, 60});
-  compressed.set_compression({0, 0.0, 4});  // A = exactly what is sighted
+  dense.set_compression({1 << 30, 1.5, 40, 100});
+  compressed.set_compression({0, 0.0, 0, 4});  // A = exactly what is sighted
   int next_id = 100;
   for (int op = 0; op < 60; ++op) {
     const int kind = op % 4;
@@ -186,7 +186,7 @@ TEST(CompressedFilter, StateEqualsDenseStateUnderRandomOperations) {
 TEST(CompressedFilter, BenchWorkloadPostponesMostGlobalUpdates) {
   SlamWorkload workload(400, 15);
   auto filter = workload.make_mapped_filter("ekf");
-  filter->set_compression({0, 1.5, 60});
+  filter->set_compression({0, 1.5, 40, 100});
   const int steps = 300;
   for (int k = 0; k < steps; ++k) {
     const SlamWorkload::Step step = workload.next_step();
