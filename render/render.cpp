@@ -91,6 +91,9 @@ class Progress {
 // fastest and about the smallest (measured in bench/README.md, "3-D view": level 9 took
 // 40 ms a small frame, more than drawing it, for a 4% smaller file).
 const PngSettings k3dFramePng{1, false, 0};
+// The player's frames go into the report, which should stay mailable: level 4 packs them 14%
+// smaller than level 1 (61 against 71 KB) for 1.3 ms more a frame.
+const PngSettings k3dPlayerPng{4, false, 0};
 
 struct FrameWork {
   int filter = 0;
@@ -257,7 +260,7 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
                 cairo_paint(cr.get());
               }
               cairo_surface_flush(small.get());
-              const std::vector<unsigned char> png = encode_png(small.get(), k3dFramePng);
+              const std::vector<unsigned char> png = encode_png(small.get(), k3dPlayerPng);
               report3d.filters[static_cast<std::size_t>(w.filter)].player_frames_png[static_cast<std::size_t>(w.player_slot)] =
                   std::string(png.begin(), png.end());
             }
