@@ -8,5 +8,7 @@ function(slamlab_benchmark name)
 endfunction()
 
 slamlab_benchmark(bench_slam slamlab::sim slamlab::core)
+slamlab_benchmark(bench_association slamlab::core)
 slamlab_benchmark(bench_render slamlab::render slamlab::metrics slamlab::record slamlab::core)
 slamlab_benchmark(bench_view3d slamlab::render slamlab::metrics slamlab::record slamlab::core)
+slamlab_benchmark(bench_particles slamlab::core)

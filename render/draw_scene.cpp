@@ -175,6 +175,9 @@ void side_panel(cairo_t* cr, const Scene& scene, const FrameLayout& layout) {
   for (const SceneEstimate& e : scene.estimates) {
     entries.push_back({e.filter + " estimate", e.colour, LegendEntry::Symbol::kLine});
   }
+  for (const SceneEstimate& e : scene.estimates) {
+    if (!e.particles.empty()) entries.push_back({e.filter + " particles", e.colour, LegendEntry::Symbol::kPoint});
+  }
   entries.push_back({"true landmark", colours::kLandmark, LegendEntry::Symbol::kSquare});
   bool any_map = false;
   for (const SceneEstimate& e : scene.estimates) any_map = any_map || !e.landmarks.empty();
@@ -294,6 +297,29 @@ void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout, cons
     set_colour(cr, e.colour, 0.95);
     cairo_set_line_width(cr, 1.8 * unit);
     cairo_stroke(cr);
+  }
+
+  // Particles, under the landmarks and ellipses: a dot with a short heading tick each, its
+  // opacity growing with its weight (a particle of the uniform weight 1/n, or heavier, is
+  // drawn at full strength), so a weighted cloud shows where the posterior is.
+  for (const SceneEstimate& e : scene.estimates) {
+    if (e.particles.empty()) continue;
+    const double dot_px = 1.4 * unit, tick_px = 5.0 * unit;
+    const double n = static_cast<double>(e.particles.size());
+    cairo_set_line_width(cr, 0.9 * unit);
+    for (const PoseSample& p : e.particles) {
+      if (!p.pose.allFinite()) continue;
+      const double strength = std::sqrt(std::clamp(p.weight * n, 0.0, 1.0));
+      const Eigen::Vector2d q = view(p.pose.head<2>());
+      cairo_new_path(cr);
+      cairo_move_to(cr, q.x(), q.y());
+      cairo_line_to(cr, q.x() + tick_px * std::cos(p.pose.z()), q.y() - tick_px * std::sin(p.pose.z()));
+      set_colour(cr, e.colour, 0.08 + 0.5 * strength);
+      cairo_stroke(cr);
+      cairo_arc(cr, q.x(), q.y(), dot_px, 0, 2 * M_PI);
+      set_colour(cr, e.colour, 0.1 + 0.65 * strength);
+      cairo_fill(cr);
+    }
   }
 
   // True landmarks with their ids.

@@ -108,6 +108,7 @@ SceneEstimate make_estimate(const RunRecord& record, const FilterTrack& track, i
       estimate.landmarks.push_back(drawn);
     }
   }
+  if (const SampleSnapshot* samples = slamlab::samples_at(track, k)) estimate.particles = samples->samples;
   estimate.diverged = track.status == "diverged" && track.diverged_step >= 0 &&
                       k >= std::min(track.diverged_step, last);
   if (track.status == "diverged") {

@@ -39,6 +39,8 @@ struct SceneEstimate {
   Ellipse pose_ellipse;
   bool has_pose_ellipse = false;
   std::vector<SceneLandmarkEstimate> landmarks;
+  // Particle filters: the particles recorded at (or latest before) this step.
+  std::vector<PoseSample> particles;
   bool diverged = false;  // at or after the divergence step
   std::string status_text;
 };

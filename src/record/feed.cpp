@@ -1,5 +1,7 @@
 #include "record/feed.hpp"
 
+#include "core/particle_support.hpp"
+
 #include <algorithm>
 #include <chrono>
 
@@ -29,9 +31,16 @@ void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam,
     }
     track->mean.push_back(estimator->pose_mean());
     track->pose_cov.push_back(estimator->pose_covariance());
+    track->association.push_back(estimator->last_association());
+    const bool last = k + 1 == steps;
+    if (k % every == 0 || last) {
+      std::vector<PoseSample> samples = estimator->pose_samples();  // empty: not sample-based
+      if (!samples.empty()) {
+        track->samples.push_back(SampleSnapshot{k, subsample(samples, kMaxRecordedSamples)});
+      }
+    }
     if (!slam) continue;
     const int count = estimator->landmark_count();
-    const bool last = k + 1 == steps;
     if (count > mapped || k % every == 0 || last) {
       std::vector<LandmarkEstimate> map = estimator->landmarks();
       for (int i = mapped; i < count; ++i) track->first_seen_step.push_back(k);

@@ -1,0 +1,384 @@
+#include "core/fastslam.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/angles.hpp"
+#include "core/association.hpp"
+#include "core/motion_model.hpp"
+#include "core/particle_support.hpp"
+#include "core/range_bearing.hpp"
+
+namespace slamlab {
+
+namespace {
+
+constexpr double kMinusInf = -std::numeric_limits<double>::infinity();
+
+Eigen::Matrix2d symmetric(const Eigen::Matrix2d& m) { return 0.5 * (m + m.transpose()); }
+
+// Square root for sampling: Cholesky when it works (the common, positive definite case),
+// the eigen decomposition otherwise (singular, for example zero noise).
+Eigen::Matrix3d sampling_sqrt(const Eigen::Matrix3d& cov) {
+  Eigen::LLT<Eigen::Matrix3d> llt(cov);
+  if (llt.info() == Eigen::Success) return llt.matrixL();
+  return psd_sqrt(cov);
+}
+
+// The innovation of z from pose against a landmark mean, with the Jacobians.
+Eigen::Vector2d innovation(const Pose2& pose, const Eigen::Vector2d& landmark, const Observation& o,
+                           Eigen::Matrix<double, 2, 3>* H_pose, Eigen::Matrix2d* H_landmark) {
+  const Eigen::Vector2d z_hat = observe_landmark(pose, landmark, H_pose, H_landmark);
+  return Eigen::Vector2d(o.range_m - z_hat(0), angle_diff(o.bearing_rad, z_hat(1)));
+}
+
+}  // namespace
+
+Fastslam2Proposal fastslam2_proposal(const Pose2& predicted, const Eigen::Matrix3d& motion_cov,
+                                     const std::vector<Eigen::Matrix2d>& landmark_cov,
+                                     const Eigen::Matrix2d& sensor_cov,
+                                     const LinearizedSighting& linearize) {
+  Fastslam2Proposal out;
+  out.mean = predicted;
+  out.cov = motion_cov;
+  for (std::size_t i = 0; i < landmark_cov.size(); ++i) {
+    Eigen::Vector2d nu;
+    Eigen::Matrix<double, 2, 3> H_pose;
+    Eigen::Matrix2d H_landmark;
+    linearize(out.mean, static_cast<int>(i), &nu, &H_pose, &H_landmark);
+    const Eigen::Matrix2d S_m = H_landmark * landmark_cov[i] * H_landmark.transpose() + sensor_cov;
+    // The known source of bugs: the weight's innovation covariance includes the pose part.
+    const Eigen::Matrix2d S = symmetric(H_pose * out.cov * H_pose.transpose() + S_m);
+    const double log_density = gaussian_log_density(nu, S);
+    Eigen::LLT<Eigen::Matrix2d> llt(S);
+    if (!std::isfinite(log_density) || llt.info() != Eigen::Success) {
+      out.ok = false;
+      out.log_weight = kMinusInf;
+      return out;
+    }
+    out.log_weight += log_density;
+    // K = Sigma_x G_x^T S^-1: by the matrix inversion lemma the same update as the information
+    // form [G_x^T S_m^-1 G_x + Sigma_x^-1]^-1 of Probabilistic Robotics Table 13.3.
+    const Eigen::Matrix<double, 3, 2> K = llt.solve(H_pose * out.cov).transpose();
+    out.mean += K * nu;
+    out.mean(2) = wrap_angle(out.mean(2));
+    out.cov -= K * S * K.transpose();
+    out.cov = 0.5 * (out.cov + out.cov.transpose());
+  }
+  return out;
+}
+
+FastSlam::FastSlam(const EstimatorSetup& setup, Version version)
+    : setup_(setup),
+      version_(version),
+      rng_(setup.random_seed, version == Version::k1 ? 1 : 2),
+      control_sqrt_(psd_sqrt(setup.noise.control_cov)),
+      process_sqrt_(psd_sqrt(setup.noise.process_cov)) {
+  const bool known = setup.association.method == AssociationMethod::kKnown;
+  log_p0_ = gate_log_density(setup.noise.sensor_cov,
+                             known ? 0.9999 : setup.association.new_landmark_probability);
+
+  const int count = std::max(1, setup.particles.count);
+  const Eigen::Matrix3d initial_sqrt = psd_sqrt(setup.initial_cov);
+  particles_.resize(static_cast<std::size_t>(count));
+  for (Particle& p : particles_) {
+    p.pose = setup.initial_pose + rng_.gaussian<3>(initial_sqrt);
+    p.pose(2) = wrap_angle(p.pose(2));
+  }
+  log_w_.assign(particles_.size(), -std::log(static_cast<double>(count)));
+  weights_.assign(particles_.size(), 1.0 / count);
+  refresh_statistics();
+}
+
+Status FastSlam::predict(const Control& u, double dt_s) {
+  if (resample_pending_) resample();
+  for (Particle& p : particles_) {
+    p.pending = false;  // an unresolved earlier prediction keeps its draw
+    if (version_ == Version::k1) {
+      const Eigen::Vector2d du = rng_.gaussian<2>(control_sqrt_);
+      const Control noisy{u.v_mps + du(0), u.omega_radps + du(1)};
+      p.pose = motion_step(p.pose, noisy, dt_s) + rng_.gaussian<3>(process_sqrt_);
+    } else {
+      // The linearized motion prediction N(g(x, u), V M V^T + R) that the update refines;
+      // until then the particle holds a draw from it.
+      Eigen::Matrix3d G;
+      Eigen::Matrix<double, 3, 2> V;
+      p.predicted = motion_step(p.pose, u, dt_s, &G, &V);
+      p.motion_cov = V * setup_.noise.control_cov * V.transpose() + setup_.noise.process_cov;
+      p.pose = p.predicted + rng_.gaussian<3>(sampling_sqrt(p.motion_cov));
+      p.pending = true;
+    }
+    p.pose(2) = wrap_angle(p.pose(2));
+    if (!p.pose.allFinite())
+      return Status::failure(name() + " prediction produced a non-finite particle");
+  }
+  refresh_statistics();
+  return Status::ok();
+}
+
+std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p,
+                                                 const Observations& scan) const {
+  std::vector<Decision> decisions(scan.size());
+  if (setup_.association.method == AssociationMethod::kKnown) {
+    // Known identities: the same decisions for every particle.
+    std::vector<int> starting;
+    for (std::size_t j = 0; j < scan.size(); ++j) {
+      const int id = scan[j].landmark_id;
+      if (auto it = slot_of_id_.find(id); it != slot_of_id_.end()) {
+        decisions[j].slot = it->second;
+      } else if (std::find(starting.begin(), starting.end(), id) == starting.end()) {
+        // Started from its first sighting only; a second one in the same scan is left out.
+        starting.push_back(id);
+        decisions[j].start = true;
+      }
+    }
+    return decisions;
+  }
+  // Per-particle association (Montemerlo et al. 2003, section 4): this particle's landmarks
+  // as candidates, linearized at its pose; FastSLAM 2.0 before sampling uses the motion
+  // prediction and its covariance, so the gates account for the pose uncertainty.
+  const bool pending = version_ == Version::k2 && p.pending;
+  const Pose2& at = pending ? p.predicted : p.pose;
+  AssociationInput input;
+  input.sensor_cov = setup_.noise.sensor_cov;
+  for (const Observation& o : scan) {
+    input.z.emplace_back(o.range_m, o.bearing_rad);
+    input.z_signature.push_back(o.signature);
+  }
+  std::vector<int> slot_of_candidate;
+  std::vector<Eigen::Matrix2d> covs;
+  const double reach_m = setup_.association.candidate_range_m;
+  p.map.for_each([&](int slot, const ParticleLandmark& l) {
+    AssociationInput::Candidate c;
+    c.z_hat = observe_landmark(at, l.mean_m, &c.H_pose, &c.H_landmark);
+    if (reach_m > 0.0 && c.z_hat(0) > reach_m) return;
+    c.id = l.id;
+    c.signature = l.signature;
+    c.offset = 3 + 2 * static_cast<int>(covs.size());
+    covs.push_back(l.cov_m2);
+    slot_of_candidate.push_back(slot);
+    input.candidates.push_back(c);
+  });
+  const auto dim = static_cast<Eigen::Index>(3 + 2 * covs.size());
+  input.P = Eigen::MatrixXd::Zero(dim, dim);
+  if (pending) input.P.topLeftCorner<3, 3>() = p.motion_cov;
+  for (std::size_t k = 0; k < covs.size(); ++k) {
+    input.P.block<2, 2>(static_cast<Eigen::Index>(3 + 2 * k),
+                        static_cast<Eigen::Index>(3 + 2 * k)) = covs[k];
+  }
+  const AssociationResult result = associate(setup_.association, input);
+  for (std::size_t j = 0; j < scan.size(); ++j) {
+    const int c = result.candidate_of_z[j];
+    if (c >= 0) decisions[j].slot = slot_of_candidate[static_cast<std::size_t>(c)];
+    decisions[j].start = c < 0 && result.starts_landmark[j];
+  }
+  return decisions;
+}
+
+double FastSlam::update_particle(Particle* p, const Observations& scan,
+                                 const std::vector<Decision>& decisions) {
+  const Eigen::Matrix2d& Q = setup_.noise.sensor_cov;
+  const bool known = setup_.association.method == AssociationMethod::kKnown;
+  std::vector<std::size_t> matched;
+  for (std::size_t j = 0; j < scan.size(); ++j) {
+    if (decisions[j].slot >= 0) matched.push_back(j);
+  }
+  double log_weight = 0.0;
+  if (version_ == Version::k2 && p->pending) {
+    p->pending = false;
+    if (!matched.empty()) {
+      std::vector<Eigen::Matrix2d> landmark_cov;
+      std::vector<Eigen::Vector2d> landmark_mean;
+      for (std::size_t j : matched) {
+        const ParticleLandmark& l = p->map.at(decisions[j].slot);
+        landmark_cov.push_back(l.cov_m2);
+        landmark_mean.push_back(l.mean_m);
+      }
+      const Fastslam2Proposal proposal = fastslam2_proposal(
+          p->predicted, p->motion_cov, landmark_cov, Q,
+          [&](const Pose2& x, int i, Eigen::Vector2d* nu, Eigen::Matrix<double, 2, 3>* H_pose,
+              Eigen::Matrix2d* H_landmark) {
+            *nu = innovation(x, landmark_mean[static_cast<std::size_t>(i)],
+                             scan[matched[static_cast<std::size_t>(i)]], H_pose, H_landmark);
+          });
+      log_weight = proposal.log_weight;  // -inf when !ok: the draw from the prediction stays
+      if (proposal.ok) {
+        p->pose = proposal.mean + rng_.gaussian<3>(sampling_sqrt(proposal.cov));
+        p->pose(2) = wrap_angle(p->pose(2));
+      }
+    }
+  }
+  // The landmark EKFs at the particle's pose (Probabilistic Robotics Table 13.1 lines 13-18);
+  // FastSLAM 1.0 weighs by each sighting's likelihood with S = H_m Sigma H_m^T + Q.
+  // An impossible particle (weight zero) still gets its new landmarks below: with known
+  // identities every particle must keep the same slots.
+  for (std::size_t j : matched) {
+    if (!std::isfinite(log_weight)) break;
+    const int slot = decisions[j].slot;
+    ParticleLandmark l = p->map.at(slot);
+    Eigen::Matrix2d H;
+    const Eigen::Vector2d nu = innovation(p->pose, l.mean_m, scan[j], nullptr, &H);
+    const Eigen::Matrix2d S = symmetric(H * l.cov_m2 * H.transpose() + Q);
+    if (version_ == Version::k1) log_weight += gaussian_log_density(nu, S);
+    Eigen::LLT<Eigen::Matrix2d> llt(S);
+    if (llt.info() != Eigen::Success) {
+      log_weight = kMinusInf;
+      break;
+    }
+    const Eigen::Matrix2d K = llt.solve(H * l.cov_m2).transpose();
+    l.mean_m += K * nu;
+    l.cov_m2 = symmetric(l.cov_m2 - K * S * K.transpose());
+    ++l.observations;
+    p->map.set(slot, l);
+  }
+  for (std::size_t j = 0; j < scan.size(); ++j) {
+    const Decision& d = decisions[j];
+    if (d.start) {
+      // New landmark: the pose is known per particle, so only Q maps through J_z.
+      const Eigen::Vector2d z(scan[j].range_m, scan[j].bearing_rad);
+      Eigen::Matrix2d J_z;
+      ParticleLandmark l;
+      l.id = scan[j].landmark_id;  // the sensor's identity, for the metrics only
+      l.signature = scan[j].signature;
+      l.mean_m = landmark_from_observation(p->pose, z, nullptr, &J_z);
+      l.cov_m2 = symmetric(J_z * Q * J_z.transpose());
+      l.observations = 1;
+      p->map.push_back(l);
+      log_weight += log_p0_;
+    } else if (d.slot < 0 && !known) {
+      log_weight += log_p0_;  // left out: weighed as an outlier of density p0
+    }
+  }
+  return log_weight;
+}
+
+Status FastSlam::update(const Observations& scan) {
+  if (scan.empty()) {
+    for (Particle& p : particles_) p.pending = false;
+    association_.clear();
+    return Status::ok();
+  }
+  if (resample_pending_) resample();  // two updates in a row
+  const bool known = setup_.association.method == AssociationMethod::kKnown;
+  const std::vector<Decision> shared =
+      known ? decide(particles_.front(), scan) : std::vector<Decision>{};
+  std::vector<std::vector<Decision>> own(known ? 0 : particles_.size());
+  std::vector<double> log_w(particles_.size());
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    if (!known) own[i] = decide(particles_[i], scan);
+    log_w[i] = log_w_[i] + update_particle(&particles_[i], scan, known ? shared : own[i]);
+  }
+  for (std::size_t j = 0; j < shared.size(); ++j) {
+    if (!shared[j].start) continue;
+    slot_of_id_[scan[j].landmark_id] = static_cast<int>(id_of_slot_.size());
+    id_of_slot_.push_back(scan[j].landmark_id);
+  }
+  std::vector<double> weights;
+  if (!normalize_log_weights(&log_w, &weights)) {
+    ++weight_recoveries_;  // no particle explains the scan: keep the weights
+  } else {
+    log_w_ = std::move(log_w);
+    weights_ = std::move(weights);
+  }
+  best_ = static_cast<int>(std::max_element(weights_.begin(), weights_.end()) - weights_.begin());
+  association_.clear();
+  const Particle& best = particles_[static_cast<std::size_t>(best_)];
+  const std::vector<Decision>& chosen_decisions =
+      known ? shared : own[static_cast<std::size_t>(best_)];
+  for (std::size_t j = 0; j < scan.size(); ++j) {
+    association_.push_back(to_association(best, scan[j], chosen_decisions[j]));
+  }
+
+  refresh_statistics();
+  // Resampled at the next step (as pf): what is read now is the weighted set.
+  resample_pending_ = effective_sample_size(weights_) <
+                      setup_.particles.resample_threshold * static_cast<double>(particles_.size());
+  return Status::ok();
+}
+
+void FastSlam::resample() {
+  resample_pending_ = false;
+  const double count = static_cast<double>(particles_.size());
+  const std::vector<int> chosen =
+      low_variance_resample(weights_, static_cast<int>(particles_.size()), &rng_);
+  std::vector<Particle> resampled;
+  resampled.reserve(particles_.size());
+  int new_best = 0;
+  bool found = false;
+  for (int i : chosen) {
+    if (!found && i == best_) {
+      new_best = static_cast<int>(resampled.size());
+      found = true;
+    }
+    resampled.push_back(particles_[static_cast<std::size_t>(i)]);  // shares the map: O(1)
+  }
+  particles_ = std::move(resampled);
+  best_ = new_best;
+  log_w_.assign(particles_.size(), -std::log(count));
+  weights_.assign(particles_.size(), 1.0 / count);
+  ++resample_count_;
+}
+
+SightingAssociation FastSlam::to_association(const Particle& p, const Observation& o,
+                                             const Decision& d) const {
+  if (d.slot >= 0) return {SightingAssociation::Kind::kMatched, p.map.at(d.slot).id};
+  if (d.start) return {SightingAssociation::Kind::kNewLandmark, o.landmark_id};
+  return {SightingAssociation::Kind::kRejected, -1};
+}
+
+std::vector<LandmarkEstimate> FastSlam::landmarks() const {
+  std::vector<LandmarkEstimate> out;
+  const Particle& best = particles_[static_cast<std::size_t>(best_)];
+  if (setup_.association.method != AssociationMethod::kKnown) {
+    for (int s = 0; s < best.map.size(); ++s) {
+      const ParticleLandmark& l = best.map.at(s);
+      out.push_back(LandmarkEstimate{l.id, l.mean_m, l.cov_m2, l.observations});
+    }
+    return out;
+  }
+  // Two passes over every particle's tree in slot order (O(M N), no per-slot descent).
+  const int n = static_cast<int>(id_of_slot_.size());
+  out.resize(static_cast<std::size_t>(n));
+  for (int s = 0; s < n; ++s) {
+    out[static_cast<std::size_t>(s)].id = id_of_slot_[static_cast<std::size_t>(s)];
+    out[static_cast<std::size_t>(s)].observations = best.map.at(s).observations;
+  }
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    particles_[i].map.for_each([&](int s, const ParticleLandmark& l) {
+      if (s < n) out[static_cast<std::size_t>(s)].mean_m += weights_[i] * l.mean_m;
+    });
+  }
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    particles_[i].map.for_each([&](int s, const ParticleLandmark& l) {
+      if (s >= n) return;
+      LandmarkEstimate& e = out[static_cast<std::size_t>(s)];
+      const Eigen::Vector2d d = l.mean_m - e.mean_m;
+      e.cov_m2 += weights_[i] * (l.cov_m2 + d * d.transpose());
+    });
+  }
+  for (LandmarkEstimate& e : out) e.cov_m2 = symmetric(e.cov_m2);
+  return out;
+}
+
+int FastSlam::landmark_count() const {
+  if (setup_.association.method == AssociationMethod::kKnown) {
+    return static_cast<int>(id_of_slot_.size());
+  }
+  return particles_[static_cast<std::size_t>(best_)].map.size();
+}
+
+std::vector<PoseSample> FastSlam::pose_samples() const {
+  std::vector<PoseSample> out(particles_.size());
+  for (std::size_t i = 0; i < particles_.size(); ++i) out[i] = {particles_[i].pose, weights_[i]};
+  return out;
+}
+
+void FastSlam::refresh_statistics() {
+  std::vector<Pose2> poses(particles_.size());
+  for (std::size_t i = 0; i < particles_.size(); ++i) poses[i] = particles_[i].pose;
+  weighted_pose_statistics(poses, weights_, &mean_, &cov_);
+}
+
+}  // namespace slamlab

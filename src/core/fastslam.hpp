@@ -1,0 +1,128 @@
+#pragma once
+
+#include <functional>
+#include <unordered_map>
+#include <vector>
+
+#include "core/estimator.hpp"
+#include "core/landmark_tree.hpp"
+#include "core/random.hpp"
+
+namespace slamlab {
+
+// The linearized measurement of sighting i at pose x: its innovation z_i - h(x, m_i) (bearing
+// wrapped) and the Jacobians of h with respect to the pose and the landmark mean m_i.
+using LinearizedSighting =
+    std::function<void(const Pose2& x, int i, Eigen::Vector2d* nu,
+                       Eigen::Matrix<double, 2, 3>* H_pose, Eigen::Matrix2d* H_landmark)>;
+
+// FastSLAM 2.0's proposal for one particle (Montemerlo et al., IJCAI 2003, section 3.2;
+// Probabilistic Robotics Table 13.3, lines 10-12 and 14): starting from the motion prediction
+// N(x_hat, P), each sighting of a mapped landmark in turn updates the pose Gaussian,
+//   Sigma_x = [G_x^T S^-1 G_x + Sigma_x^-1]^-1,  mu_x += Sigma_x G_x^T S^-1 nu,
+//   S = H_m Sigma_m H_m^T + Q,
+// (computed in the equivalent Kalman form, which needs no inverse of a possibly singular
+// P), and the particle's importance weight is the likelihood of the sightings with the pose
+// marginalized, one factor per sighting with the innovation covariance
+// G_x Sigma_x G_x^T + H_m Sigma_m H_m^T + Q of the pose Gaussian before that sighting.
+// The product is the exact joint density of the sightings on a linear-Gaussian model.
+struct Fastslam2Proposal {
+  Pose2 mean = Pose2::Zero();
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  double log_weight = 0.0;
+  bool ok = true;  // false when an innovation covariance was not positive definite
+};
+Fastslam2Proposal fastslam2_proposal(const Pose2& predicted, const Eigen::Matrix3d& motion_cov,
+                                     const std::vector<Eigen::Matrix2d>& landmark_cov,
+                                     const Eigen::Matrix2d& sensor_cov,
+                                     const LinearizedSighting& linearize);
+
+// FastSLAM 1.0 and 2.0 (Montemerlo et al., AAAI 2002 and IJCAI 2003; Probabilistic Robotics
+// chapter 13): particles of robot paths, each with its own map of independent 2x2 landmark
+// EKFs kept in a LandmarkTree, so a resampled copy shares its ancestor's landmarks and a step
+// costs O(M log N) for M particles and N landmarks with known identities.
+//
+// - 1.0 samples the pose from the motion model (control noise M through the controls, R
+//   added) and weighs by N(nu; H_m Sigma_m H_m^T + Q) per sighting.
+// - 2.0 samples the pose from the motion prediction updated by the sightings
+//   (fastslam2_proposal); without sightings of mapped landmarks, from the motion prediction.
+// - A new landmark starts at the inverse observation from the particle's pose with
+//   Sigma = J_z Q J_z^T (the pose is known per particle), and multiplies the weight by p0,
+//   the density N(.; 0, Q) on the boundary of the new-landmark gate
+//   (association.new_landmark_probability; 0.9999 with known identities, where p0 is the
+//   same for every particle and so drops out).
+// - Identities: setup.association.method kKnown trusts them (every particle then holds the
+//   same landmarks in the same slots); kNearest and kJcbb associate per particle by
+//   associate() (its landmarks within association.candidate_range_m as candidates, found by a
+//   pass over its map: O(M N) per step, not the O(M log N) of known identities).
+// - landmarks(): with known identities the weighted mixture of the particles' Gaussians of
+//   each landmark (mean sum w_i mu_i, covariance sum w_i (Sigma_i + d_i d_i^T)); otherwise
+//   the map of the highest-weight particle. last_association(): with known identities the
+//   shared decisions, otherwise those of the highest-weight particle.
+// - In a localization setup the known map is ignored: FastSLAM maps the landmarks itself
+//   (the scenario loader refuses that combination; make_estimator does not).
+class FastSlam final : public Estimator {
+ public:
+  enum class Version { k1, k2 };
+  FastSlam(const EstimatorSetup& setup, Version version);
+
+  std::string name() const override { return version_ == Version::k1 ? "fastslam1" : "fastslam2"; }
+  Status predict(const Control& u, double dt_s) override;
+  Status update(const Observations& scan) override;
+
+  Pose2 pose_mean() const override { return mean_; }
+  Eigen::Matrix3d pose_covariance() const override { return cov_; }
+  std::vector<LandmarkEstimate> landmarks() const override;
+  int landmark_count() const override;
+  std::vector<PoseSample> pose_samples() const override;
+  std::vector<SightingAssociation> last_association() const override { return association_; }
+
+  int weight_recoveries() const { return weight_recoveries_; }
+  int resample_count() const { return resample_count_; }
+  int particle_count() const { return static_cast<int>(particles_.size()); }
+
+ private:
+  struct Particle {
+    Pose2 pose = Pose2::Zero();
+    // FastSLAM 2.0: the motion prediction N(predicted, motion_cov) not yet resolved by an
+    // update (pose holds a draw from it meanwhile).
+    Pose2 predicted = Pose2::Zero();
+    Eigen::Matrix3d motion_cov = Eigen::Matrix3d::Zero();
+    bool pending = false;
+    LandmarkTree map;
+  };
+  // What one particle makes of one sighting: a mapped slot, a new landmark, or nothing.
+  struct Decision {
+    int slot = -1;
+    bool start = false;
+  };
+
+  std::vector<Decision> decide(const Particle& p, const Observations& scan) const;
+  double update_particle(Particle* p, const Observations& scan, const std::vector<Decision>& d);
+  void refresh_statistics();
+  void resample();
+  SightingAssociation to_association(const Particle& p, const Observation& o,
+                                     const Decision& d) const;
+
+  EstimatorSetup setup_;
+  Version version_;
+  RandomStream rng_;
+  Eigen::Matrix2d control_sqrt_;
+  Eigen::Matrix3d process_sqrt_;
+  double log_p0_ = 0.0;
+  std::vector<Particle> particles_;
+  std::vector<double> log_w_;
+  std::vector<double> weights_;
+  int best_ = 0;  // highest-weight particle
+  // Known identities: the slot of each landmark id, the same in every particle.
+  std::unordered_map<int, int> slot_of_id_;
+  std::vector<int> id_of_slot_;
+  Pose2 mean_ = Pose2::Zero();
+  Eigen::Matrix3d cov_ = Eigen::Matrix3d::Zero();
+  std::vector<SightingAssociation> association_;
+  int weight_recoveries_ = 0;
+  int resample_count_ = 0;
+  bool resample_pending_ = false;  // decided by the last update, done by the next step
+};
+
+}  // namespace slamlab
