@@ -22,6 +22,12 @@ Scenario load_with_overrides(const std::string& path, const std::vector<std::str
         for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
         throw UsageError("--filters: expected one of " + list + ", found '" + f + "'");
       }
+      if (!filter_fits_problem(f, s.problem)) {
+        throw UsageError("--filters: '" + f + "' does not solve " +
+                         (s.problem == Problem::kSlam ? "slam" : "localization") + " (" + path +
+                         " has mode " + (s.problem == Problem::kSlam ? "slam" : "localization") +
+                         "; pf is localization only, fastslam1 and fastslam2 slam only)");
+      }
       if (std::find(seen.begin(), seen.end(), f) != seen.end()) {
         throw UsageError("--filters: '" + f + "' is listed twice");
       }

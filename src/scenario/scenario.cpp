@@ -658,6 +658,16 @@ std::vector<Landmark> read_landmarks(const Reader& reader, const json& list) {
   return out;
 }
 
+}  // namespace
+
+bool filter_fits_problem(const std::string& name, Problem problem) {
+  const std::vector<std::string>& wrong_mode =
+      problem == Problem::kSlam ? kLocalizationOnly : kSlamOnly;
+  return std::find(wrong_mode.begin(), wrong_mode.end(), name) == wrong_mode.end();
+}
+
+namespace {
+
 std::vector<std::string> read_filters(const Reader& reader, const json& list, Problem problem) {
   const std::vector<std::string> known = known_filter_names();
   const bool slam = problem == Problem::kSlam;

@@ -43,6 +43,10 @@ class ScenarioError : public std::runtime_error {
 };
 
 Scenario load_scenario(const std::string& path);
+
+// Whether an estimator solves this problem: pf needs the known map (localization only),
+// FastSLAM builds one (SLAM only); the others solve both.
+bool filter_fits_problem(const std::string& name, Problem problem);
 // The same from text; file_label is used in messages and for the default name.
 Scenario parse_scenario(const std::string& json_text, const std::string& file_label);
 

@@ -220,6 +220,19 @@ TEST_F(CliBadInput, RunLeavesAnExistingOutputFolderUntouched) {
   EXPECT_EQ(read_file(out / "keep.txt"), "earlier results");
 }
 
+TEST_F(CliBadInput, FiltersOptionRefusesAFilterOfTheOtherProblem) {
+  const fs::path file = write("good.json", kGood);  // a slam scenario
+  const fs::path out = dir_ / "out";
+  const Result r = run_slamlab(
+      {"run", file.string(), "--filters", "ekf,pf", "--out", out.string(), "--no-frames"},
+      dir_ / "scratch");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(is_one_line(r.err));
+  EXPECT_NE(r.err.find("--filters: 'pf' does not solve slam"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(file.string()), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST_F(CliBadInput, MissingFileIsBadInput) {
   const fs::path file = dir_ / "does-not-exist.json";
   const Result r = run_slamlab({"validate", file.string()}, dir_ / "scratch");
