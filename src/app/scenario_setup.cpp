@@ -88,6 +88,28 @@ std::vector<std::pair<std::string, std::string>> scenario_parameters(const Scena
   rows.emplace_back("path waypoints [m]", path);
   rows.emplace_back("waypoint tolerance [m]", num(sim.path.tolerance_m));
   rows.emplace_back("loops", std::to_string(sim.path.loops));
+  // Issue 6: what goes wrong in the sensor, and how the estimators associate.
+  rows.emplace_back("detection probability", num(sim.sensor.detection_probability));
+  rows.emplace_back("misidentification probability", num(sim.sensor.misidentification_probability));
+  rows.emplace_back("clutter (false sightings per scan)", num(sim.sensor.clutter_rate));
+  auto method_name = [](AssociationMethod m) {
+    return m == AssociationMethod::kKnown ? "known" : m == AssociationMethod::kNearest ? "nearest" : "jcbb";
+  };
+  std::string association;
+  for (const std::string& f : s.filters) {
+    association += (association.empty() ? "" : ", ") + f + ": " + method_name(sim.estimators.method_for(f));
+  }
+  const AssociationParams& a = sim.estimators.association;
+  rows.emplace_back("association", association + " (gates " + num(a.gate_probability) + ", new landmark " +
+                                       num(a.new_landmark_probability) + ")");
+  const bool particles = std::any_of(s.filters.begin(), s.filters.end(), [](const std::string& f) {
+    return f == "pf" || f == "fastslam1" || f == "fastslam2";
+  });
+  if (particles) {
+    rows.emplace_back("particles (count, resample below ESS fraction)",
+                      "(" + std::to_string(sim.estimators.particles.count) + ", " +
+                          num(sim.estimators.particles.resample_threshold) + ")");
+  }
   rows.emplace_back("UKF (alpha, beta, kappa)", "(" + num(s.unscented.alpha) + ", " +
                                                     num(s.unscented.beta) + ", " +
                                                     num(s.unscented.kappa) + ")");
