@@ -300,24 +300,10 @@ Status FastSlam::update(const Observations& scan) {
 
 void FastSlam::resample() {
   resample_pending_ = false;
-  const double count = static_cast<double>(particles_.size());
-  const std::vector<int> chosen =
-      low_variance_resample(weights_, static_cast<int>(particles_.size()), &rng_);
-  std::vector<Particle> resampled;
-  resampled.reserve(particles_.size());
-  int new_best = 0;
-  bool found = false;
-  for (int i : chosen) {
-    if (!found && i == best_) {
-      new_best = static_cast<int>(resampled.size());
-      found = true;
-    }
-    resampled.push_back(particles_[static_cast<std::size_t>(i)]);  // shares the map: O(1)
-  }
-  particles_ = std::move(resampled);
-  best_ = new_best;
-  log_w_.assign(particles_.size(), -std::log(count));
-  weights_.assign(particles_.size(), 1.0 / count);
+  // Copying a particle shares its map: O(1).
+  const std::vector<int> chosen = resample_particles(&particles_, &log_w_, &weights_, &rng_);
+  const auto first_copy = std::find(chosen.begin(), chosen.end(), best_);
+  best_ = first_copy == chosen.end() ? 0 : static_cast<int>(first_copy - chosen.begin());
   ++resample_count_;
 }
 

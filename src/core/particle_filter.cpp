@@ -159,15 +159,7 @@ Status ParticleFilter::update(const Observations& scan) {
 
 void ParticleFilter::resample() {
   resample_pending_ = false;
-  const double count = static_cast<double>(poses_.size());
-  const std::vector<int> chosen =
-      low_variance_resample(weights_, static_cast<int>(poses_.size()), &rng_);
-  std::vector<Pose2> resampled;
-  resampled.reserve(poses_.size());
-  for (int i : chosen) resampled.push_back(poses_[static_cast<std::size_t>(i)]);
-  poses_ = std::move(resampled);
-  log_w_.assign(poses_.size(), -std::log(count));
-  weights_.assign(poses_.size(), 1.0 / count);
+  resample_particles(&poses_, &log_w_, &weights_, &rng_);
   ++resample_count_;
 }
 

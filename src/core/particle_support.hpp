@@ -5,6 +5,8 @@
 // possibly singular covariance, and the weighted pose statistics they report.
 
 #include <Eigen/Core>
+#include <cmath>
+#include <utility>
 #include <vector>
 
 #include "core/estimator.hpp"
@@ -31,6 +33,23 @@ std::vector<int> low_variance_resample(const std::vector<double>& weights, int c
 // A square root L (L L^T = cov) of a symmetric positive semi-definite matrix, by its
 // eigen decomposition, so a singular covariance (zero: all samples at the mean) is legal;
 // negative eigenvalues (rounding) count as zero.
+// Low-variance resampling of a particle set in place: the particles become the chosen
+// copies (in the order chosen) and every weight 1/count. Returns the chosen indices, so a
+// caller can follow one particle (FastSLAM's best) to its first copy.
+template <class Particle>
+std::vector<int> resample_particles(std::vector<Particle>* particles, std::vector<double>* log_w,
+                                    std::vector<double>* weights, RandomStream* rng) {
+  const auto count = static_cast<int>(particles->size());
+  const std::vector<int> chosen = low_variance_resample(*weights, count, rng);
+  std::vector<Particle> resampled;
+  resampled.reserve(particles->size());
+  for (int i : chosen) resampled.push_back((*particles)[static_cast<std::size_t>(i)]);
+  *particles = std::move(resampled);
+  log_w->assign(particles->size(), -std::log(static_cast<double>(count)));
+  weights->assign(particles->size(), 1.0 / count);
+  return chosen;
+}
+
 Eigen::Matrix2d psd_sqrt(const Eigen::Matrix2d& cov);
 Eigen::Matrix3d psd_sqrt(const Eigen::Matrix3d& cov);
 
