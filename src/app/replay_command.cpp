@@ -9,11 +9,15 @@
 
 #include "app/commands.hpp"
 #include "app/outputs.hpp"
+#include "metrics/alignment.hpp"
+#include "record/run_loop.hpp"
 #include "replay/input_error.hpp"
 #include "replay/mrclam.hpp"
+#include "replay/noise_fit.hpp"
 #include "replay/replay.hpp"
 #include "replay/slamlab_log.hpp"
 #include "results/record_io.hpp"
+#include "results/replay_results.hpp"
 #include "results/results.hpp"
 
 namespace slamlab {
@@ -86,15 +90,17 @@ struct Replayed {
   std::vector<ReplayScores> scores;
 };
 
-Replayed replay_and_score(const ReplayInput& input, ReplayOptions options, const ReplayArgs& args,
-                          const std::string& label) {
+Replayed replay_and_score(const ReplayInput& input, const ReplayOptions& options,
+                          const ReplayArgs& args, const std::string& label) {
   const long events = static_cast<long>(input.controls.size() + input.observations.size());
-  options.snapshot_every =
+  RunLoopOptions loop;
+  loop.estimators = options.estimators();
+  loop.snapshot_every =
       args.every > 0 ? args.every : static_cast<int>(std::max(1L, (events + kAutomaticFrames - 1) / kAutomaticFrames));
   Progress progress(args.progress, label);
-  options.progress = [&](int done, int total) { progress.update(done, total); };
+  loop.progress = [&](int done, int total) { progress.update(done, total); };
   Replayed r;
-  r.record = replay_run(input, options);
+  r.record = run_estimators(replay_inputs(input, options), loop);
   progress.finish();
   r.record.command_line = args.command_line;
   for (const FilterTrack& track : r.record.filters) r.scores.push_back(score_replay(r.record, track));
@@ -289,7 +295,7 @@ int replay_command(const ReplayArgs& args) {
 }
 
 void save_run_log(const std::string& path, const RunRecord& record, const EstimatorSetup& setup) {
-  write_slamlab_log(path, log_from_record(record, setup));
+  write_file_atomically(path, slamlab_log_text(log_from_record(record, setup)));
 }
 
 }  // namespace slamlab

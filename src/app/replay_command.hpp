@@ -1,6 +1,6 @@
 #pragma once
 
-// `slamlab replay mrclam DATASET_DIR ...` and `slamlab replay log FILE ...` (issue 5), and
+// `slamlab replay mrclam DATASET_DIR ...` and `slamlab replay log FILE ...`, and
 // the writer behind `slamlab run --save-log FILE`.
 
 #include <optional>

@@ -1,6 +1,6 @@
-# Real data: dataset readers (MRCLAM), the slamlab log format, the event-by-event replay
-# loop and its scoring (issue 5).
+# Real data: dataset readers (MRCLAM), the slamlab log format, the event grid that turns
+# recorded events into the run loop's inputs, and the noise fit. Readers only: the run loop
+# is in src/record, scoring in src/metrics, writing results in src/results.
 slamlab_library(replay
-  SOURCES text_lines.cpp mrclam.cpp slamlab_log.cpp replay.cpp
-  PUBLIC_DEPS slamlab::core slamlab::record slamlab::metrics slamlab::results
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  SOURCES text_lines.cpp mrclam.cpp slamlab_log.cpp replay.cpp noise_fit.cpp
+  PUBLIC_DEPS slamlab::core slamlab::record)

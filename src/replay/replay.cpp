@@ -1,20 +1,12 @@
 #include "replay/replay.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <filesystem>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
-#include <unordered_map>
 
 #include "core/angles.hpp"
-#include "core/gaussian_filter.hpp"
-#include "core/motion_model.hpp"
-#include "core/range_bearing.hpp"
-#include "record/feed.hpp"
+#include "record/number_text.hpp"
 #include "replay/input_error.hpp"
-#include "results/results.hpp"
 
 namespace slamlab {
 
@@ -35,6 +27,14 @@ MrclamNoiseDefaults mrclam_noise_defaults() {
   d.initial_std_rad = 0.01;
   d.gate_probability = 0.999;
   return d;
+}
+
+std::vector<std::string> ReplayOptions::estimators() const {
+  std::vector<std::string> names = filters;
+  if (dead_reckoning && std::find(names.begin(), names.end(), "dr") == names.end()) {
+    names.push_back("dr");
+  }
+  return names;
 }
 
 ReplayOptions mrclam_replay_options(Problem problem, const MrclamNoiseDefaults& n) {
@@ -97,7 +97,7 @@ std::optional<Pose2> interpolate_truth(const std::vector<TruthSample>& truth, do
 }
 
 // ---------------------------------------------------------------------------------------
-// The event loop
+// The event grid
 
 namespace {
 
@@ -111,13 +111,13 @@ bool sorted_by_time(const std::vector<Event>& events) {
 
 }  // namespace
 
-RunRecord replay_run(const ReplayInput& input, const ReplayOptions& options) {
+RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) {
   if (input.controls.empty()) {
     throw ReplayInputError(input.source_path, 0, "no control events to replay");
   }
   if (!sorted_by_time(input.controls) || !sorted_by_time(input.observations) ||
       !sorted_by_time(input.truth)) {
-    throw std::invalid_argument("replay_run: events are not sorted by time");
+    throw std::invalid_argument("replay_inputs: events are not sorted by time");
   }
   const bool has_truth = !input.truth.empty();
   double start = input.controls.front().t_s;
@@ -141,12 +141,11 @@ RunRecord replay_run(const ReplayInput& input, const ReplayOptions& options) {
   std::sort(times.begin(), times.end());
   times.erase(std::unique(times.begin(), times.end()), times.end());
 
-  RunRecord record;
+  RunInputs inputs;
+  RunRecord& record = inputs.record;
   record.scenario_name = input.name;
   record.description = "Replay of " + input.source_path;
-  record.mode = options.problem == Problem::kSlam ? "slam" : "localization";
-  record.seed = 0;
-  record.snapshot_every = std::max(1, options.snapshot_every);
+  record.seed = input.seed.value_or(0);
   record.true_landmarks = input.landmarks;
   record.has_truth = has_truth;
   const std::size_t n = times.size();
@@ -175,8 +174,9 @@ RunRecord replay_run(const ReplayInput& input, const ReplayOptions& options) {
     record.scan[k].push_back(e.z);
     ranges.push_back(e.z.range_m);
   }
-  // The sensor's reach as drawn: the 99th percentile of the sighted ranges, since a few
-  // outliers are off by metres (dataset README) and would draw a circle over the whole hall.
+  // The sensor's reach (drawn, and the association's reach by default): the 99th percentile
+  // of the sighted ranges, since a few outliers are off by metres (dataset README) and would
+  // draw a circle over the whole hall.
   if (!ranges.empty()) {
     const auto at = ranges.begin() + static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(ranges.size() - 1));
     std::nth_element(ranges.begin(), at, ranges.end());
@@ -194,7 +194,7 @@ RunRecord replay_run(const ReplayInput& input, const ReplayOptions& options) {
     record.dt_s = dts[dts.size() / 2];
   }
 
-  EstimatorSetup setup;
+  EstimatorSetup& setup = inputs.setup;
   setup.problem = options.problem;
   setup.initial_pose = input.initial_pose ? *input.initial_pose
                        : has_truth        ? record.true_pose[0]
@@ -206,16 +206,11 @@ RunRecord replay_run(const ReplayInput& input, const ReplayOptions& options) {
   setup.gate_probability = options.gate_probability;
   setup.gate_reopen_after = options.gate_reopen_after;
 
-  std::vector<std::string> filters = options.filters;
-  if (options.dead_reckoning && std::find(filters.begin(), filters.end(), "dr") == filters.end()) {
-    filters.push_back("dr");
-  }
-
   record.parameters = input.notes;
   auto param = [&](const std::string& label, const std::string& value) {
     record.parameters.emplace_back(label, value);
   };
-  param("mode", record.mode);
+  param("mode", options.problem == Problem::kSlam ? "slam" : "localization");
   param("replayed span (s)", number_text(start) + " to " + number_text(end));
   param("steps (distinct event times)", std::to_string(n));
   param("sightings outside the span (dropped)", std::to_string(dropped));
@@ -228,231 +223,7 @@ RunRecord replay_run(const ReplayInput& input, const ReplayOptions& options) {
   param("sensor noise std range (m), bearing (rad)",
         number_text(std::sqrt(m.sensor_cov(0, 0))) + ", " + number_text(std::sqrt(m.sensor_cov(1, 1))));
   param("gate probability", options.gate_probability > 0.0 ? number_text(options.gate_probability) : "off");
-
-  const int total = static_cast<int>(filters.size());
-  for (int f = 0; f < total; ++f) {
-    const std::string& name = filters[static_cast<std::size_t>(f)];
-    std::unique_ptr<Estimator> estimator = make_estimator(name, setup);
-    if (!estimator) throw std::invalid_argument("unknown filter '" + name + "'");
-    FilterTrack track;
-    track.name = name;
-    feed_estimator(estimator.get(), record, options.problem == Problem::kSlam,
-                   options.snapshot_every, &track);
-    if (const auto* g = dynamic_cast<const GaussianFilter*>(estimator.get());
-        g && options.gate_probability > 0.0) {
-      param(name + ": sightings gated out", std::to_string(g->gated_out_count()));
-    }
-    record.filters.push_back(std::move(track));
-    if (options.progress) options.progress(f + 1, total);
-  }
-  return record;
-}
-
-// ---------------------------------------------------------------------------------------
-// Scoring
-
-Eigen::Vector2d RigidTransform2::apply(const Eigen::Vector2d& p) const {
-  const double c = std::cos(rotation_rad), s = std::sin(rotation_rad);
-  return Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y()) + translation_m;
-}
-
-std::optional<RigidTransform2> align_rigid_2d(const std::vector<Eigen::Vector2d>& from,
-                                              const std::vector<Eigen::Vector2d>& to) {
-  if (from.size() != to.size() || from.size() < 2) return std::nullopt;
-  Eigen::Vector2d mean_from = Eigen::Vector2d::Zero(), mean_to = Eigen::Vector2d::Zero();
-  for (std::size_t i = 0; i < from.size(); ++i) {
-    mean_from += from[i];
-    mean_to += to[i];
-  }
-  mean_from /= static_cast<double>(from.size());
-  mean_to /= static_cast<double>(to.size());
-  // Umeyama (1991), eqs. 38-40 without scale: R maximizes trace(R^T Sigma_xy); in 2-D,
-  // with a = from - mean, b = to - mean, the angle is atan2(sum a x b, sum a . b), which is
-  // always a proper rotation (no reflection case).
-  double cross = 0.0, dot = 0.0;
-  for (std::size_t i = 0; i < from.size(); ++i) {
-    const Eigen::Vector2d a = from[i] - mean_from, b = to[i] - mean_to;
-    cross += a.x() * b.y() - a.y() * b.x();
-    dot += a.dot(b);
-  }
-  RigidTransform2 t;
-  t.rotation_rad = std::atan2(cross, dot);
-  t.translation_m = mean_to - RigidTransform2{t.rotation_rad, Eigen::Vector2d::Zero()}.apply(mean_from);
-  return t;
-}
-
-ReplayScores score_replay(const RunRecord& record, const FilterTrack& track) {
-  ReplayScores s;
-  s.metrics = compute_metrics(record, track);
-  if (record.mode != "slam" || track.snapshots.empty() || !record.has_truth) return s;
-  std::unordered_map<int, Eigen::Vector2d> truth;
-  for (const Landmark& l : record.true_landmarks) truth[l.id] = Eigen::Vector2d(l.x_m, l.y_m);
-  std::vector<Eigen::Vector2d> est, ref;
-  for (const LandmarkEstimate& e : track.snapshots.back().landmarks) {
-    if (auto it = truth.find(e.id); it != truth.end()) {
-      est.push_back(e.mean_m);
-      ref.push_back(it->second);
-    }
-  }
-  s.alignment = align_rigid_2d(est, ref);
-  if (!s.alignment) return s;
-  double sq = 0.0;
-  for (std::size_t i = 0; i < est.size(); ++i) sq += (s.alignment->apply(est[i]) - ref[i]).squaredNorm();
-  s.landmark_rmse_aligned_m = std::sqrt(sq / static_cast<double>(est.size()));
-  double pos_sq = 0.0;
-  for (std::size_t k = 0; k < track.mean.size(); ++k) {
-    pos_sq += (s.alignment->apply(track.mean[k].head<2>()) - record.true_pose[k].head<2>()).squaredNorm();
-  }
-  if (!track.mean.empty()) s.position_rmse_aligned_m = std::sqrt(pos_sq / static_cast<double>(track.mean.size()));
-  return s;
-}
-
-std::string replay_metrics_json(const RunRecord& record, const std::vector<ReplayScores>& scores) {
-  std::vector<FilterMetrics> metrics;
-  for (const ReplayScores& s : scores) metrics.push_back(s.metrics);
-  nlohmann::ordered_json j = nlohmann::ordered_json::parse(metrics_json(record, metrics));
-  j["source"] = record.description;
-  j["has_truth"] = record.has_truth;
-  for (const ReplayScores& s : scores) {
-    nlohmann::ordered_json& f = j["filters"][s.metrics.name];
-    auto number = [](const std::optional<double>& v) {
-      return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
-    };
-    f["landmark_rmse_aligned_m"] = number(s.landmark_rmse_aligned_m);
-    f["position_rmse_aligned_m"] = number(s.position_rmse_aligned_m);
-    if (s.alignment) {
-      f["alignment"] = {{"rotation_rad", s.alignment->rotation_rad},
-                        {"translation_m", {s.alignment->translation_m.x(), s.alignment->translation_m.y()}}};
-    }
-  }
-  return j.dump(2) + "\n";
-}
-
-void write_replay_results(const RunRecord& record, const std::vector<ReplayScores>& scores,
-                          const std::string& out_dir) {
-  std::vector<FilterMetrics> metrics;
-  for (const ReplayScores& s : scores) metrics.push_back(s.metrics);
-  const std::filesystem::path dir(out_dir);
-  write_file_atomically((dir / "metrics.json").string(), replay_metrics_json(record, scores));
-  write_file_atomically((dir / "landmarks.csv").string(), landmarks_csv(metrics));
-  write_file_atomically((dir / "trajectory.csv").string(), trajectory_csv(record, metrics));
-}
-
-// ---------------------------------------------------------------------------------------
-// Noise fit
-
-namespace {
-
-struct MeanStd {
-  double mean = 0.0, std = 0.0;
-};
-MeanStd mean_std(const std::vector<double>& v) {
-  MeanStd r;
-  if (v.empty()) return r;
-  for (double x : v) r.mean += x;
-  r.mean /= static_cast<double>(v.size());
-  double sq = 0.0;
-  for (double x : v) sq += (x - r.mean) * (x - r.mean);
-  r.std = v.size() > 1 ? std::sqrt(sq / static_cast<double>(v.size() - 1)) : 0.0;
-  return r;
-}
-
-// Robust spread: 1.4826 times the median absolute deviation (the std for a Gaussian,
-// insensitive to the rare outliers).
-double mad_std(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  auto median = [](std::vector<double>* x) {
-    std::nth_element(x->begin(), x->begin() + static_cast<long>(x->size() / 2), x->end());
-    return (*x)[x->size() / 2];
-  };
-  const double m = median(&v);
-  for (double& x : v) x = std::abs(x - m);
-  return 1.4826 * median(&v);
-}
-
-}  // namespace
-
-NoiseFit fit_noise(const ReplayInput& input, double window_s) {
-  NoiseFit fit;
-  fit.window_s = window_s;
-  std::unordered_map<int, Eigen::Vector2d> map;
-  for (const Landmark& l : input.landmarks) map[l.id] = Eigen::Vector2d(l.x_m, l.y_m);
-
-  // Sensor: each sighting against the range and bearing the true pose (interpolated at
-  // its time) and the true landmark give; ranges off by more than 1 m are outliers.
-  std::vector<double> range_res, bearing_res;
-  for (const ObservationEvent& e : input.observations) {
-    auto lm = map.find(e.z.landmark_id);
-    const std::optional<Pose2> pose = interpolate_truth(input.truth, e.t_s);
-    if (lm == map.end() || !pose) continue;
-    ++fit.sightings;
-    const Eigen::Vector2d z_hat = observe_landmark(*pose, lm->second);
-    const double dr = e.z.range_m - z_hat(0);
-    if (std::abs(dr) > 1.0) {
-      ++fit.range_outliers;
-      continue;
-    }
-    range_res.push_back(dr);
-    bearing_res.push_back(angle_diff(e.z.bearing_rad, z_hat(1)));
-  }
-  const MeanStd r = mean_std(range_res), b = mean_std(bearing_res);
-  fit.range_bias_m = r.mean;
-  fit.range_std_m = r.std;
-  fit.bearing_bias_rad = b.mean;
-  fit.bearing_std_rad = b.std;
-  fit.range_mad_std_m = mad_std(range_res);
-  fit.bearing_mad_std_rad = mad_std(bearing_res);
-
-  // The replay's step: distinct event times.
-  std::vector<double> times;
-  for (const ControlEvent& e : input.controls) times.push_back(e.t_s);
-  for (const ObservationEvent& e : input.observations) times.push_back(e.t_s);
-  std::sort(times.begin(), times.end());
-  times.erase(std::unique(times.begin(), times.end()), times.end());
-  std::vector<double> dts;
-  for (std::size_t i = 1; i < times.size(); ++i) dts.push_back(times[i] - times[i - 1]);
-  if (!dts.empty()) {
-    std::nth_element(dts.begin(), dts.begin() + static_cast<long>(dts.size() / 2), dts.end());
-    fit.median_step_s = dts[dts.size() / 2];
-  }
-
-  // Odometry: from the true pose at the start of each window, the commands (held) carry
-  // the robot to a predicted pose at its end; the error along the true heading and in
-  // heading, against the true pose there. A white per-step noise of std sigma on v over
-  // steps dt adds W dt sigma^2 to the distance variance over a window W, hence
-  // sigma = std(error) / sqrt(W dt) with the median step dt.
-  std::vector<double> distance_err, heading_err;
-  if (input.controls.empty() || input.truth.empty()) return fit;
-  const double t_begin = std::max(input.controls.front().t_s, input.truth.front().t_s);
-  const double t_end = std::min(input.controls.back().t_s, input.truth.back().t_s);
-  std::size_t c = 0;
-  for (double t0 = t_begin; t0 + window_s <= t_end; t0 += window_s) {
-    const double t1 = t0 + window_s;
-    const std::optional<Pose2> p0 = interpolate_truth(input.truth, t0);
-    const std::optional<Pose2> p1 = interpolate_truth(input.truth, t1);
-    if (!p0 || !p1) continue;
-    while (c + 1 < input.controls.size() && input.controls[c + 1].t_s <= t0) ++c;
-    Pose2 pose = *p0;
-    double t = t0;
-    std::size_t j = c;
-    while (t < t1) {
-      const double next = j + 1 < input.controls.size() ? std::min(t1, input.controls[j + 1].t_s) : t1;
-      if (next > t) pose = motion_step(pose, input.controls[j].u, next - t);
-      t = next;
-      if (j + 1 < input.controls.size() && input.controls[j + 1].t_s <= t) ++j;
-    }
-    const Eigen::Vector2d heading(std::cos((*p0)(2)), std::sin((*p0)(2)));
-    distance_err.push_back(((*p1).head<2>() - pose.head<2>()).dot(heading));
-    heading_err.push_back(angle_diff((*p1)(2), pose(2)));
-  }
-  fit.windows = static_cast<int>(distance_err.size());
-  fit.distance_error_std_m = mean_std(distance_err).std;
-  fit.heading_error_std_rad = mean_std(heading_err).std;
-  if (fit.median_step_s > 0.0) {
-    fit.v_std_mps = fit.distance_error_std_m / std::sqrt(window_s * fit.median_step_s);
-    fit.omega_std_radps = fit.heading_error_std_rad / std::sqrt(window_s * fit.median_step_s);
-  }
-  return fit;
+  return inputs;
 }
 
 }  // namespace slamlab

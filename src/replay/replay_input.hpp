@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <utility>
@@ -44,6 +45,7 @@ struct ReplayInput {
 
   // What a slamlab log may carry so that its replay reproduces the run it came from.
   std::optional<Problem> problem;
+  std::optional<std::uint64_t> seed;  // the run's seed: the estimators' random numbers
   std::optional<Pose2> initial_pose;
   std::optional<Eigen::Matrix3d> initial_cov;
   std::optional<NoiseModel> noise;

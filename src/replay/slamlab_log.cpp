@@ -1,12 +1,14 @@
 #include "replay/slamlab_log.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <cstdint>
 #include <limits>
 
 #include "core/angles.hpp"
 #include "replay/input_error.hpp"
 #include "replay/text_lines.hpp"
-#include "results/results.hpp"
+#include "record/number_text.hpp"
 
 namespace slamlab {
 
@@ -28,6 +30,18 @@ Matrix parse_matrix(const std::string& path, const TextLine& l) {
     for (Eigen::Index c = 0; c < m.cols(); ++c)
       m(r, c) = parse_double(path, l, 1 + static_cast<std::size_t>(r * m.cols() + c));
   return m;
+}
+
+std::uint64_t parse_seed(const std::string& path, const TextLine& l, std::size_t column) {
+  const std::string& f = l.fields.at(column);
+  std::uint64_t value = 0;
+  auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), value);
+  if (ec != std::errc() || end != f.data() + f.size()) {
+    throw ReplayInputError(path, l.number,
+                           "column " + std::to_string(column + 1) + ": '" + f +
+                               "' is not an integer >= 0");
+  }
+  return value;
 }
 
 template <typename Event>
@@ -91,6 +105,9 @@ ReplayInput read_slamlab_log(const std::string& path) {
     } else if (key == "name") {
       expect_columns(path, l, 2);
       log.name = std::string(l.fields[1]);
+    } else if (key == "seed") {
+      expect_columns(path, l, 2);
+      log.seed = parse_seed(path, l, 1);
     } else if (key == "mode") {
       expect_columns(path, l, 2);
       if (l.fields[1] == "slam") {
@@ -144,6 +161,7 @@ std::string slamlab_log_text(const ReplayInput& log) {
   out += "# slamlab log (src/replay/README.md): u T V OMEGA = command held from T; "
          "z T ID RANGE BEARING = sighting at T; x T X Y THETA = true pose at T\n";
   if (!log.name.empty()) out += "name " + log.name + "\n";
+  if (log.seed) out += "seed " + std::to_string(*log.seed) + "\n";
   if (log.problem) out += std::string("mode ") + (*log.problem == Problem::kSlam ? "slam" : "localization") + "\n";
   if (log.initial_pose) line("initial_pose", *log.initial_pose);
   if (log.initial_cov) line("initial_cov", *log.initial_cov);
@@ -181,14 +199,11 @@ std::string slamlab_log_text(const ReplayInput& log) {
   return out;
 }
 
-void write_slamlab_log(const std::string& path, const ReplayInput& log) {
-  write_file_atomically(path, slamlab_log_text(log));
-}
-
 ReplayInput log_from_record(const RunRecord& record, const EstimatorSetup& setup) {
   ReplayInput log;
   log.name = record.scenario_name.empty() ? "log" : record.scenario_name;
   log.problem = setup.problem;
+  log.seed = record.seed;
   log.initial_pose = setup.initial_pose;
   log.initial_cov = setup.initial_cov;
   log.noise = setup.noise;

@@ -17,17 +17,16 @@ namespace slamlab {
 ReplayInput read_slamlab_log(const std::string& path);
 
 // The text of a log; every number in the shortest form that reads back to the same double
-// (format_double), so a replay sees the recorded values bit for bit.
+// (format_double), so a replay sees the recorded values bit for bit. The caller writes it
+// (`run --save-log`: src/app/replay_command.cpp).
 std::string slamlab_log_text(const ReplayInput& log);
-// Writes slamlab_log_text atomically (temporary file and rename). Throws
-// std::runtime_error naming the path when it cannot be written.
-void write_slamlab_log(const std::string& path, const ReplayInput& log);
 
 // The log of a finished run: step k's command as a control event at t_{k-1} (it is held
 // from k-1 to k), step k's scan as observation events at t_k, the true poses at every
-// step, the end time t_N, and the estimators' setup (mode, initial estimate, noise,
-// unscented parameters, the map in localization or the true map in SLAM). Replaying it
-// with log_replay_options gives the run's estimates bit for bit.
+// step, the end time t_N, the run's seed, and the estimators' setup (mode, initial estimate,
+// noise, unscented parameters, the map in localization or the true map in SLAM). Replaying
+// it with log_replay_options gives the run's estimates bit for bit, those of the particle
+// filters too (with the default particle settings: the log does not carry them).
 ReplayInput log_from_record(const RunRecord& record, const EstimatorSetup& setup);
 
 }  // namespace slamlab

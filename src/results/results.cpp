@@ -1,6 +1,5 @@
 #include "results/results.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -33,15 +32,6 @@ void write_file_atomically(const std::string& path, const std::string& contents)
     fs::remove(temporary, ec);
     throw std::runtime_error(path + ": cannot rename into place");
   }
-}
-
-std::string format_double(double value) {
-  if (!std::isfinite(value)) return std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
-  char buffer[64];
-  // Shortest round-trip representation; std::to_chars gives the same text everywhere.
-  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  (void)ec;
-  return std::string(buffer, end);
 }
 
 namespace {

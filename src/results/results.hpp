@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "metrics/metrics.hpp"
+#include "record/number_text.hpp"  // format_double, for the writers and their callers
 #include "record/run_record.hpp"
 
 namespace slamlab {
@@ -20,9 +21,5 @@ std::string trajectory_csv(const RunRecord& record, const std::vector<FilterMetr
 // metrics.json, landmarks.csv and trajectory.csv into out_dir (created if missing).
 void write_results(const RunRecord& record, const std::vector<FilterMetrics>& metrics,
                    const std::string& out_dir);
-
-// Numbers as text: shortest form that reads back to the same double ("%.17g" trimmed),
-// so CSV and JSON carry the values bit for bit.
-std::string format_double(double value);
 
 }  // namespace slamlab

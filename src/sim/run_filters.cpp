@@ -1,15 +1,26 @@
 #include "sim/run_filters.hpp"
 
-#include "core/random.hpp"
-#include "record/feed.hpp"
-
-#include <stdexcept>
-
 namespace slamlab {
 
-EstimatorSetup estimator_setup(const SimulationOptions& sim, Problem problem,
-                               const UnscentedParams& unscented) {
-  EstimatorSetup setup;
+RunInputs simulated_inputs(const SimulationOptions& sim, const SimulatedRun& run, Problem problem,
+                           const UnscentedParams& unscented) {
+  RunInputs in;
+  RunRecord& record = in.record;
+  record.seed = sim.seed;
+  record.dt_s = sim.dt_s;
+  record.sensor_max_range_m = sim.sensor.max_range_m;
+  record.true_landmarks = sim.landmarks;
+  record.waypoints_m = sim.path.waypoints_m;
+  record.has_truth = true;
+  for (const SimStep& s : run.steps) {
+    record.t_s.push_back(s.t_s);
+    record.true_pose.push_back(s.true_pose);
+    record.command.push_back(s.command);
+    record.scan.push_back(s.scan);
+    record.scan_truth.push_back(s.truth);
+  }
+
+  EstimatorSetup& setup = in.setup;
   setup.problem = problem;
   setup.initial_pose = sim.robot.initial_pose;
   setup.initial_cov = sim.robot.initial_cov;
@@ -19,67 +30,25 @@ EstimatorSetup estimator_setup(const SimulationOptions& sim, Problem problem,
   if (problem == Problem::kLocalization) setup.known_map = sim.landmarks;
   setup.unscented = unscented;
   setup.association = sim.estimators.association;
-  // Landmarks predicted a little beyond the sensor's reach are still offered as candidates:
-  // the predicted range is off by the pose error.
-  if (setup.association.candidate_range_m <= 0.0) {
-    setup.association.candidate_range_m = 1.5 * sim.sensor.max_range_m;
-  }
-  if (setup.association.sensor_range_m <= 0.0) {
-    setup.association.sensor_range_m = sim.sensor.max_range_m;
-  }
   setup.particles = sim.estimators.particles;
-  setup.random_seed = filter_random_seed(sim.seed, "ekf");
-  return setup;
+  in.association_by_estimator = sim.estimators.association_by_filter;
+  return in;
 }
 
-std::uint64_t filter_random_seed(std::uint64_t scenario_seed, const std::string& filter_name) {
-  // FNV-1a of the name, then mixed twice, so that neighbouring scenario seeds and similar
-  // names give unrelated streams (and none equals the simulation's own streams).
-  std::uint64_t name_hash = 0xcbf29ce484222325ULL;
-  for (const char c : filter_name) {
-    name_hash = (name_hash ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
-  }
-  return splitmix64(splitmix64(scenario_seed) ^ splitmix64(0x5EED0000ULL ^ name_hash));
+EstimatorSetup estimator_setup(const SimulationOptions& sim, Problem problem,
+                               const UnscentedParams& unscented) {
+  RunInputs in = simulated_inputs(sim, SimulatedRun{}, problem, unscented);
+  in.association_by_estimator.clear();
+  return estimator_setup_for("ekf", in);
 }
-
 
 RunRecord run_filters(const SimulationOptions& sim, const SimulatedRun& run,
                       const FilterRunOptions& options) {
-  RunRecord record;
-  record.mode = options.problem == Problem::kSlam ? "slam" : "localization";
-  record.seed = sim.seed;
-  record.dt_s = sim.dt_s;
-  record.sensor_max_range_m = sim.sensor.max_range_m;
-  record.true_landmarks = sim.landmarks;
-  record.waypoints_m = sim.path.waypoints_m;
-  record.has_truth = true;
-  record.snapshot_every = std::max(1, options.snapshot_every);
-  for (const SimStep& s : run.steps) {
-    record.t_s.push_back(s.t_s);
-    record.true_pose.push_back(s.true_pose);
-    record.command.push_back(s.command);
-    record.scan.push_back(s.scan);
-    record.scan_truth.push_back(s.truth);
-  }
-
-  const EstimatorSetup setup = estimator_setup(sim, options.problem, options.unscented);
-  const int total = static_cast<int>(options.filters.size());
-  for (int f = 0; f < total; ++f) {
-    const std::string& name = options.filters[static_cast<std::size_t>(f)];
-    EstimatorSetup own = setup;
-    own.association.method = sim.estimators.method_for(name);
-    own.random_seed = filter_random_seed(sim.seed, name);
-    std::unique_ptr<Estimator> estimator = make_estimator(name, own);
-    if (!estimator) throw std::invalid_argument("unknown filter '" + name + "'");
-    FilterTrack track;
-    track.name = name;
-    track.association_method = association_method_name(own.association.method);
-    feed_estimator(estimator.get(), record, options.problem == Problem::kSlam,
-                   options.snapshot_every, &track);
-    record.filters.push_back(std::move(track));
-    if (options.progress) options.progress(f + 1, total);
-  }
-  return record;
+  RunLoopOptions loop;
+  loop.estimators = options.filters;
+  loop.snapshot_every = options.snapshot_every;
+  loop.progress = options.progress;
+  return run_estimators(simulated_inputs(sim, run, options.problem, options.unscented), loop);
 }
 
 }  // namespace slamlab

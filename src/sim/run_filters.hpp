@@ -1,11 +1,11 @@
 #pragma once
 
-#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "core/estimator.hpp"
+#include "record/run_loop.hpp"
 #include "record/run_record.hpp"
 #include "sim/simulation.hpp"
 
@@ -21,22 +21,23 @@ struct FilterRunOptions {
   std::function<void(int done, int total)> progress;  // may be empty
 };
 
-// The estimator setup a simulation implies: the true initial pose with Sigma_0, the noise
-// model the world was simulated with, in localization the true map, and sim.estimators'
-// association (candidate range 1.5 max_range unless set) and particle settings. The random
-// seed is that of "ekf"; run_filters gives each filter its own.
+// What the run loop gets from a simulated run: every step's time, true pose, command, scan
+// and the truth of its sightings, the true map, the sensor's reach and the scenario seed;
+// the estimators start from the true initial pose with Sigma_0, know the noise model the
+// world was simulated with and, in localization, the true map, and take sim.estimators'
+// association (per estimator as sim.estimators.association_by_filter says) and particle
+// settings.
+RunInputs simulated_inputs(const SimulationOptions& sim, const SimulatedRun& run, Problem problem,
+                           const UnscentedParams& unscented);
+
+// The setup the run loop derives for "ekf" (estimator_setup_for), with the scenario's
+// common association method: for building one estimator by hand and for the saved log.
 EstimatorSetup estimator_setup(const SimulationOptions& sim, Problem problem,
                                const UnscentedParams& unscented);
 
-// The seed of the named estimator: SplitMix64 of the scenario seed and a hash of the name,
-// so every filter has its own reproducible stream, the same whichever other filters run
-// beside it and in whatever order (a list names a filter at most once).
-std::uint64_t filter_random_seed(std::uint64_t scenario_seed, const std::string& filter_name);
-
-// Runs every listed filter over the same simulated steps (the same commands and scans) and
-// collects the run record, with the truth of every sighting. Each filter gets its
-// association method (sim.estimators.method_for) and its own random seed. A filter whose operation fails is marked "diverged" at that step
-// and stops; the others go on. Throws std::invalid_argument for an unknown filter name.
+// Runs every listed filter over the simulated steps through the run loop (run_estimators)
+// and returns the run record, with the truth of every sighting. Throws
+// std::invalid_argument for an unknown filter name.
 RunRecord run_filters(const SimulationOptions& sim, const SimulatedRun& run,
                       const FilterRunOptions& options);
 

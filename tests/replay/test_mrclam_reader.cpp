@@ -13,6 +13,7 @@
 #include "core/angles.hpp"
 #include "replay/input_error.hpp"
 #include "replay/mrclam.hpp"
+#include "record/run_loop.hpp"
 #include "replay/replay.hpp"
 #include "support/temp_dir.hpp"
 
@@ -24,6 +25,13 @@ using slamlab::ReplayInput;
 using slamlab::ReplayInputError;
 
 const std::string kCut = SLAMLAB_TEST_DATA_DIR "/mrclam_cut";
+
+// The recorded events through the run loop, as `slamlab replay` runs them.
+slamlab::RunRecord replay(const ReplayInput& in, const slamlab::ReplayOptions& options) {
+  slamlab::RunLoopOptions loop;
+  loop.estimators = options.estimators();
+  return slamlab::run_estimators(slamlab::replay_inputs(in, options), loop);
+}
 const std::string kHeader =
     "# UTIAS Multi-Robot Cooperative Localization and Mapping Dataset\r\n# synthetic\r\n"
     "# format\r\n# columns\r\n";
@@ -105,7 +113,7 @@ TEST_F(FakeMrclam, RepeatedOdometryTimestampHoldsTheLastCommand) {
   EXPECT_EQ(stats.odometry_repeated_times, 1);
   slamlab::ReplayOptions options;
   options.filters = {"dr"};
-  const slamlab::RunRecord r = slamlab::replay_run(in, options);
+  const slamlab::RunRecord r = replay(in, options);
   // Steps at 0, 0.01, 0.02: from 0.01 to 0.02 the command is the last one issued at 0.01.
   ASSERT_EQ(r.step_count(), 3);
   EXPECT_DOUBLE_EQ(r.command[2].v_mps, 0.2);
@@ -132,7 +140,7 @@ TEST_F(FakeMrclam, EachSightingIsAppliedAtItsOwnTimeWithTheHeldCommand) {
   const ReplayInput in = read();
   slamlab::ReplayOptions options;
   options.filters = {"dr"};
-  const slamlab::RunRecord r = slamlab::replay_run(in, options);
+  const slamlab::RunRecord r = replay(in, options);
   ASSERT_EQ(r.step_count(), 5);  // 0, 0.005, 0.013, 0.02, 0.03
   EXPECT_NEAR(r.t_s[1], 0.005, 1e-9);
   EXPECT_NEAR(r.t_s[2], 0.013, 1e-9);
@@ -160,7 +168,7 @@ TEST_F(FakeMrclam, ScoredOnlyWithinTheTruthSpanWithTheHeadingUnwrapped) {
   const ReplayInput in = read();
   slamlab::ReplayOptions options;
   options.filters = {"dr"};
-  const slamlab::RunRecord r = slamlab::replay_run(in, options);
+  const slamlab::RunRecord r = replay(in, options);
   EXPECT_NEAR(r.t_s.back(), 0.015, 1e-9);
   for (std::size_t k = 0; k < r.t_s.size(); ++k) EXPECT_GT(std::abs(r.true_pose[k](2)), 3.09);
   // Halfway between the samples the heading is pi (the shorter arc), not 0.

@@ -1,20 +1,25 @@
-// The replay loop end to end: the cut of MRCLAM dataset 6 with a bound on the error, the
-// innovation gate and its lock-out protection, the SE(2) map alignment, the slamlab log
-// (reader errors, and a simulated run saved and replayed bit for bit), and, when the full
-// dataset is beside the source tree, all five robots against the bounds of issue 5.
+// Replay end to end, the recorded events through the run loop: the cut of MRCLAM dataset 6
+// with a bound on the error, the innovation gate and its lock-out protection, the aligned
+// map scores, the slamlab log (reader errors, and a simulated run saved and replayed bit
+// for bit, particle filters included), and, when the full dataset is beside the source
+// tree, all five robots against the bounds in src/replay/README.md.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include "core/angles.hpp"
+#include "metrics/alignment.hpp"
+#include "record/run_loop.hpp"
 #include "replay/input_error.hpp"
 #include "replay/mrclam.hpp"
 #include "replay/replay.hpp"
 #include "replay/slamlab_log.hpp"
+#include "results/replay_results.hpp"
 #include "sim/run_filters.hpp"
 #include "sim/simulation.hpp"
 
@@ -25,6 +30,13 @@ using namespace slamlab;
 
 const std::string kCut = SLAMLAB_TEST_DATA_DIR "/mrclam_cut";
 const std::string kFull = SLAMLAB_SOURCE_DIR "/../shared/datasets/mrclam/MRCLAM_Dataset6";
+
+// The recorded events through the run loop, as `slamlab replay` runs them.
+RunRecord replay_run(const ReplayInput& in, const ReplayOptions& options) {
+  RunLoopOptions loop;
+  loop.estimators = options.estimators();
+  return run_estimators(replay_inputs(in, options), loop);
+}
 
 const FilterMetrics& metrics_of(const std::vector<ReplayScores>& s, const std::string& name) {
   for (const ReplayScores& x : s)
@@ -70,18 +82,6 @@ TEST(ReplayCut, SlamMapsLandmarksAndAlignsTheMap) {
   ASSERT_TRUE(s.metrics.landmark_rmse_m);
   EXPECT_LE(*s.landmark_rmse_aligned_m, *s.metrics.landmark_rmse_m + 1e-12);
   EXPECT_LT(*s.landmark_rmse_aligned_m, 0.3);
-}
-
-TEST(Alignment, RecoversARigidMotionExactly) {
-  const std::vector<Eigen::Vector2d> from{{0, 0}, {1, 0}, {0, 2}, {3, 1}};
-  const RigidTransform2 truth{0.7, Eigen::Vector2d(1.5, -2.0)};
-  std::vector<Eigen::Vector2d> to;
-  for (const auto& p : from) to.push_back(truth.apply(p));
-  const auto t = align_rigid_2d(from, to);
-  ASSERT_TRUE(t);
-  EXPECT_NEAR(t->rotation_rad, 0.7, 1e-12);
-  EXPECT_NEAR((t->translation_m - truth.translation_m).norm(), 0.0, 1e-12);
-  EXPECT_FALSE(align_rigid_2d({{0, 0}}, {{1, 1}}));
 }
 
 // A robot standing at the origin among three known landmarks, believed at (1, 0) with a
@@ -208,17 +208,19 @@ SimulationOptions small_world() {
 }
 
 // What `run --save-log` writes and `replay log` reads: the estimates come back bit for bit.
-void expect_log_round_trip(Problem problem) {
+void expect_log_round_trip(Problem problem,
+                           const std::vector<std::string>& filters = {"ekf", "ukf", "dr"}) {
   const SimulationOptions sim = small_world();
   const SimulatedRun run = simulate(sim);
   FilterRunOptions fo;
   fo.problem = problem;
-  fo.filters = {"ekf", "ukf", "dr"};
+  fo.filters = filters;
   const RunRecord original = run_filters(sim, run, fo);
   const EstimatorSetup setup = estimator_setup(sim, problem, fo.unscented);
 
-  TempFile f(std::string("round_trip_") + (problem == Problem::kSlam ? "slam" : "loc") + ".log");
-  write_slamlab_log(f.path.string(), log_from_record(original, setup));
+  TempFile f(std::string("round_trip_") + (problem == Problem::kSlam ? "slam" : "loc") +
+             std::to_string(filters.size()) + ".log");
+  f.write(slamlab_log_text(log_from_record(original, setup)));
   const ReplayInput log = read_slamlab_log(f.path.string());
   ReplayOptions o = log_replay_options(log);
   o.filters = fo.filters;
@@ -253,6 +255,47 @@ void expect_log_round_trip(Problem problem) {
 
 TEST(SlamlabLog, SimulatedLocalizationRunReplaysBitForBit) { expect_log_round_trip(Problem::kLocalization); }
 TEST(SlamlabLog, SimulatedSlamRunReplaysBitForBit) { expect_log_round_trip(Problem::kSlam); }
+
+// The log carries the run's seed, and replay goes through the same run loop, so each
+// particle filter draws the same random numbers as in the simulated run.
+TEST(SlamlabLog, SimulatedParticleFilterRunsReplayBitForBit) {
+  expect_log_round_trip(Problem::kLocalization, {"pf", "dr"});
+  expect_log_round_trip(Problem::kSlam, {"fastslam1", "fastslam2", "dr"});
+}
+
+// The setups the run loop derives for a simulated run and for the replay of its log: the
+// same seed per estimator name (and a different one for each name), the association's
+// reach from the record's sensor reach.
+TEST(RunLoop, SimulationAndReplayOfItsLogDeriveTheSameEstimatorSeeds) {
+  const SimulationOptions sim = small_world();
+  const SimulatedRun run = simulate(sim);
+  const RunInputs simulated = simulated_inputs(sim, run, Problem::kLocalization, UnscentedParams{});
+  FilterRunOptions fo;
+  fo.problem = Problem::kLocalization;
+  fo.filters = {};
+  const RunRecord steps = run_filters(sim, run, fo);
+  TempFile f("derived_setups.log");
+  f.write(slamlab_log_text(log_from_record(steps, estimator_setup(sim, fo.problem, fo.unscented))));
+  const ReplayInput log = read_slamlab_log(f.path.string());
+  const RunInputs replayed = replay_inputs(log, log_replay_options(log));
+  EXPECT_EQ(replayed.record.seed, sim.seed);
+  std::vector<std::uint64_t> seeds;
+  for (const char* name : {"ekf", "ukf", "pf", "fastslam1", "fastslam2", "dr"}) {
+    const EstimatorSetup a = estimator_setup_for(name, simulated);
+    const EstimatorSetup b = estimator_setup_for(name, replayed);
+    EXPECT_EQ(a.random_seed, b.random_seed) << name;
+    EXPECT_EQ(a.random_seed, filter_random_seed(sim.seed, name)) << name;
+    EXPECT_EQ(a.association.method, b.association.method) << name;
+    EXPECT_EQ(a.initial_pose, b.initial_pose) << name;
+    EXPECT_EQ(a.noise.sensor_cov, b.noise.sensor_cov) << name;
+    EXPECT_EQ(a.association.candidate_range_m, 1.5 * sim.sensor.max_range_m) << name;
+    EXPECT_EQ(b.association.candidate_range_m, 1.5 * replayed.record.sensor_max_range_m) << name;
+    EXPECT_EQ(b.association.sensor_range_m, replayed.record.sensor_max_range_m) << name;
+    seeds.push_back(a.random_seed);
+  }
+  std::sort(seeds.begin(), seeds.end());
+  EXPECT_EQ(std::unique(seeds.begin(), seeds.end()), seeds.end());
+}
 
 // The whole of dataset 6, when it is there (CI has ../shared beside the clone).
 class FullDataset : public ::testing::Test {

@@ -1,5 +1,6 @@
 // Metrics: chi-square quantiles against published values, the N-run band, pose NEES by hand
-// (with the heading error wrapped), per-run scores and the Monte-Carlo summary.
+// (with the heading error wrapped), per-run scores, the Monte-Carlo summary and the rigid
+// map alignment.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +8,7 @@
 #include <vector>
 
 #include "core/angles.hpp"
+#include "metrics/alignment.hpp"
 #include "metrics/chi_square.hpp"
 #include "metrics/metrics.hpp"
 #include "metrics/montecarlo.hpp"
@@ -154,6 +156,18 @@ TEST(MonteCarlo, AveragesOverRunsAndStepsAndSkipsDivergedRuns) {
   EXPECT_NEAR(*s[1].anees, 10.0 / 4, 1e-15);  // the diverged run's 100 is left out
   EXPECT_DOUBLE_EQ(s[1].band.upper, chi_square_band(3, 2).upper);
   EXPECT_NEAR(s[1].position_rmse_m.mean, 0.1, 1e-15);
+}
+
+TEST(Alignment, RecoversARigidMotionExactly) {
+  const std::vector<Eigen::Vector2d> from{{0, 0}, {1, 0}, {0, 2}, {3, 1}};
+  const RigidTransform2 truth{0.7, Eigen::Vector2d(1.5, -2.0)};
+  std::vector<Eigen::Vector2d> to;
+  for (const auto& p : from) to.push_back(truth.apply(p));
+  const auto t = align_rigid_2d(from, to);
+  ASSERT_TRUE(t);
+  EXPECT_NEAR(t->rotation_rad, 0.7, 1e-12);
+  EXPECT_NEAR((t->translation_m - truth.translation_m).norm(), 0.0, 1e-12);
+  EXPECT_FALSE(align_rigid_2d({{0, 0}}, {{1, 1}}));
 }
 
 }  // namespace

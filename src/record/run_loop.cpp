@@ -1,12 +1,67 @@
-#include "record/feed.hpp"
-
-#include "core/particle_support.hpp"
+#include "record/run_loop.hpp"
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 #include <unordered_map>
 
+#include "core/gaussian_filter.hpp"
+#include "core/particle_support.hpp"
+#include "core/random.hpp"
+
 namespace slamlab {
+
+std::uint64_t filter_random_seed(std::uint64_t run_seed, const std::string& estimator_name) {
+  // FNV-1a of the name, then mixed twice, so that neighbouring run seeds and similar names
+  // give unrelated streams (and none equals the simulation's own streams).
+  std::uint64_t name_hash = 0xcbf29ce484222325ULL;
+  for (const char c : estimator_name) {
+    name_hash = (name_hash ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+  }
+  return splitmix64(splitmix64(run_seed) ^ splitmix64(0x5EED0000ULL ^ name_hash));
+}
+
+EstimatorSetup estimator_setup_for(const std::string& estimator_name, const RunInputs& inputs) {
+  EstimatorSetup own = inputs.setup;
+  for (const auto& [name, method] : inputs.association_by_estimator) {
+    if (name == estimator_name) {
+      own.association.method = method;
+      break;
+    }
+  }
+  own.random_seed = filter_random_seed(inputs.record.seed, estimator_name);
+  const double reach_m = inputs.record.sensor_max_range_m;
+  if (own.association.candidate_range_m <= 0.0) own.association.candidate_range_m = 1.5 * reach_m;
+  if (own.association.sensor_range_m <= 0.0) own.association.sensor_range_m = reach_m;
+  return own;
+}
+
+RunRecord run_estimators(RunInputs inputs, const RunLoopOptions& options) {
+  RunRecord& record = inputs.record;
+  const bool slam = inputs.setup.problem == Problem::kSlam;
+  record.mode = slam ? "slam" : "localization";
+  record.snapshot_every = std::max(1, options.snapshot_every);
+  record.filters.clear();
+  const int total = static_cast<int>(options.estimators.size());
+  for (int f = 0; f < total; ++f) {
+    const std::string& name = options.estimators[static_cast<std::size_t>(f)];
+    const EstimatorSetup own = estimator_setup_for(name, inputs);
+    std::unique_ptr<Estimator> estimator = make_estimator(name, own);
+    if (!estimator) throw std::invalid_argument("unknown filter '" + name + "'");
+    FilterTrack track;
+    track.name = name;
+    track.association_method = association_method_name(own.association.method);
+    feed_estimator(estimator.get(), record, slam, record.snapshot_every, &track);
+    if (const auto* g = dynamic_cast<const GaussianFilter*>(estimator.get());
+        g && own.gate_probability > 0.0) {
+      record.parameters.emplace_back(name + ": sightings gated out",
+                                     std::to_string(g->gated_out_count()));
+    }
+    record.filters.push_back(std::move(track));
+    if (options.progress) options.progress(f + 1, total);
+  }
+  return std::move(inputs.record);
+}
 
 void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam,
                     int snapshot_every, FilterTrack* track) {
