@@ -27,7 +27,7 @@ struct LandmarkError {
   int first_seen_step = -1;   // -1: never seen
 };
 
-// What a filter made of the sightings of a simulated run, against their truth (issue 6).
+// What a filter made of the sightings of a simulated run, against their truth.
 // Every sighting of the steps the filter ran falls in exactly one count.
 struct AssociationOutcomes {
   int sightings = 0;
@@ -39,7 +39,7 @@ struct AssociationOutcomes {
   int clutter_rejected = 0;     // a false sighting left out
   int clutter_matched = 0;      // a false sighting used as a landmark
   int clutter_landmarks = 0;    // a false sighting starting a landmark
-  // SLAM only (issue 6, pruning): the final map against the truth of the founding sightings.
+  // SLAM only (pruning): the final map against the truth of the founding sightings.
   bool slam = false;
   int spurious_landmarks = 0;  // final estimates standing for no true landmark (clutter, duplicate)
   int landmarks_pruned = 0;    // estimates the filter removed ...

@@ -17,13 +17,13 @@ struct LandmarkSnapshot {
   std::vector<LandmarkEstimate> landmarks;
 };
 
-// Where a simulated sighting really came from (issue 6). Metrics only: never an estimator.
+// Where a simulated sighting really came from. Metrics only: never an estimator.
 struct SightingTruth {
   bool clutter = false;  // a false sighting of nothing
   int landmark_id = -1;  // the landmark really seen (not clutter)
 };
 
-// The particles of a sample-based estimator at one step (issue 6): at most
+// The particles of a sample-based estimator at one step: at most
 // kMaxRecordedSamples of them (every k-th, weights renormalized), for the pictures.
 struct SampleSnapshot {
   int step = 0;
@@ -45,11 +45,11 @@ struct FilterTrack {
   // Particle filters: their particles every snapshot_every steps and at the last step run
   // (ascending step; empty for the Gaussian filters).
   std::vector<SampleSnapshot> samples;
-  // Data association (issue 6): the method's name, and per step that ran what the estimator
+  // Data association: the method's name, and per step that ran what the estimator
   // made of each sighting of the scan (Estimator::last_association; empty when not tracked).
   std::string association_method;
   std::vector<std::vector<SightingAssociation>> association;
-  // SLAM with pruning (issue 6): the ids of the landmarks the estimator removed from its map
+  // SLAM with pruning: the ids of the landmarks the estimator removed from its map
   // over the steps it ran (Estimator::removed_landmarks at the end).
   std::vector<int> removed_landmarks;
 };

@@ -124,7 +124,7 @@ std::string record_to_json(const RunRecord& r) {
                      {"command", Json::array({r.command[k].v_mps, r.command[k].omega_radps})},
                      {"scan", scan_json(r.scan[k])}});
     if (static_cast<std::size_t>(k) < r.scan_truth.size()) {
-      // Issue 6: per sighting [clutter (0 or 1), true landmark id].
+      // Per sighting [clutter (0 or 1), true landmark id].
       Json truth = Json::array();
       for (const SightingTruth& t : r.scan_truth[static_cast<std::size_t>(k)]) {
         truth.push_back(Json::array({t.clutter ? 1 : 0, t.landmark_id}));
@@ -164,7 +164,7 @@ std::string record_to_json(const RunRecord& r) {
     if (!t.association_method.empty()) f["association_method"] = t.association_method;
     if (std::any_of(t.association.begin(), t.association.end(),
                     [](const auto& scan) { return !scan.empty(); })) {
-      // Issue 6: per step, per sighting [kind (0 matched, 1 new landmark, 2 rejected), id].
+      // Per step, per sighting [kind (0 matched, 1 new landmark, 2 rejected), id].
       Json association = Json::array();
       for (const auto& scan : t.association) {
         Json row = Json::array();
@@ -175,7 +175,7 @@ std::string record_to_json(const RunRecord& r) {
       }
       f["association"] = association;
     }
-    if (!t.removed_landmarks.empty()) f["removed_landmarks"] = t.removed_landmarks;  // issue 6
+    if (!t.removed_landmarks.empty()) f["removed_landmarks"] = t.removed_landmarks;
     if (!t.samples.empty()) {
       // Particles: [x, y, theta, weight] rows per recorded step.
       Json samples = Json::array();

@@ -66,7 +66,7 @@ std::string metrics_json(const RunRecord& record, const std::vector<FilterMetric
     f["anees"] = optional_number(m.anees);
     f["nees_in_95_band"] = optional_number(m.nees_in_95_band);
     f["runtime_us_per_step"] = m.runtime_us_per_step;
-    // Issue 6: the association method and, with the sightings' truth, what became of them.
+    // The association method and, with the sightings' truth, what became of them.
     if (!m.association_method.empty() || m.association) {
       nlohmann::ordered_json a;
       a["method"] = m.association_method.empty() ? nlohmann::ordered_json(nullptr)
@@ -83,7 +83,7 @@ std::string metrics_json(const RunRecord& record, const std::vector<FilterMetric
         a["clutter_accepted"] = o->clutter_accepted();
         a["clutter_matched"] = o->clutter_matched;
         a["clutter_landmarks"] = o->clutter_landmarks;
-        if (o->slam) {  // issue 6, pruning: what the final map holds and what was removed
+        if (o->slam) {  // pruning: what the final map holds and what was removed
           a["spurious_landmarks"] = o->spurious_landmarks;
           a["landmarks_pruned"] = o->landmarks_pruned;
           a["pruned_clutter"] = o->pruned_clutter;

@@ -18,7 +18,7 @@ namespace {
 constexpr std::uint64_t kControlStream = 1;
 constexpr std::uint64_t kProcessStream = 2;
 constexpr std::uint64_t kSensorStream = 3;
-// The sensor's failures (issue 6) draw from streams of their own, so that turning one on
+// The sensor's failures draw from streams of their own, so that turning one on
 // leaves every other draw of the run as it was.
 constexpr std::uint64_t kDetectionStream = 4;
 constexpr std::uint64_t kMisidentificationStream = 5;

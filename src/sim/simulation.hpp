@@ -25,8 +25,8 @@ struct RobotOptions {
 struct SensorOptions {
   double max_range_m = 0.0;
   Eigen::Matrix2d noise_cov = Eigen::Matrix2d::Zero();  // Q on (range, bearing)
-  // What goes wrong (issue 6). The defaults are the perfect sensor of before, and with them
-  // no extra random number is drawn, so earlier runs repeat bit for bit.
+  // What goes wrong. The defaults are the perfect sensor, and with them no extra random
+  // number is drawn, so the scans are the perfect sensor's, draw for draw.
   double detection_probability = 1.0;  // a landmark in range is seen with this probability
   // A sighting reports the id of another landmark, chosen uniformly among all the others
   // of the map (its range, bearing and signature stay those of the landmark really seen).

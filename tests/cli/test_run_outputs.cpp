@@ -1,5 +1,6 @@
 // The result files through the real executable: same seed, same bytes; Monte Carlo
-// independent of --jobs; a run saved as a log and replayed gives the same estimates.
+// independent of --jobs; a run saved as a log and replayed gives the same estimates, those
+// of a particle filter too.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -115,6 +116,25 @@ TEST_F(RunOutputs, SavedLogReplaysToTheSameEstimates) {
     ASSERT_TRUE(sim.count(f) && rep.count(f)) << f;
     EXPECT_EQ(sim.at(f), rep.at(f)) << f;
   }
+}
+
+// The log carries the run's seed and replay runs the estimators through the same loop, so
+// the particle filter draws the same numbers (seed-localization keeps the default particle
+// settings, which the log does not carry).
+TEST_F(RunOutputs, SavedLogReplaysAParticleFilterToTheSameEstimates) {
+  const std::string log = (dir_ / "run.log").string();
+  ASSERT_EQ(run_slamlab({"run", kScenarios + "seed-localization.json", "--no-frames", "--filters",
+                         "pf", "--seed", "11", "--save-log", log, "--out", (dir_ / "sim").string(),
+                         "--progress", "never"}, dir_).status, 0);
+  EXPECT_NE(read_file(log).find("\nseed 11\n"), std::string::npos);
+  const auto replayed = run_slamlab({"replay", "log", log, "--filters", "pf", "--no-dr",
+                                     "--no-frames", "--out", (dir_ / "replay").string(),
+                                     "--progress", "never"}, dir_);
+  ASSERT_EQ(replayed.status, 0) << replayed.err;
+  const auto sim = estimates(read_file(dir_ / "sim/trajectory.csv"));
+  const auto rep = estimates(read_file(dir_ / "replay/trajectory.csv"));
+  ASSERT_TRUE(sim.count("pf") && rep.count("pf"));
+  EXPECT_EQ(sim.at("pf"), rep.at("pf"));
 }
 
 }  // namespace
