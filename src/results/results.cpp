@@ -1,6 +1,5 @@
 #include "results/results.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -35,15 +34,6 @@ void write_file_atomically(const std::string& path, const std::string& contents)
   }
 }
 
-std::string format_double(double value) {
-  if (!std::isfinite(value)) return std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
-  char buffer[64];
-  // Shortest round-trip representation; std::to_chars gives the same text everywhere.
-  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  (void)ec;
-  return std::string(buffer, end);
-}
-
 namespace {
 
 nlohmann::json optional_number(const std::optional<double>& v) {
@@ -76,7 +66,7 @@ std::string metrics_json(const RunRecord& record, const std::vector<FilterMetric
     f["anees"] = optional_number(m.anees);
     f["nees_in_95_band"] = optional_number(m.nees_in_95_band);
     f["runtime_us_per_step"] = m.runtime_us_per_step;
-    // Issue 6: the association method and, with the sightings' truth, what became of them.
+    // The association method and, with the sightings' truth, what became of them.
     if (!m.association_method.empty() || m.association) {
       nlohmann::ordered_json a;
       a["method"] = m.association_method.empty() ? nlohmann::ordered_json(nullptr)
@@ -93,7 +83,7 @@ std::string metrics_json(const RunRecord& record, const std::vector<FilterMetric
         a["clutter_accepted"] = o->clutter_accepted();
         a["clutter_matched"] = o->clutter_matched;
         a["clutter_landmarks"] = o->clutter_landmarks;
-        if (o->slam) {  // issue 6, pruning: what the final map holds and what was removed
+        if (o->slam) {  // pruning: what the final map holds and what was removed
           a["spurious_landmarks"] = o->spurious_landmarks;
           a["landmarks_pruned"] = o->landmarks_pruned;
           a["pruned_clutter"] = o->pruned_clutter;
