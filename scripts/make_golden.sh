@@ -23,8 +23,10 @@ grep -v '^#' "$golden/cases.txt" | while read -r name args; do
   "$exe" $args --no-frames --progress never --out "$tmp" >/dev/null
   mkdir -p "$golden/$name"
   cp "$tmp/landmarks.csv" "$tmp/trajectory.csv" "$golden/$name/"
-  # The measured runtime is the one value that differs between equal runs.
-  sed -E 's/"runtime_us_per_step": [^,]*(,?)$/"runtime_us_per_step": null\1/' "$tmp/metrics.json" \
+  # The measured runtime is the one value that differs between equal runs; the source
+  # tree's place is written as {src}.
+  sed -E -e 's/"runtime_us_per_step": [^,]*(,?)$/"runtime_us_per_step": null\1/' \
+    -e "s#$src#{src}#g" "$tmp/metrics.json" \
     > "$golden/$name/metrics.json"
   rm -rf "$tmp"
   echo "golden: $name"

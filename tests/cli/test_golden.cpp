@@ -117,7 +117,14 @@ TEST_P(Golden, ResultsEqualTheReference) {
                                     << first_difference(expected, actual);
   }
   const auto expected = nlohmann::json::parse(read_file(reference / "metrics.json"));
-  const auto actual = without_runtime(nlohmann::json::parse(read_file(out / "metrics.json")));
+  // A replay names its source: the tree's place is {src} in the reference.
+  std::string actual_text = read_file(out / "metrics.json");
+  const std::string src = SLAMLAB_SOURCE_DIR;
+  for (std::size_t at = actual_text.find(src); at != std::string::npos;
+       at = actual_text.find(src, at)) {
+    actual_text.replace(at, src.size(), "{src}");
+  }
+  const auto actual = without_runtime(nlohmann::json::parse(actual_text));
   EXPECT_EQ(expected, actual) << c.name << "/metrics.json differs from the reference, "
                               << first_difference(expected.dump(2), actual.dump(2));
 }
