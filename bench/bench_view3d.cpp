@@ -38,7 +38,7 @@ void BM_View3dDrawOnly(benchmark::State& state) {
     state.SkipWithError(error.c_str());
     return;
   }
-  const Scene3d scene = frame_scene3d(record(), 0, 1500, SceneOptions{});
+  const Scene scene = frame_scene(record(), 0, 1500, SceneOptions{});
   View3dTimings sum;
   for (auto _ : state) {
     if (!renderer->render(scene, settings, 1280, 720, &error)) {
@@ -84,7 +84,7 @@ void BM_View3dFramesDrawAndEncode(benchmark::State& state) {
         return;
       }
       for (int i = next++; i < frames; i = next++) {
-        const Scene3d scene = frame_scene3d(record(), 0, 10 + i * 49, SceneOptions{});
+        const Scene scene = frame_scene(record(), 0, 10 + i * 49, SceneOptions{});
         if (!renderer->render(scene, settings, 1280, 720, &error)) {
           failed = true;
           return;

@@ -2,8 +2,9 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(ZLIB REQUIRED)
 
 slamlab_library(render INCLUDE_ROOT ${PROJECT_SOURCE_DIR}
-  SOURCES animation.cpp cairo_util.cpp draw_scene.cpp plot.cpp plots.cpp png_writer.cpp
-          render.cpp report.cpp scene.cpp style.cpp surfaces.cpp view.cpp
+  SOURCES animation.cpp cairo_util.cpp draw_scene.cpp legend.cpp plot.cpp plots.cpp png_writer.cpp
+          render.cpp report.cpp run_view.cpp scene.cpp stage_animation.cpp stage_figures.cpp
+          stage_frames.cpp style.cpp surfaces.cpp view.cpp
   PUBLIC_DEPS slamlab::core slamlab::record slamlab::metrics
   PRIVATE_DEPS PkgConfig::CAIRO ZLIB::ZLIB nlohmann_json::nlohmann_json Threads::Threads)
 # The headers of render/ that use Cairo types need its include path in their users too
@@ -36,5 +37,5 @@ else()
   message(FATAL_ERROR "SLAMLAB_GL_BACKEND must be auto, osmesa or egl (is '${SLAMLAB_GL_BACKEND}')")
 endif()
 message(STATUS "slamlab 3-D view: OpenGL through ${slamlab_gl_backend_used}")
-target_sources(slamlab_render PRIVATE gl_objects.cpp view3d.cpp view3d_scene.cpp)
+target_sources(slamlab_render PRIVATE gl_objects.cpp view3d.cpp view3d_scene.cpp view3d/run_view3d.cpp)
 target_compile_definitions(slamlab_render PRIVATE GL_GLEXT_PROTOTYPES)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "render/legend.hpp"
 #include "render/plot.hpp"
 
 namespace slamlab::render {
@@ -169,26 +170,7 @@ std::string sigma_text(const Scene& scene) {
 void side_panel(cairo_t* cr, const Scene& scene, const FrameLayout& layout) {
   const double f = layout.font_px;
   const PixelRect& p = layout.panel;
-  std::vector<LegendEntry> entries;
-  entries.push_back({"planned path, waypoints", colours::kPlanned, LegendEntry::Symbol::kDashed});
-  if (scene.has_truth) entries.push_back({"true trajectory, robot", colours::kTruth, LegendEntry::Symbol::kLine});
-  for (const SceneEstimate& e : scene.estimates) {
-    entries.push_back({e.filter + " estimate", e.colour, LegendEntry::Symbol::kLine});
-  }
-  for (const SceneEstimate& e : scene.estimates) {
-    if (!e.particles.empty()) entries.push_back({e.filter + " particles", e.colour, LegendEntry::Symbol::kPoint});
-  }
-  entries.push_back({"true landmark", colours::kLandmark, LegendEntry::Symbol::kSquare});
-  bool any_map = false;
-  for (const SceneEstimate& e : scene.estimates) any_map = any_map || !e.landmarks.empty();
-  if (any_map) {
-    entries.push_back({"estimated landmark", scene.estimates.size() == 1 ? scene.estimates[0].colour : colours::kInk,
-                       LegendEntry::Symbol::kCircle});
-  }
-  if (scene.show_sensor && scene.has_truth && scene.sensor_range_m > 0) {
-    entries.push_back({"sensor range", colours::kSensor, LegendEntry::Symbol::kCircle});
-  }
-  if (scene.show_rays) entries.push_back({"observation", colours::kRay, LegendEntry::Symbol::kRay});
+  const std::vector<LegendEntry> entries = scene_legend(scene, ViewKind::k2d);
   // The legend's own width decides where it starts; right-align it to the panel.
   double widest = 0;
   for (const LegendEntry& e : entries) widest = std::max(widest, text_width(cr, e.label, 0.9 * f));

@@ -5,7 +5,6 @@
 #include <sstream>
 
 #include "render/style.hpp"
-#include "render/view3d_report.hpp"
 
 namespace slamlab::render {
 
@@ -276,7 +275,7 @@ void player(std::ostringstream& out, const std::vector<std::string>& frames_png,
 }
 
 // The 3-D view of one filter: what it shows, the final figure, the player and the video.
-void view3d_section(std::ostringstream& out, const View3dReport& view3d, std::size_t index, const std::string& name,
+void view3d_section(std::ostringstream& out, const ReportView3d& view3d, const ReportView* f, const std::string& name,
                     bool frames_drawn) {
   out << "<h3>3-D view</h3>\n";
   if (!view3d.unavailable.empty()) {
@@ -291,23 +290,20 @@ void view3d_section(std::ostringstream& out, const View3dReport& view3d, std::si
          "covariance as an ellipsoid in (x, y, heading) above the estimated robot, heading drawn upwards at "
       << scale << " m per radian. The black dot is the true pose in the same space: a tilted ellipsoid shows "
          "heading error coupled with position error.</p>\n";
-  if (index >= view3d.filters.size()) return;
-  const View3dReportFilter& f = view3d.filters[index];
-  if (!f.figure.png.empty()) out << image_tag(f.figure, "figure view3d");
+  if (f == nullptr) return;
+  if (!f->figure.png.empty()) out << image_tag(f->figure, "figure view3d");
   if (!frames_drawn) return;
-  player(out, f.player_frames_png, f.player_steps, f.player_times_s, name + " (3-D)", 10.0);
-  if (!f.video_mp4.empty()) {
+  player(out, f->player_frames_png, f->player_steps, f->player_times_s, name + " (3-D)", 10.0);
+  if (!f->video_mp4.empty()) {
     out << "<video class=\"animation view3d\" controls muted preload=\"auto\" src=\"data:video/mp4;base64,"
-        << base64(f.video_mp4) << "\"></video>\n";
+        << base64(f->video_mp4) << "\"></video>\n";
   }
-  if (!f.video_note.empty()) out << "<p class=\"muted\">" << html_escape(f.video_note) << "</p>\n";
+  if (!f->video_note.empty()) out << "<p class=\"muted\">" << html_escape(f->video_note) << "</p>\n";
 }
 
 }  // namespace
 
-std::string report_html(const ReportInput& input) { return report_html(input, View3dReport{}); }
-
-std::string report_html(const ReportInput& input, const View3dReport& view3d) {
+std::string report_html(const ReportInput& input) {
   const RunRecord& record = *input.record;
   const std::vector<FilterMetrics>& metrics = *input.metrics;
   std::ostringstream out;
@@ -391,7 +387,8 @@ std::string report_html(const ReportInput& input, const View3dReport& view3d) {
   for (std::size_t i = 0; i < record.filters.size(); ++i) {
     const FilterTrack& track = record.filters[i];
     const FilterMetrics* m = find_metrics(metrics, track.name);
-    const ReportFilter* f = i < input.filters.size() ? &input.filters[i] : nullptr;
+    const ReportFilter* rf = i < input.filters.size() ? &input.filters[i] : nullptr;
+    const ReportView* f = rf ? &rf->view(ViewKind::k2d) : nullptr;
     out << "<h2 id=\"filter-" << html_escape(track.name) << "\"><span class=\"swatch\" style=\"background:"
         << filter_colour(track.name, static_cast<int>(i)).css() << "\"></span>" << html_escape(track.name) << "</h2>\n";
     if (m && m->status != "ok") {
@@ -406,7 +403,7 @@ std::string report_html(const ReportInput& input, const View3dReport& view3d) {
     landmark_table(out, record, m);
     if (!f) continue;
     if (!f->figure.svg.empty() || !f->figure.png.empty()) out << image_tag(f->figure, "figure");
-    for (const ReportImage& plot : f->plots) out << image_tag(plot, "plot");
+    for (const ReportImage& plot : rf->plots) out << image_tag(plot, "plot");
     out << "<h3>Animation</h3>\n";
     if (!input.frames_drawn) {
       out << "<p class=\"muted\">Frames were not drawn for this run (--no-frames).</p>\n";
@@ -417,7 +414,9 @@ std::string report_html(const ReportInput& input, const View3dReport& view3d) {
           << base64(f->video_mp4) << "\"></video>\n";
     }
     if (!f->video_note.empty()) out << "<p class=\"muted\">" << html_escape(f->video_note) << "</p>\n";
-    if (view3d.requested) view3d_section(out, view3d, i, track.name, input.frames_drawn);
+    if (input.view3d.requested) {
+      view3d_section(out, input.view3d, &rf->view(ViewKind::k3d), track.name, input.frames_drawn);
+    }
   }
   out << "<p class=\"muted\" style=\"margin-top:40px\">Made by slamlab " << html_escape(input.version)
       << ". The numbers are those of metrics.json and landmarks.csv beside this file.</p>\n";

@@ -102,6 +102,11 @@ SceneEstimate make_estimate(const RunRecord& record, const FilterTrack& track, i
                                                  options.ellipse_magnification);
       estimate.has_pose_ellipse = true;
     }
+    const Eigen::Matrix3d& full = track.pose_cov[static_cast<std::size_t>(k)];
+    if (full.allFinite() && full.trace() > 0) {
+      estimate.pose_cov = full;
+      estimate.has_pose_cov = true;
+    }
   }
   if (const LandmarkSnapshot* snapshot = slamlab::snapshot_at(track, k)) {
     for (const LandmarkEstimate& landmark : snapshot->landmarks) {

@@ -1,7 +1,7 @@
 #pragma once
 
 // What to draw, independent of how: built from the run record once per frame or figure
-// and read by the Cairo 2-D renderer (and later by a 3-D one). Positions in metres.
+// and read by both views, the Cairo 2-D one and the OpenGL 3-D one. Positions in metres.
 
 #include <Eigen/Core>
 #include <string>
@@ -13,6 +13,10 @@
 #include "render/view.hpp"
 
 namespace slamlab::render {
+
+// The two views that draw a Scene: the 2-D map (Cairo) and the 3-D perspective (OpenGL).
+enum class ViewKind { k2d, k3d };
+constexpr std::size_t kViewKinds = 2;
 
 // The n-sigma ellipse of a 2-D Gaussian, axes already scaled by sigma * magnification.
 struct Ellipse {
@@ -38,6 +42,10 @@ struct SceneEstimate {
   Pose2 pose = Pose2::Zero();
   Ellipse pose_ellipse;
   bool has_pose_ellipse = false;
+  // The full pose covariance in (x_m, y_m, heading_rad), which only the 3-D view draws (as
+  // an ellipsoid); has_pose_cov false when the record has none at this step.
+  Eigen::Matrix3d pose_cov = Eigen::Matrix3d::Zero();
+  bool has_pose_cov = false;
   std::vector<SceneLandmarkEstimate> landmarks;
   // Particle filters: the particles recorded at (or latest before) this step.
   std::vector<PoseSample> particles;

@@ -23,6 +23,7 @@
 #include "render/cairo_util.hpp"
 #include "render/gl_context.hpp"
 #include "render/gl_objects.hpp"
+#include "render/legend.hpp"
 #include "render/plot.hpp"
 #include "render/style.hpp"
 
@@ -517,8 +518,7 @@ void robot(Geometry& g, const Camera3d& camera, const Pose2& pose, const View3dS
 
 // Fills g (its vectors keep their capacity from frame to frame: no allocation, no page
 // faults in the steady state).
-void build(const Scene3d& scene3d, const View3dSettings& settings, const Camera3d& camera, Geometry& g) {
-  const Scene& scene = scene3d.scene;
+void build(const Scene& scene, const View3dSettings& settings, const Camera3d& camera, Geometry& g) {
   const View3dSizes s = view3d_sizes(scene);
   g.solids.clear();
   g.discs.clear();
@@ -540,7 +540,7 @@ void build(const Scene3d& scene3d, const View3dSettings& settings, const Camera3
     robot(g, camera, e.pose, s, 0.8, 1.0, body, Rgba::hex(0xf5f5f5));
     Eigen::Vector3d centre;
     Eigen::Matrix3d axes;
-    if (!pose_ellipsoid(scene3d, settings, i, &centre, &axes)) continue;
+    if (!pose_ellipsoid(scene, settings, i, &centre, &axes)) continue;
     // The stem marks the estimated heading's level (zero of the heading axis).
     cylinder(g.solids, e.pose.head<2>(), 0.07 * s.robot_radius_m, s.robot_height_m, centre.z(), darker(body, 0.8), 8);
     const double r = 0.16 * s.robot_radius_m;
@@ -569,7 +569,7 @@ void build(const Scene3d& scene3d, const View3dSettings& settings, const Camera3
   for (std::size_t i = 0; i < scene.estimates.size(); ++i) {
     Eigen::Vector3d centre;
     Eigen::Matrix3d axes;
-    if (scene.estimates[i].trajectory_m.empty() || !pose_ellipsoid(scene3d, settings, i, &centre, &axes)) continue;
+    if (scene.estimates[i].trajectory_m.empty() || !pose_ellipsoid(scene, settings, i, &centre, &axes)) continue;
     // Rings around the largest semi-axis: half the segments of a circle that size.
     const double largest_m = std::max({axes.col(0).norm(), axes.col(1).norm(), axes.col(2).norm()});
     const int rings = (segments_for(camera, centre, largest_m, 12, 64) + 1) / 2;
@@ -744,8 +744,7 @@ std::string sigma_label(double sigma) {
   return text;
 }
 
-void draw_labels(cairo_t* cr, const Scene3d& scene3d, const View3dSettings& settings, const Camera3d& camera) {
-  const Scene& scene = scene3d.scene;
+void draw_labels(cairo_t* cr, const Scene& scene, const View3dSettings& settings, const Camera3d& camera) {
   const View3dFloor floor = view3d_floor(scene);
   const double w = camera.width_px;
   const double font = view3d_font_px(camera.height_px);
@@ -767,28 +766,8 @@ void draw_labels(cairo_t* cr, const Scene3d& scene3d, const View3dSettings& sett
   }
 
   // Legend on the right, with the heading scale.
-  std::vector<LegendEntry> entries;
-  entries.push_back({"planned path, waypoints", colours::kPlanned, LegendEntry::Symbol::kDashed});
-  if (scene.has_truth) entries.push_back({"true trajectory, robot", colours::kTruth, LegendEntry::Symbol::kLine});
-  for (const SceneEstimate& e : scene.estimates) entries.push_back({e.filter + " estimate, robot", e.colour, LegendEntry::Symbol::kLine});
-  entries.push_back({"true landmark (pillar)", colours::kLandmark, LegendEntry::Symbol::kSquare});
-  bool any_map = false;
-  for (const SceneEstimate& e : scene.estimates) any_map = any_map || !e.landmarks.empty();
-  if (any_map) {
-    entries.push_back({"estimated landmark (disc)", scene.estimates.size() == 1 ? scene.estimates[0].colour : colours::kInk,
-                       LegendEntry::Symbol::kCircle});
-  }
-  if (scene.show_sensor && scene.has_truth && scene.sensor_range_m > 0) {
-    entries.push_back({"sensor range", colours::kSensor, LegendEntry::Symbol::kCircle});
-  }
-  if (scene.show_rays) entries.push_back({"observation", colours::kRay, LegendEntry::Symbol::kRay});
-  bool any_ellipsoid = false;
-  for (bool b : scene3d.has_pose_cov) any_ellipsoid = any_ellipsoid || b;
-  if (any_ellipsoid) {
-    entries.push_back({"pose ellipsoid in (x, y, \u03b8)", scene.estimates.size() == 1 ? scene.estimates[0].colour : colours::kInk,
-                       LegendEntry::Symbol::kBand});
-    if (scene.has_truth) entries.push_back({"true pose in (x, y, \u03b8)", colours::kTruth, LegendEntry::Symbol::kPoint});
-  }
+  const std::vector<LegendEntry> entries = scene_legend(scene, ViewKind::k3d);
+  const bool any_ellipsoid = any_pose_ellipsoid(scene);
   const double lf = 0.9 * font;
   const double right = w - 1.0 * font, top = 3.4 * font;
   draw_legend(cr, entries, right, top, lf);
@@ -1111,7 +1090,7 @@ bool draw_solids(View3dRenderer::Impl& s, Target& target, const Camera3d& camera
 
 }  // namespace
 
-bool View3dRenderer::render(const Scene3d& scene, const View3dSettings& settings, int width_px, int height_px,
+bool View3dRenderer::render(const Scene& scene, const View3dSettings& settings, int width_px, int height_px,
                             std::string* error) {
   Impl& s = *impl_;
   s.current = nullptr;
@@ -1165,14 +1144,14 @@ bool View3dRenderer::render(const Scene3d& scene, const View3dSettings& settings
 
   // The floor, its unchanging part copied when the last frame had the same.
   cairo_surface_t* frame = target->surface.get();
-  const StaticKey key = static_key(scene.scene, camera);
+  const StaticKey key = static_key(scene, camera);
   cairo_surface_flush(frame);
   if (target->has_static && target->static_key == key) {
     std::memcpy(target->pixels.data(), target->static_pixels.data(), target->pixels.size());
     cairo_surface_mark_dirty(frame);
   } else {
     ContextPtr cr = make_context(frame);
-    draw_floor_static(cr.get(), scene.scene, camera);
+    draw_floor_static(cr.get(), scene, camera);
     cr.reset();
     cairo_surface_flush(frame);
     target->static_pixels = target->pixels;
@@ -1181,7 +1160,7 @@ bool View3dRenderer::render(const Scene3d& scene, const View3dSettings& settings
   }
   {
     ContextPtr cr = make_context(frame);
-    draw_floor_dynamic(cr.get(), scene.scene, camera);
+    draw_floor_dynamic(cr.get(), scene, camera);
   }
   s.timings.floor_s = seconds_since(&clock);
 

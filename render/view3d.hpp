@@ -3,8 +3,8 @@
 // The 3-D view of a run: a perspective picture of the floor with the robot, the landmarks
 // as pillars and the pose covariance as an ellipsoid in (x, y, heading), rendered off-screen
 // with OpenGL (OSMesa or EGL, see gl_context.hpp) and labelled with Cairo on the same
-// buffer. It reads the same Scene as the 2-D renderer (scene.hpp) plus the full 3x3 pose
-// covariance, which the 2-D picture does not need.
+// buffer. It reads the same Scene as the 2-D renderer (scene.hpp), including the full 3x3
+// pose covariance that only this view draws.
 
 #include <cairo.h>
 
@@ -17,18 +17,6 @@
 #include "render/scene.hpp"
 
 namespace slamlab::render {
-
-// A Scene and what only the 3-D view draws.
-struct Scene3d {
-  Scene scene;
-  // Parallel to scene.estimates: the pose covariance in (x_m, y_m, heading_rad), or none.
-  std::vector<Eigen::Matrix3d> pose_cov;
-  std::vector<bool> has_pose_cov;
-};
-
-Scene3d frame_scene3d(const RunRecord& record, int filter_index, int step, const SceneOptions& options);
-Scene3d final_scene3d(const RunRecord& record, const std::vector<int>& filter_indices,
-                      const SceneOptions& options);
 
 enum class CameraMode { kFixed, kFollow };
 // "fixed" or "follow"; false for anything else.
@@ -103,17 +91,17 @@ struct Camera3d {
 // large as the picture allows, beside or under the legend in the top right corner; it
 // depends only on what is constant over a run, so frames do not jump) or following the
 // robot (the same direction, framing the robot's surroundings left of the legend).
-Camera3d view3d_camera(const Scene3d& scene, const View3dSettings& settings, int width_px, int height_px);
+Camera3d view3d_camera(const Scene& scene, const View3dSettings& settings, int width_px, int height_px);
 
 // The ellipsoid of estimate `index` as centre + axes * u over unit vectors u: the columns
 // of axes are its semi-axes (right-handed), heading mapped to height at the settings'
 // scale, sigma and magnification from the scene. False when the estimate has none.
-bool pose_ellipsoid(const Scene3d& scene, const View3dSettings& settings, std::size_t index,
+bool pose_ellipsoid(const Scene& scene, const View3dSettings& settings, std::size_t index,
                     Eigen::Vector3d* centre_m, Eigen::Matrix3d* axes_m);
 
 // Points on the surface of the ellipsoid of estimate `index` in world metres (heading
 // mapped to height as the renderer does), empty when there is none; for tests.
-std::vector<Eigen::Vector3d> pose_ellipsoid_points(const Scene3d& scene, const View3dSettings& settings,
+std::vector<Eigen::Vector3d> pose_ellipsoid_points(const Scene& scene, const View3dSettings& settings,
                                                    std::size_t index, int rings = 48);
 
 // Where the last render's time went (wall clock, seconds), for the benchmark.
@@ -136,7 +124,7 @@ class View3dRenderer {
 
   // Draws the scene; on success image() holds it until the next call. False with the
   // reason on a GL failure (e.g. multisampling not available at that size).
-  bool render(const Scene3d& scene, const View3dSettings& settings, int width_px, int height_px,
+  bool render(const Scene& scene, const View3dSettings& settings, int width_px, int height_px,
               std::string* error);
   // An RGB24 Cairo surface over the rendered buffer (owned by the renderer).
   cairo_surface_t* image() const;

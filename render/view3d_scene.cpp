@@ -1,4 +1,4 @@
-// The geometry side of the 3-D view: scenes with the full pose covariance, run-wide
+// The geometry side of the 3-D view: run-wide
 // settings, sizes, the camera and the ellipsoid. No OpenGL here, so tests and the renderer
 // compute the same numbers.
 
@@ -13,25 +13,6 @@
 namespace slamlab::render {
 
 namespace {
-
-void add_covariances(const RunRecord& record, const std::vector<int>& filter_indices, int step, Scene3d* out) {
-  for (int index : filter_indices) {
-    const FilterTrack& track = record.filters.at(static_cast<std::size_t>(index));
-    const int last = steps_run(record, track) - 1;
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    bool has = false;
-    if (last >= 0) {
-      // The same step the Scene's estimate was clamped to (scene.cpp).
-      const auto k = static_cast<std::size_t>(std::clamp(step, 0, last));
-      if (k < track.pose_cov.size() && track.pose_cov[k].allFinite() && track.pose_cov[k].trace() > 0) {
-        cov = track.pose_cov[k];
-        has = true;
-      }
-    }
-    out->pose_cov.push_back(cov);
-    out->has_pose_cov.push_back(has);
-  }
-}
 
 // The covariance in drawn units: heading turned into metres of height.
 Eigen::Matrix3d drawn_covariance(const Eigen::Matrix3d& cov, double heading_scale_m_per_rad) {
@@ -215,8 +196,7 @@ Fit fit_camera(const std::vector<FramePoint>& points, const Eigen::Vector3d& dir
 
 // Where the legend and the facts under it go (draw_labels): the top right corner, as large
 // as the most it may hold in this scene, so that the framing does not change with it.
-PixelBox legend_box(const Scene3d& scene3d, int width_px, int height_px) {
-  const Scene& scene = scene3d.scene;
+PixelBox legend_box(const Scene& scene, int width_px, int height_px) {
   const double font = view3d_font_px(height_px), lf = 0.9 * font;
   const double estimates = static_cast<double>(std::max<std::size_t>(1, scene.estimates.size()));
   const double entries = 7 + estimates;  // planned, truth, estimates, pillar, disc, sensor, ray, ellipsoid, true pose
@@ -232,20 +212,6 @@ PixelBox legend_box(const Scene3d& scene3d, int width_px, int height_px) {
 }  // namespace
 
 double view3d_font_px(int height_px) { return std::max(8.0, 14.0 * height_px / 720.0); }
-
-Scene3d frame_scene3d(const RunRecord& record, int filter_index, int step, const SceneOptions& options) {
-  Scene3d out;
-  out.scene = frame_scene(record, filter_index, step, options);
-  add_covariances(record, {filter_index}, step, &out);
-  return out;
-}
-
-Scene3d final_scene3d(const RunRecord& record, const std::vector<int>& filter_indices, const SceneOptions& options) {
-  Scene3d out;
-  out.scene = final_scene(record, filter_indices, options);
-  add_covariances(record, filter_indices, std::max(0, record.step_count() - 1), &out);
-  return out;
-}
 
 bool parse_camera_mode(const std::string& text, CameraMode* mode) {
   if (text == "fixed") *mode = CameraMode::kFixed;
@@ -360,8 +326,7 @@ Eigen::Vector3d Camera3d::project(const Eigen::Vector3d& world_m) const {
   return {0.5 * (ndc.x() + 1.0) * width_px, 0.5 * (1.0 - ndc.y()) * height_px, ndc.z()};
 }
 
-Camera3d view3d_camera(const Scene3d& scene3d, const View3dSettings& settings, int width_px, int height_px) {
-  const Scene& scene = scene3d.scene;
+Camera3d view3d_camera(const Scene& scene, const View3dSettings& settings, int width_px, int height_px) {
   const View3dSizes sizes = view3d_sizes(scene);
   // From the south-south-west, 40 degrees above the floor: x runs left to right, y away.
   const double elevation = 40.0 * M_PI / 180.0;
@@ -369,7 +334,7 @@ Camera3d view3d_camera(const Scene3d& scene3d, const View3dSettings& settings, i
   const Eigen::Vector3d direction(std::cos(elevation) * horizontal.x(), std::cos(elevation) * horizontal.y(),
                                   std::sin(elevation));
   const double font = view3d_font_px(height_px);
-  const PixelBox legend = legend_box(scene3d, width_px, height_px);
+  const PixelBox legend = legend_box(scene, width_px, height_px);
   // Below the title line, half a letter from the other edges.
   const PixelBox frame{0.5 * font, 2.9 * font, width_px - 0.5 * font, height_px - 0.5 * font};
   std::vector<FramePoint> points;
@@ -453,11 +418,10 @@ Camera3d view3d_camera(const Scene3d& scene3d, const View3dSettings& settings, i
   return best.camera;
 }
 
-bool pose_ellipsoid(const Scene3d& scene3d, const View3dSettings& settings, std::size_t index,
+bool pose_ellipsoid(const Scene& scene, const View3dSettings& settings, std::size_t index,
                     Eigen::Vector3d* centre_m, Eigen::Matrix3d* axes_m) {
-  const Scene& scene = scene3d.scene;
-  if (index >= scene.estimates.size() || index >= scene3d.pose_cov.size() || !scene3d.has_pose_cov[index]) return false;
-  const Eigen::Matrix3d c = drawn_covariance(scene3d.pose_cov[index], settings.heading_scale_m_per_rad);
+  if (index >= scene.estimates.size() || !scene.estimates[index].has_pose_cov) return false;
+  const Eigen::Matrix3d c = drawn_covariance(scene.estimates[index].pose_cov, settings.heading_scale_m_per_rad);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(c);
   if (solver.info() != Eigen::Success) return false;
   Eigen::Matrix3d v = solver.eigenvectors();
@@ -471,12 +435,12 @@ bool pose_ellipsoid(const Scene3d& scene3d, const View3dSettings& settings, std:
   return axes_m->allFinite();
 }
 
-std::vector<Eigen::Vector3d> pose_ellipsoid_points(const Scene3d& scene3d, const View3dSettings& settings,
+std::vector<Eigen::Vector3d> pose_ellipsoid_points(const Scene& scene, const View3dSettings& settings,
                                                    std::size_t index, int rings) {
   std::vector<Eigen::Vector3d> points;
   Eigen::Vector3d centre;
   Eigen::Matrix3d a;
-  if (!pose_ellipsoid(scene3d, settings, index, &centre, &a)) return points;
+  if (!pose_ellipsoid(scene, settings, index, &centre, &a)) return points;
   for (int i = 0; i <= rings; ++i) {
     const double polar = M_PI * i / rings;
     for (int j = 0; j < 2 * rings; ++j) {

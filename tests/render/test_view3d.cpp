@@ -41,9 +41,8 @@ std::vector<unsigned char> bytes_of(cairo_surface_t* image) {
 }
 
 // A fixed scene: two pillars, one estimate with a known covariance, no truth.
-Scene3d fixed_scene(const Eigen::Matrix3d& cov) {
-  Scene3d s;
-  Scene& scene = s.scene;
+Scene fixed_scene(const Eigen::Matrix3d& cov) {
+  Scene scene;
   scene.title = "test scene";
   scene.subtitle = "step 0";
   scene.workspace.include({-1, -1});
@@ -57,10 +56,10 @@ Scene3d fixed_scene(const Eigen::Matrix3d& cov) {
   e.colour = filter_colour("ekf", 0);
   e.pose = Pose2(4.0, 3.0, 0.3);
   e.trajectory_m = {{4.0, 3.0}};
+  e.pose_cov = cov;
+  e.has_pose_cov = true;
   scene.estimates.push_back(e);
-  s.pose_cov = {cov};
-  s.has_pose_cov = {true};
-  return s;
+  return scene;
 }
 
 Eigen::Matrix3d diagonal_cov(double sx, double sy, double sh) {
@@ -82,15 +81,15 @@ std::unique_ptr<View3dRenderer> make_renderer() {
 }
 
 TEST(View3d, PillarTopHasThePillarColourWhereTheCameraProjectsIt) {
-  const Scene3d scene = fixed_scene(diagonal_cov(0.2, 0.1, 0.02));
+  const Scene scene = fixed_scene(diagonal_cov(0.2, 0.1, 0.02));
   const View3dSettings settings = test_settings();
   auto renderer = make_renderer();
   ASSERT_TRUE(renderer);
   std::string error;
   ASSERT_TRUE(renderer->render(scene, settings, 1280, 720, &error)) << error;
   const Camera3d camera = view3d_camera(scene, settings, 1280, 720);
-  for (const Landmark& l : scene.scene.true_landmarks) {
-    const Eigen::Vector3d p = camera.project(pillar_top_m(scene.scene, l));
+  for (const Landmark& l : scene.true_landmarks) {
+    const Eigen::Vector3d p = camera.project(pillar_top_m(scene, l));
     ASSERT_GT(p.x(), 0);
     ASSERT_LT(p.x(), 1280);
     ASSERT_GT(p.y(), 0);
@@ -112,7 +111,7 @@ TEST(View3d, EllipsoidAxesFollowTheCovariance) {
   // sigma * sqrt of the diagonal (heading times the scale).
   Eigen::Matrix3d cov = diagonal_cov(0.2, 0.1, 0.03);
   cov(0, 2) = cov(2, 0) = 0.7 * 0.2 * 0.03;
-  const Scene3d scene = fixed_scene(cov);
+  const Scene scene = fixed_scene(cov);
   const View3dSettings settings = test_settings();
   const std::vector<Eigen::Vector3d> points = pose_ellipsoid_points(scene, settings, 0, 200);
   ASSERT_FALSE(points.empty());
@@ -147,9 +146,9 @@ TEST(View3d, EllipsoidSilhouetteHasTheWidthTheCovarianceGives) {
   ASSERT_TRUE(renderer);
   const View3dSettings settings = test_settings();
   for (double sx : {0.25, 0.5}) {
-    const Scene3d with = fixed_scene(diagonal_cov(sx, 0.15, 0.03));
-    Scene3d without = with;
-    without.has_pose_cov = {false};  // same scene, no ellipsoid: the difference is the ellipsoid
+    const Scene with = fixed_scene(diagonal_cov(sx, 0.15, 0.03));
+    Scene without = with;
+    without.estimates[0].has_pose_cov = false;  // same scene, no ellipsoid: the difference is the ellipsoid
     std::string error;
     ASSERT_TRUE(renderer->render(without, settings, 1280, 720, &error)) << error;
     const std::vector<unsigned char> plain = bytes_of(renderer->image());
@@ -181,14 +180,14 @@ TEST(View3d, EllipsoidSilhouetteHasTheWidthTheCovarianceGives) {
 TEST(View3d, IdenticalInputGivesIdenticalBytes) {
   const RunRecord record = fake::fake_run(fake::FakeRunOptions{200, "slam", {"ekf"}, 4.0});
   const View3dSettings settings = view3d_settings(record, SceneOptions{}, CameraMode::kFixed);
-  const Scene3d scene = frame_scene3d(record, 0, 150, SceneOptions{});
+  const Scene scene = frame_scene(record, 0, 150, SceneOptions{});
   auto a = make_renderer();
   auto b = make_renderer();
   ASSERT_TRUE(a && b);
   std::string error;
   ASSERT_TRUE(a->render(scene, settings, 640, 360, &error)) << error;
   const std::vector<unsigned char> first = bytes_of(a->image());
-  ASSERT_TRUE(a->render(frame_scene3d(record, 0, 20, SceneOptions{}), settings, 640, 360, &error)) << error;
+  ASSERT_TRUE(a->render(frame_scene(record, 0, 20, SceneOptions{}), settings, 640, 360, &error)) << error;
   ASSERT_TRUE(a->render(scene, settings, 640, 360, &error)) << error;
   EXPECT_TRUE(first == bytes_of(a->image())) << "same renderer, same scene";
   ASSERT_TRUE(b->render(scene, settings, 640, 360, &error)) << error;
@@ -197,11 +196,11 @@ TEST(View3d, IdenticalInputGivesIdenticalBytes) {
 
 TEST(View3d, CamerasFrameWhatTheyShould) {
   const RunRecord record = fake::fake_run(fake::FakeRunOptions{200, "slam", {"ekf"}, 4.0});
-  const Scene3d scene = frame_scene3d(record, 0, 120, SceneOptions{});
+  const Scene scene = frame_scene(record, 0, 120, SceneOptions{});
   View3dSettings settings = view3d_settings(record, SceneOptions{}, CameraMode::kFixed);
   const Camera3d fixed = view3d_camera(scene, settings, 1280, 720);
   for (const Landmark& l : record.true_landmarks) {
-    const Eigen::Vector3d p = fixed.project(pillar_top_m(scene.scene, l));
+    const Eigen::Vector3d p = fixed.project(pillar_top_m(scene, l));
     EXPECT_GT(p.x(), 0);
     EXPECT_LT(p.x(), 1280);
     EXPECT_GT(p.y(), 0.05 * 720) << "below the title";
@@ -209,7 +208,7 @@ TEST(View3d, CamerasFrameWhatTheyShould) {
     EXPECT_FALSE(p.x() > 0.78 * 1280 && p.y() < 0.45 * 720) << "under the legend, top right";
   }
   // The floor fills the picture (it filled a third of it before the framing was fitted).
-  const View3dFloor floor = view3d_floor(scene.scene);
+  const View3dFloor floor = view3d_floor(scene);
   double lo_x = 1e9, hi_x = -1e9, lo_y = 1e9, hi_y = -1e9;
   for (double x : {floor.min_x_m, floor.max_x_m}) {
     for (double y : {floor.min_y_m, floor.max_y_m}) {
@@ -228,7 +227,7 @@ TEST(View3d, CamerasFrameWhatTheyShould) {
   EXPECT_GT(hi_y - lo_y, 0.65 * 720);
   settings.camera = CameraMode::kFollow;
   const Camera3d follow = view3d_camera(scene, settings, 1280, 720);
-  const Eigen::Vector3d robot = follow.project({scene.scene.true_pose.x(), scene.scene.true_pose.y(), 0});
+  const Eigen::Vector3d robot = follow.project({scene.true_pose.x(), scene.true_pose.y(), 0});
   EXPECT_NEAR(robot.x(), 0.5 * (0.5 * (-0.95 + 0.47) + 1) * 1280, 0.12 * 1280);
   EXPECT_NEAR(robot.y(), 360, 0.15 * 720);
   EXPECT_LT((follow.eye_m - follow.target_m).norm(), (fixed.eye_m - fixed.target_m).norm());

@@ -1,0 +1,62 @@
+#pragma once
+
+// The stages of render_run, in the order it calls them: frames, figures, plots, animation,
+// report. Each takes what it needs explicitly and hands its products to the later ones.
+// Every file goes to a temporary name and is renamed when complete; the report is last.
+// Internal to render/.
+
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "metrics/metrics.hpp"
+#include "record/run_record.hpp"
+#include "render/render.hpp"
+#include "render/report.hpp"
+#include "render/run_view.hpp"
+#include "render/scene.hpp"
+
+namespace slamlab::render {
+
+// options.progress, serialized: stages call it from worker threads.
+class Progress {
+ public:
+  explicit Progress(const RenderOptions& options) : options_(options) {}
+  void operator()(const std::string& stage, int done, int total);
+
+ private:
+  const RenderOptions& options_;
+  std::mutex mutex_;
+};
+
+// A stage that fails the run returns false with the reason in *error.
+
+// The frames of every view: per view (parallel to `views`), per estimator, the frame files
+// written, in order.
+using FrameFiles = std::vector<std::vector<std::vector<std::filesystem::path>>>;
+
+// frames/<estimator>/frame_*.png (and frames3d/ for the 3-D view), spread over options.jobs
+// threads; also the report player's frames and steps into report->filters. A view that
+// fails (OpenGL) turns off and the others go on.
+bool render_frames(const RunRecord& record, const RenderOptions& options, const SceneOptions& scene_options,
+                   const std::filesystem::path& out, const std::vector<std::unique_ptr<RunView>>& views,
+                   Progress& progress, FrameFiles* frames, ReportInput* report, std::string* error);
+
+// figures/<estimator>.* of each view, and figures/comparison.* where the view draws one.
+bool render_figures(const RunRecord& record, const SceneOptions& scene_options, const std::filesystem::path& figures,
+                    const std::vector<std::unique_ptr<RunView>>& views, Progress& progress, ReportInput* report,
+                    std::string* error);
+
+// figures/errors_*, nees_*, landmarks_* (PNG and SVG) per estimator and compared.
+bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& metrics,
+                  const std::filesystem::path& figures, Progress& progress, ReportInput* report, std::string* error);
+
+// animation_<estimator><suffix>.mp4 and .gif of every view that drew frames, by ffmpeg;
+// what went wrong goes to *notes and to the report's video notes, never fails the run.
+void render_animations(const RunRecord& record, const RenderOptions& options, const std::filesystem::path& out,
+                       const std::vector<std::unique_ptr<RunView>>& views, const FrameFiles& frames,
+                       Progress& progress, ReportInput* report, std::vector<std::string>* notes);
+
+}  // namespace slamlab::render
