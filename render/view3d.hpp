@@ -2,7 +2,7 @@
 
 // The 3-D view of a run: a perspective picture of the floor with the robot, the landmarks
 // as pillars and the pose covariance as an ellipsoid in (x, y, heading), rendered off-screen
-// with OpenGL (OSMesa or EGL, see gl_context.hpp) and labelled with Cairo on the same
+// with OpenGL (OSMesa or EGL, see view3d/gl_context.hpp) and labelled with Cairo on the same
 // buffer. It reads the same Scene as the 2-D renderer (scene.hpp), including the full 3x3
 // pose covariance that only this view draws.
 

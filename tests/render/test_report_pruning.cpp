@@ -1,4 +1,4 @@
-// The report's "Data association" table shows what pruning did (issue 6), in SLAM only, with
+// The report's "Data association" table shows what pruning did, in SLAM only, with
 // the numbers of the metrics.
 #include <gtest/gtest.h>
 

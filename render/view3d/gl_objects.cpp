@@ -1,4 +1,4 @@
-#include "render/gl_objects.hpp"
+#include "render/view3d/gl_objects.hpp"
 
 #include <algorithm>
 #include <cstdio>

@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <mutex>
 
-#include "render/gl_context.hpp"
-#include "render/gl_objects.hpp"
+#include "render/view3d/gl_context.hpp"
+#include "render/view3d/gl_objects.hpp"
 
 namespace slamlab::render::gl {
 

@@ -3,8 +3,8 @@
 
 #include <GL/osmesa.h>
 
-#include "render/gl_context.hpp"
-#include "render/gl_objects.hpp"
+#include "render/view3d/gl_context.hpp"
+#include "render/view3d/gl_objects.hpp"
 
 namespace slamlab::render::gl {
 
