@@ -20,17 +20,17 @@ void Progress::operator()(const std::string& stage, int done, int total) {
 bool render_figures(const RunRecord& record, const SceneOptions& scene_options, const fs::path& figures,
                     const std::vector<std::unique_ptr<RunView>>& views, Progress& progress, ReportInput* report,
                     std::string* error) {
-  const int filter_count = static_cast<int>(record.filters.size());
+  const int estimator_count = static_cast<int>(record.filters.size());
   for (const std::unique_ptr<RunView>& view : views) {
     if (view->failed()) continue;
-    const bool comparison = view->has_comparison_figure() && filter_count > 1;
-    const int total = filter_count + (comparison ? 1 : 0);
+    const bool comparison = view->has_comparison_figure() && estimator_count > 1;
+    const int total = estimator_count + (comparison ? 1 : 0);
     int done = 0;
     const std::string stage = "figures" + view->names().stage_suffix;
     ViewPainter* painter = view->main_painter();
-    auto figure = [&](const std::vector<int>& filters, const std::string& base, const std::string& what,
+    auto figure = [&](const std::vector<int>& estimators, const std::string& base, const std::string& what,
                       ReportImage* image) {
-      const Scene scene = final_scene(record, filters, scene_options);
+      const Scene scene = final_scene(record, estimators, scene_options);
       std::string e;
       const ViewPainter::Status status = painter->figure(scene, figures.string(), base, what, image, &e);
       if (status == ViewPainter::Status::kViewFailed) view->fail(e);
@@ -39,14 +39,14 @@ bool render_figures(const RunRecord& record, const SceneOptions& scene_options, 
       progress(stage, ++done, total);
       return status;
     };
-    for (int f = 0; f < filter_count && painter != nullptr && !view->failed(); ++f) {
+    for (int f = 0; f < estimator_count && painter != nullptr && !view->failed(); ++f) {
       const std::string& name = record.filters[static_cast<std::size_t>(f)].name;
       ReportImage& image = report->filters[static_cast<std::size_t>(f)].view(view->kind()).figure;
       if (figure({f}, name, name, &image) == ViewPainter::Status::kWriteFailed) return false;
     }
     if (comparison && painter != nullptr && !view->failed()) {
-      std::vector<int> all(static_cast<std::size_t>(filter_count));
-      for (int f = 0; f < filter_count; ++f) all[static_cast<std::size_t>(f)] = f;
+      std::vector<int> all(static_cast<std::size_t>(estimator_count));
+      for (int f = 0; f < estimator_count; ++f) all[static_cast<std::size_t>(f)] = f;
       ReportImage image;
       const ViewPainter::Status status = figure(all, "comparison", "all filters", &image);
       if (status == ViewPainter::Status::kWriteFailed) return false;
@@ -69,7 +69,7 @@ std::string read_file(const fs::path& path) {
 
 bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& metrics, const fs::path& figures,
                   Progress& progress, ReportInput* report, std::string* error) {
-  const int filter_count = static_cast<int>(record.filters.size());
+  const int estimator_count = static_cast<int>(record.filters.size());
   auto write_plot = [&](const PlotPage& page, const std::string& base, int height_px, ReportImage* image) {
     const DrawFunction draw = [&page](cairo_t* cr, double w, double h) { draw_page(cr, page, w, h); };
     const fs::path stem = figures / base;
@@ -88,7 +88,7 @@ bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& met
   };
   const bool truth = record.has_truth && !record.true_pose.empty();
   const bool slam = record.mode == "slam";
-  const int plot_total = (filter_count + (filter_count > 1 ? 1 : 0)) * ((truth ? 1 : 0) + 1 + (slam ? 1 : 0));
+  const int plot_total = (estimator_count + (estimator_count > 1 ? 1 : 0)) * ((truth ? 1 : 0) + 1 + (slam ? 1 : 0));
   int plots_done = 0;
   auto plot_set = [&](const std::vector<int>& filters, const std::string& suffix, std::vector<ReportImage>* images) {
     const std::string what = filters.size() > 1 ? "all filters" : record.filters[static_cast<std::size_t>(filters[0])].name;
@@ -110,14 +110,14 @@ bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& met
     }
     return true;
   };
-  for (int f = 0; f < filter_count; ++f) {
+  for (int f = 0; f < estimator_count; ++f) {
     if (!plot_set({f}, record.filters[static_cast<std::size_t>(f)].name, &report->filters[static_cast<std::size_t>(f)].plots)) {
       return false;
     }
   }
-  std::vector<int> all(static_cast<std::size_t>(filter_count));
-  for (int f = 0; f < filter_count; ++f) all[static_cast<std::size_t>(f)] = f;
-  return filter_count <= 1 || plot_set(all, "comparison", &report->comparison);
+  std::vector<int> all(static_cast<std::size_t>(estimator_count));
+  for (int f = 0; f < estimator_count; ++f) all[static_cast<std::size_t>(f)] = f;
+  return estimator_count <= 1 || plot_set(all, "comparison", &report->comparison);
 }
 
 }  // namespace slamlab::render

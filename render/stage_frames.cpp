@@ -53,7 +53,7 @@ bool make_dir(const fs::path& dir, std::string* error) {
 
 struct FrameWork {
   std::size_t view = 0;
-  int filter = 0;
+  int estimator = 0;
   int step = 0;
   int player_slot = -1;  // index into the report player's frames, or -1
   fs::path path;
@@ -74,10 +74,10 @@ FrameSize frame_size(const RenderOptions& options) {
 bool render_frames(const RunRecord& record, const RenderOptions& options, const SceneOptions& scene_options,
                    const fs::path& out, const std::vector<std::unique_ptr<RunView>>& views, Progress& progress,
                    FrameFiles* frames, ReportInput* report, std::string* error) {
-  const std::size_t filter_count = record.filters.size();
-  frames->assign(views.size(), std::vector<std::vector<fs::path>>(filter_count));
+  const std::size_t estimator_count = record.filters.size();
+  frames->assign(views.size(), std::vector<std::vector<fs::path>>(estimator_count));
   std::vector<FrameWork> work;
-  for (std::size_t f = 0; f < filter_count; ++f) {
+  for (std::size_t f = 0; f < estimator_count; ++f) {
     const FilterTrack& track = record.filters[f];
     const std::vector<int> steps = frame_steps(steps_run(record, track), options.every_steps);
     const std::vector<std::size_t> picked = player_indices(steps.size(), options.report_player_max_frames);
@@ -109,7 +109,7 @@ bool render_frames(const RunRecord& record, const RenderOptions& options, const 
 
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
-  std::vector<std::atomic<int>> done(views.size() * filter_count);
+  std::vector<std::atomic<int>> done(views.size() * estimator_count);
   std::mutex error_mutex;
   // One painter per view and thread, made on first use; the calling thread's are the
   // views' own, kept for the figures.
@@ -118,7 +118,7 @@ bool render_frames(const RunRecord& record, const RenderOptions& options, const 
     for (std::size_t i = next++; i < work.size() && !failed; i = next++) {
       const FrameWork& w = work[i];
       RunView& view = *views[w.view];
-      const auto f = static_cast<std::size_t>(w.filter);
+      const auto f = static_cast<std::size_t>(w.estimator);
       if (!view.failed()) {
         ViewPainter* painter = nullptr;
         std::string e;
@@ -130,7 +130,7 @@ bool render_frames(const RunRecord& record, const RenderOptions& options, const 
           painter = own[w.view].get();
         }
         if (painter != nullptr) {
-          const Scene scene = frame_scene(record, w.filter, w.step, scene_options);
+          const Scene scene = frame_scene(record, w.estimator, w.step, scene_options);
           std::string* player = w.player_slot >= 0
                                     ? &report->filters[f].view(view.kind()).player_frames_png[static_cast<std::size_t>(w.player_slot)]
                                     : nullptr;
@@ -144,7 +144,7 @@ bool render_frames(const RunRecord& record, const RenderOptions& options, const 
         }
       }
       progress("frames" + view.names().stage_suffix + " " + record.filters[f].name,
-               ++done[w.view * filter_count + f], static_cast<int>((*frames)[w.view][f].size()));
+               ++done[w.view * estimator_count + f], static_cast<int>((*frames)[w.view][f].size()));
     }
   };
   const int threads = std::clamp(options.jobs, 1, 64);
