@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "render/report_assets.hpp"
 #include "render/style.hpp"
-#include "render/view3d_report.hpp"
 
 namespace slamlab::render {
 
@@ -82,74 +82,6 @@ std::string image_tag(const ReportImage& image, const std::string& css_class) {
          "\"><figcaption>" + html_escape(image.caption) + "</figcaption></figure>\n";
 }
 
-const char* kStyle = R"CSS(
-:root { --ink:#222; --muted:#666; --rule:#d0d0d0; --bad:#c62828; }
-* { box-sizing: border-box; }
-body { font-family: "DejaVu Sans", "Helvetica Neue", Arial, sans-serif; color: var(--ink); margin: 0 auto;
-       max-width: 1180px; padding: 24px 28px 60px; line-height: 1.45; font-size: 15px; }
-h1 { font-size: 26px; margin: 0 0 4px; } h2 { font-size: 21px; margin: 36px 0 8px; border-bottom: 2px solid var(--rule); padding-bottom: 4px; }
-h3 { font-size: 16px; margin: 22px 0 6px; }
-.muted { color: var(--muted); }
-table { border-collapse: collapse; margin: 8px 0 14px; font-size: 14px; }
-th, td { padding: 3px 10px; border-bottom: 1px solid #e6e6e6; text-align: left; vertical-align: top; }
-th { background: #f4f4f4; font-weight: 600; }
-td.n, th.n { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
-table.kv th { background: none; font-weight: 600; white-space: nowrap; }
-code { font-family: "DejaVu Sans Mono", monospace; font-size: 13px; word-break: break-all; }
-.swatch { display: inline-block; width: 14px; height: 14px; border-radius: 3px; vertical-align: -1px; margin-right: 6px; }
-.alert { border: 2px solid var(--bad); background: #fdecea; color: var(--bad); padding: 10px 14px; margin: 12px 0;
-         font-weight: 600; border-radius: 4px; }
-.ok { color: #2e7d32; font-weight: 600; } .bad { color: var(--bad); font-weight: 700; }
-figure { margin: 10px 0 18px; } figure img { width: 100%; height: auto; border: 1px solid #e0e0e0; }
-figcaption { font-size: 13px; color: var(--muted); margin-top: 3px; }
-.player { border: 1px solid #e0e0e0; padding: 8px; margin: 10px 0; }
-.player img { width: 100%; max-width: 960px; display: block; }
-.controls { display: flex; gap: 8px; align-items: center; margin-top: 6px; flex-wrap: wrap; }
-.controls button { font: inherit; padding: 2px 10px; }
-.controls input[type=range] { flex: 1; min-width: 200px; }
-video { width: 100%; max-width: 960px; }
-@media print {
-  body { max-width: none; padding: 0; font-size: 11pt; }
-  .player .controls, video { display: none; }
-  h2 { break-before: page; } h2.first { break-before: avoid; }
-  figure, table { break-inside: avoid; }
-  th { background: #eee !important; -webkit-print-color-adjust: exact; print-color-adjust: exact; }
-  .swatch, .alert { -webkit-print-color-adjust: exact; print-color-adjust: exact; }
-}
-)CSS";
-
-// The player: frames are <img> data URIs inside a <template> (parsed, not shown), so no
-// eval and no fetch; plain DOM.
-const char* kPlayerScript = R"JS(
-(function () {
-  document.querySelectorAll('.player').forEach(function (player) {
-    var template = player.querySelector('template.frames');
-    var frames = template ? template.content.querySelectorAll('img') : [];
-    var view = player.querySelector('img.view');
-    var slider = player.querySelector('input[type=range]');
-    var label = player.querySelector('.label');
-    var steps = (player.getAttribute('data-steps') || '').split(' ');
-    var times = (player.getAttribute('data-times') || '').split(' ');
-    var index = 0, timer = null, fps = parseFloat(player.getAttribute('data-fps')) || 10;
-    if (!frames.length) return;
-    function show(i) {
-      index = (i + frames.length) % frames.length;
-      view.src = frames[index].getAttribute('src');
-      slider.value = index;
-      label.textContent = 'frame ' + (index + 1) + ' / ' + frames.length + ', step ' + steps[index] + ', t = ' + times[index] + ' s';
-    }
-    function stop() { if (timer) { clearInterval(timer); timer = null; } }
-    player.querySelector('.play').onclick = function () { stop(); timer = setInterval(function () { show(index + 1); }, 1000 / fps); };
-    player.querySelector('.pause').onclick = stop;
-    player.querySelector('.prev').onclick = function () { stop(); show(index - 1); };
-    player.querySelector('.next').onclick = function () { stop(); show(index + 1); };
-    slider.max = frames.length - 1;
-    slider.oninput = function () { stop(); show(parseInt(slider.value, 10)); };
-    show(frames.length - 1);
-  });
-})();
-)JS";
-
 void landmark_table(std::ostringstream& out, const RunRecord& record, const FilterMetrics* m) {
   const bool slam = record.mode == "slam";
   if (!m) {
@@ -185,7 +117,7 @@ void landmark_table(std::ostringstream& out, const RunRecord& record, const Filt
   out << "</tbody></table>\n";
 }
 
-// Issue 6: what each filter made of the sightings, against the simulation's truth. Shown
+// What each estimator made of the sightings, against the simulation's truth. Shown
 // when at least one filter's outcomes could be counted.
 void association_table(std::ostringstream& out, const RunRecord& record,
                        const std::vector<FilterMetrics>& metrics) {
@@ -276,7 +208,7 @@ void player(std::ostringstream& out, const std::vector<std::string>& frames_png,
 }
 
 // The 3-D view of one filter: what it shows, the final figure, the player and the video.
-void view3d_section(std::ostringstream& out, const View3dReport& view3d, std::size_t index, const std::string& name,
+void view3d_section(std::ostringstream& out, const ReportView3d& view3d, const ReportView* f, const std::string& name,
                     bool frames_drawn) {
   out << "<h3>3-D view</h3>\n";
   if (!view3d.unavailable.empty()) {
@@ -291,23 +223,20 @@ void view3d_section(std::ostringstream& out, const View3dReport& view3d, std::si
          "covariance as an ellipsoid in (x, y, heading) above the estimated robot, heading drawn upwards at "
       << scale << " m per radian. The black dot is the true pose in the same space: a tilted ellipsoid shows "
          "heading error coupled with position error.</p>\n";
-  if (index >= view3d.filters.size()) return;
-  const View3dReportFilter& f = view3d.filters[index];
-  if (!f.figure.png.empty()) out << image_tag(f.figure, "figure view3d");
+  if (f == nullptr) return;
+  if (!f->figure.png.empty()) out << image_tag(f->figure, "figure view3d");
   if (!frames_drawn) return;
-  player(out, f.player_frames_png, f.player_steps, f.player_times_s, name + " (3-D)", 10.0);
-  if (!f.video_mp4.empty()) {
+  player(out, f->player_frames_png, f->player_steps, f->player_times_s, name + " (3-D)", 10.0);
+  if (!f->video_mp4.empty()) {
     out << "<video class=\"animation view3d\" controls muted preload=\"auto\" src=\"data:video/mp4;base64,"
-        << base64(f.video_mp4) << "\"></video>\n";
+        << base64(f->video_mp4) << "\"></video>\n";
   }
-  if (!f.video_note.empty()) out << "<p class=\"muted\">" << html_escape(f.video_note) << "</p>\n";
+  if (!f->video_note.empty()) out << "<p class=\"muted\">" << html_escape(f->video_note) << "</p>\n";
 }
 
 }  // namespace
 
-std::string report_html(const ReportInput& input) { return report_html(input, View3dReport{}); }
-
-std::string report_html(const ReportInput& input, const View3dReport& view3d) {
+std::string report_html(const ReportInput& input) {
   const RunRecord& record = *input.record;
   const std::vector<FilterMetrics>& metrics = *input.metrics;
   std::ostringstream out;
@@ -316,7 +245,7 @@ std::string report_html(const ReportInput& input, const View3dReport& view3d) {
          "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; img-src data:; "
          "media-src data:; style-src 'unsafe-inline'; script-src 'unsafe-inline'\">\n"
          "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-      << "<title>slamlab report: " << html_escape(record.scenario_name) << "</title>\n<style>" << kStyle
+      << "<title>slamlab report: " << html_escape(record.scenario_name) << "</title>\n<style>" << report_assets::kStyle
       << "</style></head><body>\n";
   out << "<h1>" << html_escape(record.scenario_name) << " <span class=\"muted\" style=\"font-weight:normal\">("
       << html_escape(record.mode) << ")</span></h1>\n";
@@ -391,7 +320,8 @@ std::string report_html(const ReportInput& input, const View3dReport& view3d) {
   for (std::size_t i = 0; i < record.filters.size(); ++i) {
     const FilterTrack& track = record.filters[i];
     const FilterMetrics* m = find_metrics(metrics, track.name);
-    const ReportFilter* f = i < input.filters.size() ? &input.filters[i] : nullptr;
+    const ReportFilter* rf = i < input.filters.size() ? &input.filters[i] : nullptr;
+    const ReportView* f = rf ? &rf->view(ViewKind::k2d) : nullptr;
     out << "<h2 id=\"filter-" << html_escape(track.name) << "\"><span class=\"swatch\" style=\"background:"
         << filter_colour(track.name, static_cast<int>(i)).css() << "\"></span>" << html_escape(track.name) << "</h2>\n";
     if (m && m->status != "ok") {
@@ -406,7 +336,7 @@ std::string report_html(const ReportInput& input, const View3dReport& view3d) {
     landmark_table(out, record, m);
     if (!f) continue;
     if (!f->figure.svg.empty() || !f->figure.png.empty()) out << image_tag(f->figure, "figure");
-    for (const ReportImage& plot : f->plots) out << image_tag(plot, "plot");
+    for (const ReportImage& plot : rf->plots) out << image_tag(plot, "plot");
     out << "<h3>Animation</h3>\n";
     if (!input.frames_drawn) {
       out << "<p class=\"muted\">Frames were not drawn for this run (--no-frames).</p>\n";
@@ -417,11 +347,13 @@ std::string report_html(const ReportInput& input, const View3dReport& view3d) {
           << base64(f->video_mp4) << "\"></video>\n";
     }
     if (!f->video_note.empty()) out << "<p class=\"muted\">" << html_escape(f->video_note) << "</p>\n";
-    if (view3d.requested) view3d_section(out, view3d, i, track.name, input.frames_drawn);
+    if (input.view3d.requested) {
+      view3d_section(out, input.view3d, &rf->view(ViewKind::k3d), track.name, input.frames_drawn);
+    }
   }
   out << "<p class=\"muted\" style=\"margin-top:40px\">Made by slamlab " << html_escape(input.version)
       << ". The numbers are those of metrics.json and landmarks.csv beside this file.</p>\n";
-  out << "<script>" << kPlayerScript << "</script>\n</body></html>\n";
+  out << "<script>" << report_assets::kPlayerScript << "</script>\n</body></html>\n";
   return out.str();
 }
 
