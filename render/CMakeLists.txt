@@ -6,7 +6,7 @@ slamlab_library(render INCLUDE_ROOT ${PROJECT_SOURCE_DIR}
           render.cpp report.cpp run_view.cpp scene.cpp stage_animation.cpp stage_figures.cpp
           stage_frames.cpp style.cpp surfaces.cpp view.cpp
   PUBLIC_DEPS slamlab::core slamlab::record slamlab::metrics
-  PRIVATE_DEPS PkgConfig::CAIRO ZLIB::ZLIB nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE_DEPS slamlab::io PkgConfig::CAIRO ZLIB::ZLIB nlohmann_json::nlohmann_json Threads::Threads)
 # The headers of render/ that use Cairo types need its include path in their users too
 # (tests and benchmarks draw through them).
 target_include_directories(slamlab_render PUBLIC ${CAIRO_INCLUDE_DIRS})

@@ -1,5 +1,7 @@
 #include "render/animation.hpp"
 
+#include "io/atomic_file.hpp"
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -52,7 +54,7 @@ namespace {
 
 bool run_ffmpeg(const AnimationJob& job, std::vector<std::string> output_args, const std::string& format,
                 const std::string& path, std::string* error) {
-  const std::string temporary = path + ".tmp";
+  const std::string temporary = temporary_path_for(path);
   const std::string log = path + ".log";
   std::vector<std::string> argv = {job.ffmpeg, "-nostdin", "-y", "-loglevel", "error",
                                    "-framerate", std::to_string(job.fps), "-i", job.frame_pattern};
@@ -70,12 +72,7 @@ bool run_ffmpeg(const AnimationJob& job, std::vector<std::string> output_args, c
     return false;
   }
   std::filesystem::remove(log, ec);
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) {
-    if (error) *error = "cannot write " + path + ": " + ec.message();
-    return false;
-  }
-  return true;
+  return move_into_place(temporary, path, error);
 }
 
 }  // namespace

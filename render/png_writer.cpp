@@ -1,5 +1,7 @@
 #include "render/png_writer.hpp"
 
+#include "io/atomic_file.hpp"
+
 #include <zlib.h>
 
 #include <cerrno>
@@ -97,36 +99,11 @@ std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings&
   return out;
 }
 
-bool write_file_atomic(const std::string& path, const std::string& bytes, std::string* error) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
-    if (file) file.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!file) {
-      if (error) *error = "cannot write " + path + ": " + std::strerror(errno);
-      std::error_code ignored;
-      std::filesystem::remove(temporary, ignored);
-      return false;
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) {
-    if (error) *error = "cannot write " + path + ": " + ec.message();
-    std::filesystem::remove(temporary, ec);
-    return false;
-  }
-  return true;
-}
-
-bool write_file_atomic(const std::string& path, const std::vector<unsigned char>& bytes,
-                       std::string* error) {
-  return write_file_atomic(path, std::string(bytes.begin(), bytes.end()), error);
-}
-
 bool write_png(cairo_surface_t* image, const std::string& path, std::string* error,
                const PngSettings& settings) {
-  return write_file_atomic(path, encode_png(image, settings), error);
+  const std::vector<unsigned char> png = encode_png(image, settings);
+  return write_file_atomically(
+      path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), error);
 }
 
 }  // namespace slamlab::render

@@ -21,12 +21,8 @@ struct PngSettings {
 // Encodes an RGB24 or ARGB32 image surface as 8-bit RGB (alpha dropped: frames are opaque).
 std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings& settings = {});
 
-// Writes the bytes to path via a temporary name and rename; false with a message naming
-// the path on failure.
-bool write_file_atomic(const std::string& path, const std::string& bytes, std::string* error);
-bool write_file_atomic(const std::string& path, const std::vector<unsigned char>& bytes,
-                       std::string* error);
-
+// Writes the PNG of image to path through a temporary name (io/atomic_file.hpp); false
+// with a message naming the path on failure.
 bool write_png(cairo_surface_t* image, const std::string& path, std::string* error,
                const PngSettings& settings = {});
 

@@ -1,5 +1,7 @@
 #include "render/render.hpp"
 
+#include "io/atomic_file.hpp"
+
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -107,7 +109,7 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
   // The report, written last and atomically.
   report.notes = result.notes;
   progress("report", 0, 1);
-  if (!write_file_atomic((out / "report.html").string(), report_html(report), &error)) return fail(error);
+  if (!write_file_atomically((out / "report.html").string(), report_html(report), &error)) return fail(error);
   progress("report", 1, 1);
   if (!view_error.empty()) {
     // Everything else is written; the caller still learns that the 3-D view is missing.

@@ -1,5 +1,7 @@
 #include "render/surfaces.hpp"
 
+#include "io/atomic_file.hpp"
+
 #include <cairo-pdf.h>
 #include <cairo-svg.h>
 
@@ -22,13 +24,7 @@ bool finish(cairo_surface_t* surface, const std::string& temporary, const std::s
     std::filesystem::remove(temporary, ignored);
     return false;
   }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) {
-    if (error) *error = "cannot write " + path + ": " + ec.message();
-    return false;
-  }
-  return true;
+  return move_into_place(temporary, path, error);
 }
 
 cairo_status_t append_to_string(void* closure, const unsigned char* data, unsigned int length) {
@@ -50,7 +46,7 @@ bool save_png(const DrawFunction& draw, int width_px, int height_px, const std::
 
 bool save_svg(const DrawFunction& draw, double width_pt, double height_pt, const std::string& path,
               std::string* error) {
-  const std::string temporary = path + ".tmp";
+  const std::string temporary = temporary_path_for(path);
   SurfacePtr surface(cairo_svg_surface_create(temporary.c_str(), width_pt, height_pt));
   {
     ContextPtr cr = make_context(surface.get());
@@ -61,7 +57,7 @@ bool save_svg(const DrawFunction& draw, double width_pt, double height_pt, const
 
 bool save_pdf(const DrawFunction& draw, double width_pt, double height_pt, const std::string& path,
               std::string* error) {
-  const std::string temporary = path + ".tmp";
+  const std::string temporary = temporary_path_for(path);
   SurfacePtr surface(cairo_pdf_surface_create(temporary.c_str(), width_pt, height_pt));
   cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATE_DATE, "2000-01-01T00:00:00Z");
   cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATOR, "slamlab");

@@ -27,6 +27,7 @@ slamlab_test_group(unit LIBS slamlab::core slamlab::sim slamlab::metrics slamlab
 slamlab_test_group(render LIBS slamlab::render slamlab::metrics slamlab::record slamlab::core)
 slamlab_test_group(replay LIBS slamlab::replay slamlab::core slamlab::sim slamlab::metrics
                                slamlab::results)
+slamlab_test_group(io LIBS slamlab::io)
 slamlab_test_group(cli LIBS slamlab::core nlohmann_json::nlohmann_json)
 if(TARGET slamlab_cli_tests)
   add_dependencies(slamlab_cli_tests slamlab)

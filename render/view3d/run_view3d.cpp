@@ -1,6 +1,8 @@
 // The 3-D view behind the RunView interface (run_view.hpp): frames3d/, figures/<name>_3d.png.
 
 #include "render/cairo_util.hpp"
+
+#include "io/atomic_file.hpp"
 #include "render/png_writer.hpp"
 #include "render/run_view.hpp"
 #include "render/view3d.hpp"
@@ -49,7 +51,9 @@ class PerspectivePainter : public ViewPainter {
     if (!renderer_->render(scene, settings_, size_.width_px, size_.height_px, error)) return Status::kViewFailed;
     const std::vector<unsigned char> png = encode_png(renderer_->image(), k3dFramePng);
     const std::string file = base + "_3d.png";
-    if (!write_file_atomic(figures_dir + "/" + file, png, error)) return Status::kWriteFailed;
+    if (!write_file_atomically(figures_dir + "/" + file,
+                               std::string_view(reinterpret_cast<const char*>(png.data()), png.size()),
+                               error)) return Status::kWriteFailed;
     image->caption = "Final state of " + what + " in 3-D (figures/" + file + ")";
     image->png.assign(png.begin(), png.end());
     return Status::kOk;

@@ -11,28 +11,6 @@ namespace slamlab {
 
 namespace fs = std::filesystem;
 
-void write_file_atomically(const std::string& path, const std::string& contents) {
-  const fs::path target(path);
-  if (target.has_parent_path()) {
-    std::error_code ec;
-    fs::create_directories(target.parent_path(), ec);
-    if (ec) throw std::runtime_error(target.parent_path().string() + ": " + ec.message());
-  }
-  const fs::path temporary = target.string() + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(temporary.string() + ": cannot open for writing");
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-    out.flush();
-    if (!out) throw std::runtime_error(temporary.string() + ": write failed");
-  }
-  std::error_code ec;
-  fs::rename(temporary, target, ec);
-  if (ec) {
-    fs::remove(temporary, ec);
-    throw std::runtime_error(path + ": cannot rename into place");
-  }
-}
 
 namespace {
 

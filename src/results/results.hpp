@@ -3,15 +3,12 @@
 #include <string>
 #include <vector>
 
+#include "io/atomic_file.hpp"  // write_file_atomically, for the writers and their callers
 #include "metrics/metrics.hpp"
 #include "record/number_text.hpp"  // format_double, for the writers and their callers
 #include "record/run_record.hpp"
 
 namespace slamlab {
-
-// Writes text to path through a temporary file in the same folder and a rename, so a
-// reader never sees a half-written file. Throws std::runtime_error naming the path.
-void write_file_atomically(const std::string& path, const std::string& contents);
 
 // The machine-readable results of one run (shared/spec/cli.md).
 std::string metrics_json(const RunRecord& record, const std::vector<FilterMetrics>& metrics);

@@ -1,0 +1,1 @@
+slamlab_library(io SOURCES atomic_file.cpp)
