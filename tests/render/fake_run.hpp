@@ -104,66 +104,10 @@ inline RunRecord fake_run(const FakeRunOptions& o = {}) {
   return r;
 }
 
-// Metrics with the shape compute_metrics gives, filled from the fake record by hand.
+// The metrics of the fake record, by the same code as a real run's.
 inline std::vector<FilterMetrics> fake_metrics(const RunRecord& r) {
   std::vector<FilterMetrics> all;
-  for (const FilterTrack& t : r.filters) {
-    FilterMetrics m;
-    m.name = t.name;
-    m.status = t.status;
-    m.reason = t.reason;
-    m.diverged_step = t.diverged_step;
-    double se = 0, sh = 0;
-    for (std::size_t k = 0; k < t.mean.size(); ++k) {
-      const Eigen::Vector3d e = t.mean[k] - r.true_pose[k];
-      se += e.head<2>().squaredNorm();
-      sh += e.z() * e.z();
-      m.nees.push_back(k % 97 == 5 ? std::numeric_limits<double>::quiet_NaN()
-                                   : e.dot(t.pose_cov[k].inverse() * e));
-    }
-    const double n = static_cast<double>(t.mean.size());
-    m.position_rmse_m = std::sqrt(se / n);
-    m.heading_rmse_rad = std::sqrt(sh / n);
-    m.final_position_error_m = (t.mean.back() - r.true_pose.back()).head<2>().norm();
-    double sum = 0, in = 0, defined = 0;
-    for (double v : m.nees) {
-      if (std::isnan(v)) continue;
-      sum += v;
-      defined += 1;
-      in += (v >= 0.2158 && v <= 9.3484) ? 1 : 0;
-    }
-    m.anees = sum / defined;
-    m.nees_in_95_band = in / defined;
-    m.runtime_us_per_step = t.runtime_us_per_step;
-    double sl = 0;
-    for (const Landmark& l : r.true_landmarks) {
-      LandmarkError le;
-      le.id = l.id;
-      le.true_x_m = l.x_m;
-      le.true_y_m = l.y_m;
-      le.observations = 0;
-      for (const Observations& scan : r.scan)
-        for (const Observation& z : scan) le.observations += z.landmark_id == l.id ? 1 : 0;
-      if (r.mode == "slam" && !t.snapshots.empty()) {
-        const auto& final_map = t.snapshots.back().landmarks;
-        for (std::size_t i = 0; i < final_map.size(); ++i) {
-          if (final_map[i].id != l.id) continue;
-          le.mapped = true;
-          le.est_x_m = final_map[i].mean_m.x();
-          le.est_y_m = final_map[i].mean_m.y();
-          le.error_m = std::hypot(le.est_x_m - l.x_m, le.est_y_m - l.y_m);
-          le.std_x_m = std::sqrt(final_map[i].cov_m2(0, 0));
-          le.std_y_m = std::sqrt(final_map[i].cov_m2(1, 1));
-          le.first_seen_step = t.first_seen_step[i];
-          sl += le.error_m * le.error_m;
-          ++m.landmarks_mapped;
-        }
-      }
-      m.landmarks.push_back(le);
-    }
-    if (m.landmarks_mapped > 0) m.landmark_rmse_m = std::sqrt(sl / m.landmarks_mapped);
-    all.push_back(m);
-  }
+  for (const FilterTrack& t : r.filters) all.push_back(compute_metrics(r, t));
   return all;
 }
 
