@@ -1,4 +1,4 @@
-// Data association cost (issue 6): JCBB and nearest neighbour against the number of
+// Data association cost: JCBB and nearest neighbour against the number of
 // sightings of one scan, on a SLAM-like problem (correlated pose and landmark covariance,
 // every mapped landmark near the robot a candidate, a tenth of the sightings clutter), with
 // the landmarks well apart and packed close together.

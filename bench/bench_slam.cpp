@@ -1,5 +1,5 @@
 // EKF- and UKF-SLAM cost against the map size, beside the cost of one read-and-write pass
-// over a covariance matrix of the same size (the yardstick of the targets).
+// over a covariance matrix of the same size (the yardstick of the O(n^2) update budget).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/estimator_registry.hpp"
+
 namespace slamlab::render {
 
 std::string Rgba::css() const {
@@ -15,8 +17,8 @@ std::string Rgba::css() const {
 }
 
 Rgba filter_colour(const std::string& filter_name, int index) {
-  if (filter_name == "ekf") return Rgba::hex(0x0072b2);  // blue
-  if (filter_name == "ukf") return Rgba::hex(0xd55e00);  // vermillion
+  const EstimatorInfo* info = find_estimator(filter_name);
+  if (info && info->colour_rgb) return Rgba::hex(*info->colour_rgb);
   static const std::array<Rgba, 4> others = {Rgba::hex(0xcc79a7), Rgba::hex(0x7b3294),
                                              Rgba::hex(0x009e73), Rgba::hex(0x56b4e9)};
   return others[static_cast<std::size_t>(index < 0 ? 0 : index) % others.size()];

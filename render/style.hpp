@@ -30,8 +30,9 @@ inline const Rgba kBand = Rgba::hex(0x9e9e9e);       // chi-square band
 inline const Rgba kDiverged = Rgba::hex(0xc62828);
 }  // namespace colours
 
-// Okabe-Ito colours (safe for colour-blind readers); ekf and ukf keep theirs whatever
-// order they run in, others take the next free colour by position.
+// Okabe-Ito colours (safe for colour-blind readers); an estimator with a colour in the
+// registry (ekf blue, ukf vermillion) keeps it whatever order it runs in, others take the
+// next free colour by position.
 Rgba filter_colour(const std::string& filter_name, int index);
 
 }  // namespace slamlab::render

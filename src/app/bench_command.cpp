@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
+#include "core/estimator_registry.hpp"
 #include "sim/slam_workload.hpp"
 
 namespace slamlab {
@@ -18,8 +19,10 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int bench_command(const BenchArgs& args) {
-  if (args.filter != "ekf" && args.filter != "ukf") {
-    throw UsageError("bench: --filter: expected ekf or ukf, found '" + args.filter + "'");
+  const EstimatorInfo* info = find_estimator(args.filter);
+  if (!info || !info->joint_gaussian) {
+    throw UsageError("bench: --filter: expected " + workload_estimator_names() + ", found '" +
+                     args.filter + "'");
   }
   SlamWorkload workload(args.landmarks, args.visible);
   std::unique_ptr<GaussianFilter> filter = workload.make_mapped_filter(args.filter);

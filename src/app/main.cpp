@@ -6,8 +6,8 @@
 #include <map>
 
 #include "app/commands.hpp"
-#include "app/replay_command.hpp"  // issue 5: replay
-#include "core/estimator.hpp"
+#include "app/replay_command.hpp"
+#include "core/estimator_registry.hpp"
 #include "scenario/scenario.hpp"
 
 namespace {
@@ -37,6 +37,15 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(SLAMLAB_VERSION));
   std::string filter_names;
   for (const std::string& n : estimator_names()) filter_names += (filter_names.empty() ? "" : ",") + n;
+  // The estimators, one line each, under every command's --help.
+  std::string estimators_help = "Estimators:";
+  for (const EstimatorInfo& info : estimator_registry()) {
+    std::string problems;
+    for (const Problem p : info.problems) problems += (problems.empty() ? "" : ", ") + std::string(problem_name(p));
+    estimators_help += "\n  " + info.name + std::string(info.name.size() < 10 ? 10 - info.name.size() : 1, ' ') +
+                       info.description + " (" + problems + ")";
+  }
+  app.footer(estimators_help);
 
   RunArgs run;
   auto* run_cmd = app.add_subcommand("run", "Simulate a scenario once, run every estimator on the "
@@ -127,7 +136,7 @@ int main(int argc, char** argv) {
       mc.command_line = command_line;
       return montecarlo_command(mc);
     }
-    if (*replay_cmd) {  // issue 5
+    if (*replay_cmd) {
       replay.command_line = command_line;
       return replay_command(replay);
     }

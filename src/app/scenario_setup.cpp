@@ -5,10 +5,36 @@
 #include <sstream>
 
 #include "app/commands.hpp"
-#include "core/estimator.hpp"
+#include "core/estimator_registry.hpp"
 #include "results/results.hpp"
 
 namespace slamlab {
+namespace {
+
+std::string and_list(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    out += (i == 0 ? "" : i + 1 == names.size() ? " and " : ", ") + names[i];
+  }
+  return out;
+}
+
+// "pf is localization only, fastslam1 and fastslam2 slam only", from the registry.
+std::string single_problem_estimators() {
+  std::string out;
+  for (const Problem problem : {Problem::kLocalization, Problem::kSlam}) {
+    std::vector<std::string> only;
+    for (const EstimatorInfo& info : estimator_registry()) {
+      if (info.problems == std::vector<Problem>{problem}) only.push_back(info.name);
+    }
+    if (only.empty()) continue;
+    const char* verb = !out.empty() ? " " : only.size() == 1 ? " is " : " are ";
+    out += (out.empty() ? "" : ", ") + and_list(only) + verb + problem_name(problem) + " only";
+  }
+  return out;
+}
+
+}  // namespace
 
 Scenario load_with_overrides(const std::string& path, const std::vector<std::string>& filters,
                              const std::optional<std::uint64_t>& seed) {
@@ -22,11 +48,10 @@ Scenario load_with_overrides(const std::string& path, const std::vector<std::str
         for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
         throw UsageError("--filters: expected one of " + list + ", found '" + f + "'");
       }
-      if (!filter_fits_problem(f, s.problem)) {
-        throw UsageError("--filters: '" + f + "' does not solve " +
-                         (s.problem == Problem::kSlam ? "slam" : "localization") + " (" + path +
-                         " has mode " + (s.problem == Problem::kSlam ? "slam" : "localization") +
-                         "; pf is localization only, fastslam1 and fastslam2 slam only)");
+      if (!estimator_solves(f, s.problem)) {
+        throw UsageError("--filters: '" + f + "' does not solve " + problem_name(s.problem) +
+                         " (" + path + " has mode " + problem_name(s.problem) + "; " +
+                         single_problem_estimators() + ")");
       }
       if (std::find(seen.begin(), seen.end(), f) != seen.end()) {
         throw UsageError("--filters: '" + f + "' is listed twice");
@@ -88,22 +113,22 @@ std::vector<std::pair<std::string, std::string>> scenario_parameters(const Scena
   rows.emplace_back("path waypoints [m]", path);
   rows.emplace_back("waypoint tolerance [m]", num(sim.path.tolerance_m));
   rows.emplace_back("loops", std::to_string(sim.path.loops));
-  // Issue 6: what goes wrong in the sensor, and how the estimators associate.
+  // What goes wrong in the sensor, and how the estimators associate.
   rows.emplace_back("detection probability", num(sim.sensor.detection_probability));
   rows.emplace_back("misidentification probability", num(sim.sensor.misidentification_probability));
   rows.emplace_back("clutter (false sightings per scan)", num(sim.sensor.clutter_rate));
-  auto method_name = [](AssociationMethod m) {
-    return m == AssociationMethod::kKnown ? "known" : m == AssociationMethod::kNearest ? "nearest" : "jcbb";
-  };
   std::string association;
   for (const std::string& f : s.filters) {
-    association += (association.empty() ? "" : ", ") + f + ": " + method_name(sim.estimators.method_for(f));
+    association += (association.empty() ? "" : ", ") + f + ": " +
+                   association_method_name(sim.estimators.method_for(f));
   }
   const AssociationParams& a = sim.estimators.association;
-  rows.emplace_back("association", association + " (gates " + num(a.gate_probability) + ", new landmark " +
-                                       num(a.new_landmark_probability) + ")");
+  rows.emplace_back("association", association + " (gates " + num(a.pairing_gate_probability) +
+                                       ", new landmark " + num(a.new_landmark_probability) + ")");
+  // The particle settings only where an estimator of the run reads them.
   const bool particles = std::any_of(s.filters.begin(), s.filters.end(), [](const std::string& f) {
-    return f == "pf" || f == "fastslam1" || f == "fastslam2";
+    const EstimatorInfo* info = find_estimator(f);
+    return info && info->reads(EstimatorSetting::kParticles);
   });
   if (particles) {
     rows.emplace_back("particles (count, resample below ESS fraction)",

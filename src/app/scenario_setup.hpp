@@ -16,7 +16,7 @@ namespace slamlab {
 Scenario load_with_overrides(const std::string& path, const std::vector<std::string>& filters,
                              const std::optional<std::uint64_t>& seed);
 
-// The report's table of inputs: every quantity the seed lists.
+// The report's table of inputs: every quantity the run was given.
 std::vector<std::pair<std::string, std::string>> scenario_parameters(const Scenario& s);
 
 // out/<name> unless given.

@@ -1,6 +1,6 @@
 slamlab_library(core
   SOURCES angles.cpp motion_model.cpp range_bearing.cpp unscented.cpp gaussian_state.cpp
-          gaussian_filter.cpp ekf.cpp ukf.cpp dead_reckoning.cpp estimator.cpp random.cpp
+          gaussian_filter.cpp ekf.cpp ukf.cpp dead_reckoning.cpp estimator_registry.cpp random.cpp
           association.cpp
           particle_support.cpp particle_filter.cpp landmark_tree.cpp landmark_grid.cpp fastslam.cpp
   PUBLIC_DEPS Eigen3::Eigen Threads::Threads)

@@ -236,7 +236,7 @@ class Jcbb {
       if (!can_improve(k + 1 + remaining, nis_[static_cast<std::size_t>(k)])) break;
       double nis = 0.0;
       if (!extend(i, c.candidate, k, &nis)) continue;
-      if (nis > joint_threshold(k + 1, params_.gate_probability)) continue;
+      if (nis > joint_threshold(k + 1, params_.pairing_gate_probability)) continue;
       if (!can_improve(k + 1 + remaining, nis)) continue;
       nis_[static_cast<std::size_t>(k + 1)] = nis;
       paired_.push_back(c.candidate);
@@ -312,7 +312,7 @@ AssociationResult associate(const AssociationParams& params, const AssociationIn
   if (params.method == AssociationMethod::kKnown) return result;
 
   const Problem problem(params, input);
-  const double gate = joint_threshold(1, params.gate_probability);
+  const double gate = joint_threshold(1, params.pairing_gate_probability);
   const double new_gate = chi_square_quantile_even_dof(2, params.new_landmark_probability);
   // Individual compatibility of every pairing, each observation's list nearest first.
   std::vector<std::vector<Compatible>> compatible(n);

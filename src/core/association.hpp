@@ -47,7 +47,7 @@ struct AssociationResult {
 // kJcbb: joint compatibility branch and bound (Neira and Tardos, "Data association in
 //   stochastic mapping using the joint compatibility test", IEEE T-RA 17(6), 2001): the
 //   hypothesis with the most pairings whose JOINT innovation (stacked, with the full joint
-//   covariance from P) passes the chi-square(2 * pairings) gate of gate_probability; ties
+//   covariance from P) passes the chi-square(2 * pairings) gate of pairing_gate_probability; ties
 //   broken by the smaller joint NIS.
 // Throws std::invalid_argument when the sizes do not fit (a caller's bug).
 AssociationResult associate(const AssociationParams& params, const AssociationInput& input);

@@ -1,10 +1,13 @@
 #pragma once
 
+#include <cmath>
+#include <string>
+
 namespace slamlab {
 
-// How an estimator decides which landmark a sighting is of (issue 6).
+// How an estimator decides which landmark a sighting is of.
 enum class AssociationMethod {
-  kKnown,    // the sensor's identities are trusted (the seed's tau)
+  kKnown,    // the sensor's identities are trusted (tau in docs/models.md)
   kNearest,  // Mahalanobis nearest neighbour with a chi-square gate
   kJcbb,     // joint compatibility branch and bound (Neira and Tardos 2001)
 };
@@ -13,13 +16,14 @@ struct AssociationParams {
   AssociationMethod method = AssociationMethod::kKnown;
   // Individual compatibility: a pairing is possible when its squared Mahalanobis distance is
   // below the chi-square(2) quantile of this probability; JCBB's joint gate is the
-  // chi-square(2 k) quantile of the same probability for k pairings.
-  double gate_probability = 0.99;
+  // chi-square(2 k) quantile of the same probability for k pairings. (Not the innovation
+  // gate of InnovationGateParams, which refuses paired sightings as outliers.)
+  double pairing_gate_probability = 0.99;
   // SLAM: an unpaired sighting outside this (wider) gate of every candidate starts a new
   // landmark; between the two gates it is ambiguous and left out.
   double new_landmark_probability = 0.9999;
   // A nonzero sighting signature only pairs with a landmark of the same nonzero signature
-  // (the seed's eq. (4)-(5) landmark class); 0 on either side matches anything.
+  // (the landmark class of docs/models.md); 0 on either side matches anything.
   bool use_signature = true;
   // Estimators only offer landmarks whose predicted range is at most this as candidates
   // (0: every landmark). The run sets it from the sensor's reach with a margin.
@@ -27,7 +31,7 @@ struct AssociationParams {
   // JCBB search budget in tree nodes: beyond it the best hypothesis found so far is kept
   // (deterministically), so heavy clutter cannot stall a step.
   long jcbb_max_nodes = 1000000;
-  // Landmark existence (issue 6, SLAM with nearest/JCBB only): a landmark is removed when
+  // Landmark existence (SLAM with nearest/JCBB only): a landmark is removed when
   // the scans that predicted it in view without pairing a sighting with it outnumber the
   // sightings paired with it (the founding one included) by this many; 0: never removed.
   // The counter of Montemerlo et al. 2003, section 4, with unit steps (Probabilistic
@@ -38,6 +42,30 @@ struct AssociationParams {
   // view). A landmark is in view when its predicted range plus kPruneViewSigmas standard
   // deviations of it (pose, landmark and sensor noise) is within this.
   double sensor_range_m = 0.0;
+
+  bool is_valid(std::string* why) const {
+    auto refuse = [why](const char* reason) {
+      if (why) *why = reason;
+      return false;
+    };
+    auto probability = [](double p) { return std::isfinite(p) && p > 0.0 && p < 1.0; };
+    if (!probability(pairing_gate_probability)) {
+      return refuse("association pairing_gate_probability must be in (0, 1)");
+    }
+    if (!probability(new_landmark_probability) ||
+        new_landmark_probability < pairing_gate_probability) {
+      return refuse("association new_landmark_probability must be in [pairing_gate_probability, 1)");
+    }
+    if (!(std::isfinite(candidate_range_m) && candidate_range_m >= 0.0)) {
+      return refuse("association candidate_range_m must be >= 0 (0: every landmark)");
+    }
+    if (!(std::isfinite(sensor_range_m) && sensor_range_m >= 0.0)) {
+      return refuse("association sensor_range_m must be >= 0 (0: unknown)");
+    }
+    if (jcbb_max_nodes < 1) return refuse("association jcbb_max_nodes must be >= 1");
+    if (prune_misses < 0) return refuse("association prune_misses must be >= 0 (0: never)");
+    return true;
+  }
 };
 
 // The margin of the in-view test above: a landmark that may lie just outside the reach is

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/association_params.hpp"
+#include "core/innovation_gate_params.hpp"
 #include "core/particle_params.hpp"
 #include "core/status.hpp"
 #include "core/types.hpp"
@@ -16,7 +17,7 @@ namespace slamlab {
 
 enum class Problem { kLocalization, kSlam };
 
-// What a robot knows about its own noise: the seed's M, R and Q as covariance matrices.
+// What a robot knows about its own noise: M, R and Q of docs/models.md as covariance matrices.
 struct NoiseModel {
   Eigen::Matrix2d control_cov = Eigen::Matrix2d::Zero();  // M, on (v [m/s], omega [rad/s])
   Eigen::Matrix3d process_cov = Eigen::Matrix3d::Zero();  // R, additive on (x, y, theta)
@@ -31,18 +32,10 @@ struct EstimatorSetup {
   NoiseModel noise;
   std::vector<Landmark> known_map;  // localization: the map; SLAM: ignored
   UnscentedParams unscented;        // UKF only
-  // Innovation gate (issue 5, for real data with outliers): a sighting whose innovation has
-  // a squared Mahalanobis distance, with its own 2x2 block of S, above the chi-square(2)
-  // quantile of this probability is left out of the update. 0: no gate, as the simulator.
-  double gate_probability = 0.0;
-  // Lock-out protection of the gate: after this many gated-out sightings in a row, the next
-  // scan is applied ungated, so a filter that drifted during a long blind stretch (with a
-  // covariance too small to admit the true innovations) cannot reject every fix for good.
-  // 0: never reopen.
-  int gate_reopen_after = 5;
-  // Data association when identities are not trusted (issue 6); known identities by default.
+  InnovationGateParams innovation_gate;  // Gaussian filters (ekf, ukf) only
+  // Data association when identities are not trusted; known identities by default.
   AssociationParams association;
-  // Particle filters (pf, fastslam1, fastslam2) only.
+  // Sample-based estimators (pf, fastslam1, fastslam2) only.
   ParticleParams particles;
   // Seed of the estimator's own random numbers (particle filters); the run derives it from
   // the scenario seed and the filter's name (not its place in the list), so runs repeat bit for bit.
@@ -65,7 +58,7 @@ struct SightingAssociation {
 };
 
 // The one interface of every estimator: predict with a control over dt, update with the
-// observations of one scan, read the mean and covariance. Sample-based filters report
+// sightings of one scan, read the mean and covariance. Sample-based filters report
 // their weighted sample mean and covariance here.
 class Estimator {
  public:
@@ -84,18 +77,21 @@ class Estimator {
   // Sample-based estimators: their current particles (poses and normalized weights), for
   // the pictures. Others: empty.
   virtual std::vector<PoseSample> pose_samples() const { return {}; }
-  // One entry per observation of the last update's scan, in scan order (for counting
+  // One entry per sighting of the last update's scan, in scan order (for counting
   // association outcomes against the simulation's truth). Empty if not tracked.
   virtual std::vector<SightingAssociation> last_association() const { return {}; }
-  // SLAM with landmark pruning (issue 6): the ids of the landmarks removed from the map so
+  // SLAM with landmark pruning: the ids of the landmarks removed from the map so
   // far, in the order removed (sample-based: those of the highest-weight particle). Empty
   // when nothing was removed or the estimator never removes.
   virtual std::vector<int> removed_landmarks() const { return {}; }
 };
 
-// Names accepted by make_estimator, in the order --help lists them.
+// Made from the table of core/estimator_registry.hpp (which says more).
+// Names make_estimator accepts, in the order --help lists them.
 std::vector<std::string> estimator_names();
-// Returns nullptr for an unknown name.
-std::unique_ptr<Estimator> make_estimator(const std::string& name, const EstimatorSetup& setup);
+// nullptr, with the reason in *why when given, for an unknown name, a problem the estimator
+// does not solve, or invalid settings.
+std::unique_ptr<Estimator> make_estimator(const std::string& name, const EstimatorSetup& setup,
+                                          std::string* why = nullptr);
 
 }  // namespace slamlab

@@ -59,8 +59,8 @@ Status GaussianFilter::update(const Observations& scan) {
     // just enough to admit the most plausible sighting rejected last, and gates the scan
     // again with it; the cross covariances are kept (G = I), so P stays positive
     // semi-definite.
-    if (reopen_inflation_ > 1.0 && setup_.gate_reopen_after > 0 && reopens_in_row_ > 0 &&
-        rejected_in_row_ >= setup_.gate_reopen_after) {
+    if (reopen_inflation_ > 1.0 && setup_.innovation_gate.reopen_after > 0 && reopens_in_row_ > 0 &&
+        rejected_in_row_ >= setup_.innovation_gate.reopen_after) {
       state_.predict(state_.pose(), reopen_inflation_ * state_.pose_cov(),
                      Eigen::Matrix3d::Identity());
       reopen_inflation_ = 1.0;
@@ -226,16 +226,16 @@ Status GaussianFilter::gated_update(const std::vector<int>& idx, const Eigen::Ma
                                     const Eigen::MatrixXd& S,
                                     const Eigen::VectorXd& nu,
                                     const std::vector<Sighting>& sightings_in) {
-  if (!(setup_.gate_probability > 0.0)) return state_.update(idx, H, S, nu);
+  if (!(setup_.innovation_gate.probability > 0.0)) return state_.update(idx, H, S, nu);
   // Chi-square gate per sighting (Bar-Shalom, Li, Kirubarajan 2001, section 5.3.4 on
   // validation regions); for 2 degrees of freedom the quantile is closed form,
   // -2 ln(1 - p).
-  const double threshold = -2.0 * std::log1p(-std::min(setup_.gate_probability, 1.0 - 1e-16));
+  const double threshold = -2.0 * std::log1p(-std::min(setup_.innovation_gate.probability, 1.0 - 1e-16));
   // Lock-out protection: the robot's (every sighting rejected since the last accepted one)
   // and, in SLAM, each landmark's (a landmark started from a bad first sighting would
   // otherwise reject all its later, good, sightings while the others keep the robot's
   // counter at zero).
-  const int reopen_after = setup_.gate_reopen_after;
+  const int reopen_after = setup_.innovation_gate.reopen_after;
   // Without an inflation to apply (none found), the reopened scan is taken whole.
   const bool reopen =
       reopen_after > 0 && rejected_in_row_ >= reopen_after && !inflated_for_reopen_;

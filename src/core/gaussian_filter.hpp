@@ -59,7 +59,7 @@ class GaussianFilter : public Estimator {
   // Q repeated along the diagonal, once per sighting.
   Eigen::MatrixXd stacked_sensor_cov(std::size_t sightings) const;
 
-  // state_.update(idx, H, S, nu) through the innovation gate of setup_.gate_probability
+  // state_.update(idx, H, S, nu) through the innovation gate of setup_.innovation_gate.probability
   // (issue 5): the sightings that fail it are dropped by taking the row/column subset of H,
   // S and nu. With the gate off this is exactly state_.update(idx, H, S, nu).
   Status gated_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
+#include <string>
 #include <vector>
 
 #include "core/status.hpp"
@@ -16,6 +18,25 @@ struct UnscentedParams {
   double alpha = 1.0;
   double beta = 2.0;
   double kappa = 0.0;
+
+  // lambda + n = alpha^2 (n + kappa) must be positive for every state the UKF carries; the
+  // smallest is the pose, n = 3 (a map only adds dimensions).
+  bool is_valid(std::string* why, int min_state_dim = 3) const {
+    if (!(std::isfinite(alpha) && alpha > 0.0)) {
+      if (why) *why = "unscented alpha must be > 0";
+      return false;
+    }
+    if (!(std::isfinite(beta) && beta >= 0.0)) {
+      if (why) *why = "unscented beta must be >= 0";
+      return false;
+    }
+    if (!(std::isfinite(kappa) && min_state_dim + kappa > 0.0)) {
+      if (why) *why = "unscented kappa must be > -" + std::to_string(min_state_dim) +
+                      " (so that alpha^2 (n + kappa) > 0)";
+      return false;
+    }
+    return true;
+  }
 };
 
 struct SigmaWeights {

@@ -203,8 +203,8 @@ RunRecord replay_run(const ReplayInput& input, const ReplayOptions& options) {
   setup.noise = options.noise;
   if (options.problem == Problem::kLocalization) setup.known_map = input.landmarks;
   setup.unscented = options.unscented;
-  setup.gate_probability = options.gate_probability;
-  setup.gate_reopen_after = options.gate_reopen_after;
+  setup.innovation_gate.probability = options.gate_probability;
+  setup.innovation_gate.reopen_after = options.gate_reopen_after;
 
   std::vector<std::string> filters = options.filters;
   if (options.dead_reckoning && std::find(filters.begin(), filters.end(), "dr") == filters.end()) {

@@ -22,8 +22,8 @@ struct ReplayOptions {
   NoiseModel noise;
   Eigen::Matrix3d initial_cov = Eigen::Matrix3d::Zero();
   UnscentedParams unscented;
-  double gate_probability = 0.0;  // EstimatorSetup::gate_probability
-  int gate_reopen_after = 5;      // EstimatorSetup::gate_reopen_after
+  double gate_probability = 0.0;  // EstimatorSetup::innovation_gate.probability
+  int gate_reopen_after = 5;      // EstimatorSetup::innovation_gate.reopen_after
   int snapshot_every = 1;         // landmark snapshots every this many steps (and the last)
   std::function<void(int done, int total)> progress;  // per filter; may be empty
 };

@@ -17,7 +17,7 @@ struct RenderSettings {
   int height_px = 720;
   int every_steps = 0;          // 0: chosen from the run length (about 200 frames)
   double ellipse_sigma = 3.0;   // n-sigma of covariance ellipses
-  double ellipse_magnification = 1.0;  // the seed's enlargement, printed on the figure
+  double ellipse_magnification = 1.0;  // enlargement of the drawn ellipses, printed on the figure
   bool view3d = false;
 };
 
@@ -44,9 +44,7 @@ class ScenarioError : public std::runtime_error {
 
 Scenario load_scenario(const std::string& path);
 
-// Whether an estimator solves this problem: pf needs the known map (localization only),
-// FastSLAM builds one (SLAM only); the others solve both.
-bool filter_fits_problem(const std::string& name, Problem problem);
+// Which estimator solves which problem is in the registry (core/estimator_registry.hpp).
 // The same from text; file_label is used in messages and for the default name.
 Scenario parse_scenario(const std::string& json_text, const std::string& file_label);
 

@@ -1,6 +1,6 @@
 #include "sim/run_filters.hpp"
 
-#include "core/random.hpp"
+#include "core/estimator_registry.hpp"
 #include "record/feed.hpp"
 
 #include <stdexcept>
@@ -33,13 +33,7 @@ EstimatorSetup estimator_setup(const SimulationOptions& sim, Problem problem,
 }
 
 std::uint64_t filter_random_seed(std::uint64_t scenario_seed, const std::string& filter_name) {
-  // FNV-1a of the name, then mixed twice, so that neighbouring scenario seeds and similar
-  // names give unrelated streams (and none equals the simulation's own streams).
-  std::uint64_t name_hash = 0xcbf29ce484222325ULL;
-  for (const char c : filter_name) {
-    name_hash = (name_hash ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
-  }
-  return splitmix64(splitmix64(scenario_seed) ^ splitmix64(0x5EED0000ULL ^ name_hash));
+  return estimator_random_seed(scenario_seed, filter_name);
 }
 
 

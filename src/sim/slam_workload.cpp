@@ -6,12 +6,23 @@
 #include <stdexcept>
 
 #include "core/angles.hpp"
-#include "core/ekf.hpp"
+#include "core/estimator_registry.hpp"
 #include "core/motion_model.hpp"
 #include "core/range_bearing.hpp"
-#include "core/ukf.hpp"
 
 namespace slamlab {
+
+std::string workload_estimator_names() {
+  std::vector<std::string> names;
+  for (const EstimatorInfo& info : estimator_registry()) {
+    if (info.joint_gaussian) names.push_back(info.name);
+  }
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    out += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  }
+  return out;
+}
 
 SlamWorkload::SlamWorkload(int landmarks, int visible, std::uint64_t seed)
     : visible_(visible), noise_(seed, 99) {
@@ -40,10 +51,17 @@ Observations SlamWorkload::sight(const std::vector<int>& indices) {
 }
 
 std::unique_ptr<GaussianFilter> SlamWorkload::make_mapped_filter(const std::string& name) const {
-  std::unique_ptr<GaussianFilter> filter;
-  if (name == "ekf") filter = std::make_unique<ExtendedKalmanFilter>(setup_);
-  else if (name == "ukf") filter = std::make_unique<UnscentedKalmanFilter>(setup_);
-  else throw std::invalid_argument("unknown filter '" + name + "'");
+  const EstimatorInfo* info = find_estimator(name);
+  if (!info || !info->joint_gaussian) {
+    throw std::invalid_argument("workload: expected " + workload_estimator_names() + ", found '" +
+                                name + "'");
+  }
+  std::string why;
+  std::unique_ptr<Estimator> made = make_estimator(name, setup_, &why);
+  if (!made) throw std::invalid_argument("workload: " + why);
+  std::unique_ptr<GaussianFilter> filter(dynamic_cast<GaussianFilter*>(made.get()));
+  if (!filter) throw std::logic_error("workload: '" + name + "' is not a GaussianFilter");
+  (void)made.release();
   filter->reserve_landmarks(static_cast<int>(landmarks_.size()));
   // Map everything from the start pose: one scan that sees the whole map.
   SlamWorkload copy = *this;

@@ -9,6 +9,10 @@
 
 namespace slamlab {
 
+// The estimators the workload can time, from the registry's joint_gaussian entries:
+// "ekf or ukf".
+std::string workload_estimator_names();
+
 // A synthetic SLAM workload for timing: N landmarks on a grid 1 m apart, all mapped from the
 // start, and a robot driving a slow circle (radius 2 m) that sees the K landmarks nearest to
 // it at every step.
@@ -22,7 +26,8 @@ class SlamWorkload {
 
   SlamWorkload(int landmarks, int visible, std::uint64_t seed = 7);
 
-  // A filter ("ekf" or "ukf") with every landmark already in its map.
+  // An estimator of workload_estimator_names() with every landmark already in its map;
+  // throws std::invalid_argument for any other name.
   std::unique_ptr<GaussianFilter> make_mapped_filter(const std::string& name) const;
   // The next period's command and its K sightings (true pose advanced without noise).
   Step next_step();

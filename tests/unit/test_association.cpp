@@ -86,7 +86,7 @@ struct Exhaustive {
 Exhaustive exhaustive_best(const AssociationParams& params, const AssociationInput& in) {
   const int n = static_cast<int>(in.z.size());
   const int m = static_cast<int>(in.candidates.size());
-  const double gate = chi_square_quantile(params.gate_probability, 2);
+  const double gate = chi_square_quantile(params.pairing_gate_probability, 2);
   Exhaustive best;
   std::vector<int> h(static_cast<std::size_t>(n), -1);
   std::vector<bool> used(static_cast<std::size_t>(m), false);
@@ -94,7 +94,7 @@ Exhaustive exhaustive_best(const AssociationParams& params, const AssociationInp
     if (i == n) {
       if (k == 0) return;
       const double nis = joint_nis_direct(in, h);
-      if (nis > chi_square_quantile(params.gate_probability, 2.0 * k)) return;
+      if (nis > chi_square_quantile(params.pairing_gate_probability, 2.0 * k)) return;
       if (k > best.pairings || (k == best.pairings && nis < best.nis)) best = {k, nis};
       return;
     }
@@ -343,7 +343,7 @@ TEST(Association, TheSearchBudgetKeepsTheBestSoFar) {
   EXPECT_LE(a.nodes, 50);
   EXPECT_EQ(a.candidate_of_z, b.candidate_of_z);
   EXPECT_GT(pairings_of(a), 0);
-  EXPECT_LE(a.joint_nis, chi_square_quantile(p.gate_probability, 2.0 * pairings_of(a)));
+  EXPECT_LE(a.joint_nis, chi_square_quantile(p.pairing_gate_probability, 2.0 * pairings_of(a)));
 }
 
 TEST(Association, RefusesSizesThatDoNotFit) {

@@ -268,7 +268,7 @@ std::string filter_names_except(const std::vector<std::string>& left_out) {
   return out;
 }
 
-// The association, sensor failure and particle keys (issue 6).
+// The association, sensor failure and particle keys.
 std::vector<BadCase> issue6_cases() {
   const std::string sensor = R"("max_range": 0.5)";
   auto in_sensor = [&](const std::string& keys) { return with(sensor, sensor + ", " + keys); };
@@ -584,7 +584,7 @@ TEST(ScenarioLoad, AssociationFailureAndParticleDefaultsKeepThePerfectSensor) {
   const Scenario s = parse_scenario(kMinimal, kLabel);
   EXPECT_EQ(s.sim.estimators.association.method, AssociationMethod::kKnown);
   EXPECT_EQ(s.sim.estimators.method_for("ekf"), AssociationMethod::kKnown);
-  EXPECT_DOUBLE_EQ(s.sim.estimators.association.gate_probability, 0.99);
+  EXPECT_DOUBLE_EQ(s.sim.estimators.association.pairing_gate_probability, 0.99);
   EXPECT_DOUBLE_EQ(s.sim.estimators.association.new_landmark_probability, 0.9999);
   EXPECT_TRUE(s.sim.estimators.association.use_signature);
   EXPECT_EQ(s.sim.sensor.detection_probability, 1.0);
@@ -604,7 +604,7 @@ TEST(ScenarioLoad, AssociationFailureAndParticleKeysAreRead) {
            with(R"("mode")", R"("particles": {"count": 64, "resample_threshold": 0.25}, "mode")")),
       kLabel);
   EXPECT_EQ(s.sim.estimators.association.method, AssociationMethod::kJcbb);
-  EXPECT_DOUBLE_EQ(s.sim.estimators.association.gate_probability, 0.95);
+  EXPECT_DOUBLE_EQ(s.sim.estimators.association.pairing_gate_probability, 0.95);
   EXPECT_DOUBLE_EQ(s.sim.estimators.association.new_landmark_probability, 0.999);
   EXPECT_FALSE(s.sim.estimators.association.use_signature);
   EXPECT_DOUBLE_EQ(s.sim.sensor.misidentification_probability, 0.1);
