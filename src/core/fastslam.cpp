@@ -119,6 +119,14 @@ Status FastSlam::predict(const Control& u, double dt_s) {
   return Status::ok();
 }
 
+namespace {
+
+bool finite_sighting(const Observation& o) {
+  return std::isfinite(o.range_m) && std::isfinite(o.bearing_rad);
+}
+
+}  // namespace
+
 std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p,
                                                  const Observations& scan) const {
   std::vector<Decision> decisions(scan.size());
@@ -129,8 +137,10 @@ std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p,
       const int id = scan[j].landmark_id;
       if (auto it = slot_of_id_.find(id); it != slot_of_id_.end()) {
         decisions[j].slot = it->second;
-      } else if (std::find(starting.begin(), starting.end(), id) == starting.end()) {
+      } else if (finite_sighting(scan[j]) &&
+                 std::find(starting.begin(), starting.end(), id) == starting.end()) {
         // Started from its first sighting only; a second one in the same scan is left out.
+        // A non-finite sighting starts nothing (it would put a landmark at NaN).
         starting.push_back(id);
         decisions[j].start = true;
       }
@@ -183,7 +193,7 @@ std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p,
   for (std::size_t j = 0; j < scan.size(); ++j) {
     const int c = result.candidate_of_z[j];
     if (c >= 0) decisions[j].slot = slot_of_candidate[static_cast<std::size_t>(c)];
-    decisions[j].start = c < 0 && result.starts_landmark[j];
+    decisions[j].start = c < 0 && result.starts_landmark[j] && finite_sighting(scan[j]);
   }
   return decisions;
 }
