@@ -139,4 +139,9 @@ EstimatorSetup setup_for_estimator(const std::string& name, EstimatorSetup base,
   return base;
 }
 
+EstimatorSetup setup_for_estimator(const std::string& name, const EstimatorSetup& base,
+                                   const EstimatorOptions& options, std::uint64_t run_seed) {
+  return setup_for_estimator(name, base, options.method_for(name), run_seed);
+}
+
 }  // namespace slamlab

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/estimator.hpp"
@@ -59,8 +60,28 @@ bool estimator_settings_valid(const EstimatorInfo& info, const EstimatorSetup& s
 // others run beside it and in whatever order.
 std::uint64_t estimator_random_seed(std::uint64_t run_seed, const std::string& name);
 
+// The estimator settings a run is given beyond its noise model (scenario keys
+// sensor.association*, sensor.prune_landmarks, particles.*), read by the scenario loader
+// straight into core's settings structs.
+struct EstimatorOptions {
+  AssociationParams association;  // method, gates; the method of every estimator not named below
+  // Per-estimator methods (the scenario's sensor.association given as an object).
+  std::vector<std::pair<std::string, AssociationMethod>> association_by_filter;
+  ParticleParams particles;
+
+  AssociationMethod method_for(const std::string& estimator) const {
+    for (const auto& [name, method] : association_by_filter) {
+      if (name == estimator) return method;
+    }
+    return association.method;
+  }
+};
+
 // The setup of one estimator of a run: base with its association method and its own seed.
 EstimatorSetup setup_for_estimator(const std::string& name, EstimatorSetup base,
                                    AssociationMethod method, std::uint64_t run_seed);
+// The same with the method options give it (options.method_for(name)).
+EstimatorSetup setup_for_estimator(const std::string& name, const EstimatorSetup& base,
+                                   const EstimatorOptions& options, std::uint64_t run_seed);
 
 }  // namespace slamlab

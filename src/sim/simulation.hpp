@@ -6,8 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/association_params.hpp"
-#include "core/particle_params.hpp"
+#include "core/estimator_registry.hpp"  // EstimatorOptions
 #include "core/types.hpp"
 #include "record/run_record.hpp"
 
@@ -37,23 +36,6 @@ struct SensorOptions {
   double clutter_rate = 0.0;
 };
 
-// What the estimators are told beyond the world's noise (scenario keys sensor.association*
-// and particles.*). It travels with the simulation options so that every caller of
-// run_filters hands it on.
-struct EstimatorOptions {
-  AssociationParams association;  // method, gates; method for every filter not named below
-  // Per-filter methods (the scenario's sensor.association given as an object).
-  std::vector<std::pair<std::string, AssociationMethod>> association_by_filter;
-  ParticleParams particles;
-
-  AssociationMethod method_for(const std::string& filter) const {
-    for (const auto& [name, method] : association_by_filter) {
-      if (name == filter) return method;
-    }
-    return association.method;
-  }
-};
-
 struct PathOptions {
   std::vector<Eigen::Vector2d> waypoints_m;
   double tolerance_m = 0.05;
@@ -69,7 +51,7 @@ struct SimulationOptions {
   RobotOptions robot;
   SensorOptions sensor;
   PathOptions path;
-  EstimatorOptions estimators;
+  EstimatorOptions estimators;  // the estimators' settings from the scenario
 };
 
 // One control period of the simulated world: the command issued at the start of the step

@@ -287,6 +287,16 @@ TEST(EstimatorRegistry, RandomSeedFollowsTheNameNotThePlace) {
       setup_for_estimator("pf", EstimatorSetup{}, AssociationMethod::kNearest, 5);
   EXPECT_EQ(s.random_seed, estimator_random_seed(5, "pf"));
   EXPECT_EQ(s.association.method, AssociationMethod::kNearest);
+  // From the run's options: the method named for the estimator, else the common one.
+  EstimatorOptions options;
+  options.association.method = AssociationMethod::kJcbb;
+  options.association_by_filter = {{"ekf", AssociationMethod::kKnown}};
+  EXPECT_EQ(setup_for_estimator("ekf", EstimatorSetup{}, options, 5).association.method,
+            AssociationMethod::kKnown);
+  EXPECT_EQ(setup_for_estimator("ukf", EstimatorSetup{}, options, 5).association.method,
+            AssociationMethod::kJcbb);
+  EXPECT_EQ(setup_for_estimator("ukf", EstimatorSetup{}, options, 5).random_seed,
+            estimator_random_seed(5, "ukf"));
 }
 
 }  // namespace
