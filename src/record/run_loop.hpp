@@ -8,6 +8,7 @@
 
 #include "core/association_params.hpp"
 #include "core/estimator.hpp"
+#include "core/estimator_registry.hpp"
 #include "record/run_record.hpp"
 
 namespace slamlab {
@@ -34,13 +35,8 @@ struct RunLoopOptions {
   std::function<void(int done, int total)> progress;  // after each estimator; may be empty
 };
 
-// The seed of the named estimator's own random numbers: SplitMix64 of the run's seed and a
-// hash of the name, so every estimator has its own reproducible stream, the same whichever
-// other estimators run beside it and in whatever order (a list names one at most once).
-std::uint64_t filter_random_seed(std::uint64_t run_seed, const std::string& estimator_name);
-
 // The one place an estimator's setup is derived: the common setup with the estimator's
-// association method, its random seed (filter_random_seed of record.seed and its name),
+// association method, its random seed (estimator_random_seed of record.seed and its name, core/estimator_registry.hpp),
 // and, where the common setup leaves them at 0, the association's candidate range (1.5
 // times the sensor's reach: a landmark predicted a little beyond it is still offered, as
 // the predicted range is off by the pose error) and the sensor range the pruning's in-view

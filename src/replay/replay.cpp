@@ -203,8 +203,8 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
   setup.noise = options.noise;
   if (options.problem == Problem::kLocalization) setup.known_map = input.landmarks;
   setup.unscented = options.unscented;
-  setup.gate_probability = options.gate_probability;
-  setup.gate_reopen_after = options.gate_reopen_after;
+  setup.innovation_gate.probability = options.gate_probability;
+  setup.innovation_gate.reopen_after = options.gate_reopen_after;
 
   record.parameters = input.notes;
   auto param = [&](const std::string& label, const std::string& value) {

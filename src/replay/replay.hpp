@@ -20,8 +20,8 @@ struct ReplayOptions {
   NoiseModel noise;
   Eigen::Matrix3d initial_cov = Eigen::Matrix3d::Zero();
   UnscentedParams unscented;
-  double gate_probability = 0.0;  // EstimatorSetup::gate_probability
-  int gate_reopen_after = 5;      // EstimatorSetup::gate_reopen_after
+  double gate_probability = 0.0;  // EstimatorSetup::innovation_gate.probability
+  int gate_reopen_after = 5;      // EstimatorSetup::innovation_gate.reopen_after
 
   // The estimators to run: filters, then "dr" when dead_reckoning asks for it.
   std::vector<std::string> estimators() const;

@@ -284,7 +284,7 @@ TEST(RunLoop, SimulationAndReplayOfItsLogDeriveTheSameEstimatorSeeds) {
     const EstimatorSetup a = estimator_setup_for(name, simulated);
     const EstimatorSetup b = estimator_setup_for(name, replayed);
     EXPECT_EQ(a.random_seed, b.random_seed) << name;
-    EXPECT_EQ(a.random_seed, filter_random_seed(sim.seed, name)) << name;
+    EXPECT_EQ(a.random_seed, estimator_random_seed(sim.seed, name)) << name;
     EXPECT_EQ(a.association.method, b.association.method) << name;
     EXPECT_EQ(a.initial_pose, b.initial_pose) << name;
     EXPECT_EQ(a.noise.sensor_cov, b.noise.sensor_cov) << name;
