@@ -22,14 +22,21 @@ function(slamlab_test_group group)
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
-slamlab_test_group(unit LIBS slamlab::core slamlab::sim slamlab::metrics slamlab::scenario
-                             slamlab::results slamlab::record)
-slamlab_test_group(render LIBS slamlab::render slamlab::metrics slamlab::record slamlab::core)
-slamlab_test_group(replay LIBS slamlab::replay slamlab::core slamlab::sim slamlab::metrics
-                               slamlab::results)
+# tests/ mirrors the libraries: each group tests one library and links it alone (its own
+# dependencies come with it), so a test that reaches past its library fails to compile.
+slamlab_test_group(core LIBS slamlab::core)
 slamlab_test_group(io LIBS slamlab::io)
-slamlab_test_group(cli LIBS slamlab::core nlohmann_json::nlohmann_json)
-if(TARGET slamlab_cli_tests)
-  add_dependencies(slamlab_cli_tests slamlab)
-  target_compile_definitions(slamlab_cli_tests PRIVATE SLAMLAB_EXE="$<TARGET_FILE:slamlab>")
+slamlab_test_group(metrics LIBS slamlab::metrics)
+slamlab_test_group(scenario LIBS slamlab::scenario)
+slamlab_test_group(replay LIBS slamlab::replay)
+slamlab_test_group(render LIBS slamlab::render)
+# The estimators on whole runs: simulated (sim, scenario) or replayed, scored by metrics and
+# written by results. These test how the libraries work together, so they link them all.
+slamlab_test_group(estimation LIBS slamlab::sim slamlab::scenario slamlab::metrics
+                                   slamlab::results slamlab::replay)
+# The slamlab executable, run as a user runs it.
+slamlab_test_group(app LIBS nlohmann_json::nlohmann_json)
+if(TARGET slamlab_app_tests)
+  add_dependencies(slamlab_app_tests slamlab)
+  target_compile_definitions(slamlab_app_tests PRIVATE SLAMLAB_EXE="$<TARGET_FILE:slamlab>")
 endif()
