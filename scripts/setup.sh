@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libcairo2-dev zlib1g-dev libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  fonts-dejavu-core ffmpeg chromium poppler-utils
+  fonts-dejavu-core ffmpeg chromium poppler-utils clang-format
 )
 
 missing=()

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The whole test suite: set-up (packages, build), the tests of the normal build, then the
+# The whole test suite: set-up (packages, build), the formatting check, the tests of the normal build, then the
 # same tests under AddressSanitizer + UndefinedBehaviorSanitizer, then the install of
 # slamlab::core into a prefix and a small consumer project built against it.
 # Usage: scripts/test.sh [--no-sanitize]
@@ -8,6 +8,8 @@ cd "$(dirname "$0")/.."
 jobs=$(nproc)
 
 bash scripts/setup.sh
+# Formatting first: a minute's check before twenty minutes of builds.
+bash scripts/check_format.sh
 ctest --test-dir build --output-on-failure -j "$jobs" --timeout 900
 
 bash scripts/check_install.sh build
