@@ -20,8 +20,8 @@ namespace {
 
 using slamlab::Control;
 using slamlab::Landmark;
-using slamlab::Observation;
-using slamlab::Observations;
+using slamlab::Sighting;
+using slamlab::Scan;
 using slamlab::Pose2;
 
 constexpr int kVisible = 10;  // sightings per scan
@@ -68,21 +68,21 @@ class Scans {
           map[static_cast<std::size_t>(by_distance[static_cast<std::size_t>(k)].second)]);
     }
   }
-  Observations next() {
-    Observations scan;
+  Scan next() {
+    Scan scan;
     for (const Landmark& l : visible_) {
       const Eigen::Vector2d z = slamlab::observe_landmark(pose_, Eigen::Vector2d(l.x_m, l.y_m));
       scan.push_back(
-          Observation{l.id, z(0) + 0.01 * rng_.normal(), z(1) + 0.01 * rng_.normal(), 0});
+          Sighting{l.id, z(0) + 0.01 * rng_.normal(), z(1) + 0.01 * rng_.normal(), 0});
     }
     return scan;
   }
   // Every landmark of the map, for starting them all in a SLAM filter.
-  static Observations all(const std::vector<Landmark>& map, const Pose2& pose) {
-    Observations scan;
+  static Scan all(const std::vector<Landmark>& map, const Pose2& pose) {
+    Scan scan;
     for (const Landmark& l : map) {
       const Eigen::Vector2d z = slamlab::observe_landmark(pose, Eigen::Vector2d(l.x_m, l.y_m));
-      scan.push_back(Observation{l.id, z(0), z(1), 0});
+      scan.push_back(Sighting{l.id, z(0), z(1), 0});
     }
     return scan;
   }
@@ -105,7 +105,7 @@ void time_steps(benchmark::State& state, slamlab::Estimator* estimator,
   Scans scans(map, setup.initial_pose);
   for (auto _ : state) {
     state.PauseTiming();
-    const Observations scan = scans.next();
+    const Scan scan = scans.next();
     state.ResumeTiming();
     if (!estimator->predict(Control{0.0, 0.0}, kDt)) state.SkipWithError("predict");
     if (!estimator->update(scan)) state.SkipWithError("update");

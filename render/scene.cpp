@@ -196,7 +196,7 @@ Scene frame_scene(const RunRecord& record, int filter_index, int step, const Sce
   // estimate when there is no truth, as in a replay without ground truth at this step).
   if (static_cast<std::size_t>(k) < record.scan.size()) {
     const Pose2 from = scene.has_truth ? scene.true_pose : scene.estimates.front().pose;
-    for (const Observation& z : record.scan[static_cast<std::size_t>(k)]) {
+    for (const Sighting& z : record.scan[static_cast<std::size_t>(k)]) {
       const double angle = from.z() + z.bearing_rad;
       scene.ray_origin_m.push_back(from.head<2>());
       scene.ray_end_m.push_back(from.head<2>() + z.range_m * Eigen::Vector2d(std::cos(angle), std::sin(angle)));

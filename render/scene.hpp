@@ -64,7 +64,7 @@ struct Scene {
   std::vector<Eigen::Vector2d> true_trajectory_m;
   Pose2 true_pose = Pose2::Zero();
   double sensor_range_m = 0.0;                 // 0: not drawn
-  std::vector<Eigen::Vector2d> ray_origin_m;   // observation rays of this step
+  std::vector<Eigen::Vector2d> ray_origin_m;   // sighting rays of this step
   std::vector<Eigen::Vector2d> ray_end_m;
 
   std::vector<SceneEstimate> estimates;  // one for a frame, all filters for a comparison

@@ -92,7 +92,7 @@ struct Replayed {
 
 Replayed replay_and_score(const ReplayInput& input, const ReplayOptions& options,
                           const ReplayArgs& args, const std::string& label) {
-  const long events = static_cast<long>(input.controls.size() + input.observations.size());
+  const long events = static_cast<long>(input.controls.size() + input.sightings.size());
   RunLoopOptions loop;
   loop.estimators = options.estimators();
   loop.snapshot_every =

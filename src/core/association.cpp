@@ -66,7 +66,7 @@ double joint_threshold(int pairings, double probability) {
   return cached[static_cast<std::size_t>(pairings)];
 }
 
-// One individually compatible pairing of an observation.
+// One individually compatible pairing of a sighting.
 struct Compatible {
   int candidate = -1;
   double d2 = 0.0;
@@ -91,7 +91,7 @@ class Problem {
       }
     }
     // The innovation covariance of a candidate, H P H^T + Q, does not depend on which
-    // observation it is paired with: factor it once per candidate.
+    // sighting it is paired with: factor it once per candidate.
     const std::size_t m = input.candidates.size();
     S_.resize(m);
     S_ok_.assign(m, false);
@@ -103,7 +103,7 @@ class Problem {
     }
   }
 
-  int observations() const { return static_cast<int>(in_.z.size()); }
+  int sightings() const { return static_cast<int>(in_.z.size()); }
   int candidates() const { return static_cast<int>(in_.candidates.size()); }
 
   // H_a P H_b^T for candidates a and b: the robot block plus the landmark blocks, O(1).
@@ -135,7 +135,7 @@ class Problem {
     return zs == 0 || cs == 0 || zs == cs;
   }
 
-  // Squared Mahalanobis distance of observation i to candidate j alone; infinity when the
+  // Squared Mahalanobis distance of sighting i to candidate j alone; infinity when the
   // signatures differ or S is not positive definite.
   double distance2(int i, int j) const {
     if (!signature_allows(i, j) || !S_ok_[static_cast<std::size_t>(j)]) return kInfinity;
@@ -179,7 +179,7 @@ void nearest_neighbour(const std::vector<std::vector<Compatible>>& compatible, i
   }
 }
 
-// Joint compatibility branch and bound. The hypothesis is grown one observation at a time;
+// Joint compatibility branch and bound. The hypothesis is grown one sighting at a time;
 // the Cholesky factor L of its joint innovation covariance and the whitened innovation
 // y = L^-1 nu are extended by two rows per pairing (a bordered Cholesky step, O(k^2) for k
 // pairings), so the joint NIS |y|^2 of every node costs no refactorization. The NIS never
@@ -190,7 +190,7 @@ class Jcbb {
   Jcbb(const Problem& problem, const AssociationParams& params,
        std::vector<std::vector<Compatible>> compatible)
       : problem_(problem), params_(params), compatible_(std::move(compatible)) {
-    // Observations with no compatible candidate never pair: leave them out of the tree.
+    // Sightings with no compatible candidate never pair: leave them out of the tree.
     // The rest go fewest candidates first, which tightens the bound early.
     for (std::size_t i = 0; i < compatible_.size(); ++i) {
       if (!compatible_[i].empty()) order_.push_back(static_cast<int>(i));
@@ -205,7 +205,7 @@ class Jcbb {
     nis_.assign(order_.size() + 1, 0.0);
     paired_.reserve(order_.size());
     used_.assign(static_cast<std::size_t>(problem.candidates()), false);
-    current_.assign(static_cast<std::size_t>(problem.observations()), -1);
+    current_.assign(static_cast<std::size_t>(problem.sightings()), -1);
     best_ = current_;
   }
 
@@ -247,7 +247,7 @@ class Jcbb {
       used_[static_cast<std::size_t>(c.candidate)] = false;
       paired_.pop_back();
     }
-    // The star branch: observation i left unpaired.
+    // The star branch: sighting i left unpaired.
     if (nodes_ < params_.jcbb_max_nodes && can_improve(k + remaining, nis_[static_cast<std::size_t>(k)])) {
       search(level + 1);
     }
@@ -259,7 +259,7 @@ class Jcbb {
     return count > best_count_ || (count == best_count_ && nis < best_nis_);
   }
 
-  // Borders L and y with the pairing (observation i, candidate j) as pairing number k;
+  // Borders L and y with the pairing (sighting i, candidate j) as pairing number k;
   // false when the extended covariance is not positive definite.
   bool extend(int i, int j, int k, double* nis) {
     const Eigen::Index r = 2 * static_cast<Eigen::Index>(k);
@@ -288,13 +288,13 @@ class Jcbb {
   const Problem& problem_;
   const AssociationParams& params_;
   std::vector<std::vector<Compatible>> compatible_;
-  std::vector<int> order_;    // observations in search order
+  std::vector<int> order_;    // sightings in search order
   Eigen::MatrixXd L_;         // rows 2a, 2a+1: pairing a of the current path
   Eigen::VectorXd y_;
   std::vector<double> nis_;   // joint NIS after a pairings
   std::vector<int> paired_;   // candidates of the current path's pairings
   std::vector<bool> used_;
-  std::vector<int> current_;  // candidate per observation on the current path
+  std::vector<int> current_;  // candidate per sighting on the current path
   std::vector<int> best_;
   int best_count_ = 0;
   double best_nis_ = 0.0;
@@ -314,9 +314,9 @@ AssociationResult associate(const AssociationParams& params, const AssociationIn
   const Problem problem(params, input);
   const double gate = joint_threshold(1, params.pairing_gate_probability);
   const double new_gate = chi_square_quantile_even_dof(2, params.new_landmark_probability);
-  // Individual compatibility of every pairing, each observation's list nearest first.
+  // Individual compatibility of every pairing, each sighting's list nearest first.
   std::vector<std::vector<Compatible>> compatible(n);
-  for (int i = 0; i < problem.observations(); ++i) {
+  for (int i = 0; i < problem.sightings(); ++i) {
     auto& list = compatible[static_cast<std::size_t>(i)];
     for (int j = 0; j < problem.candidates(); ++j) {
       const double d2 = problem.distance2(i, j);

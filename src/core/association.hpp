@@ -7,10 +7,10 @@
 
 namespace slamlab {
 
-// The linearized problem of one scan: the observations, and the candidate landmarks with
+// The linearized problem of one scan: the sightings, and the candidate landmarks with
 // their predicted measurement and Jacobians with respect to the pose and the landmark.
 struct AssociationInput {
-  std::vector<Eigen::Vector2d> z;  // (range_m, bearing_rad) per observation
+  std::vector<Eigen::Vector2d> z;  // (range_m, bearing_rad) per sighting
   std::vector<int> z_signature;    // 0 = unknown; same length as z (or empty: all unknown)
   struct Candidate {
     int id = 0;  // the estimator's landmark id (or known-map id)
@@ -27,23 +27,23 @@ struct AssociationInput {
 };
 
 struct AssociationResult {
-  // Per observation: index into candidates, or -1 (unassigned).
+  // Per sighting: index into candidates, or -1 (unassigned).
   std::vector<int> candidate_of_z;
-  // Per observation: true when unassigned AND outside new_landmark_probability's gate of
+  // Per sighting: true when unassigned AND outside new_landmark_probability's gate of
   // every candidate (SLAM starts a landmark from it; localization ignores it).
   std::vector<bool> starts_landmark;
-  // Per observation: the smallest squared Mahalanobis distance to a signature-compatible
+  // Per sighting: the smallest squared Mahalanobis distance to a signature-compatible
   // candidate (infinity without one), and for a pairing the joint NIS of the hypothesis.
   std::vector<double> nearest_d2;
   double joint_nis = 0.0;
   long nodes = 0;  // JCBB: tree nodes visited (the cost; 0 for nearest)
 };
 
-// kKnown is not handled here (callers match identities themselves): every observation
+// kKnown is not handled here (callers match identities themselves): every sighting
 // comes back unassigned and starting nothing.
-// kNearest: each observation to its Mahalanobis-nearest compatible candidate (innovation
+// kNearest: each sighting to its Mahalanobis-nearest compatible candidate (innovation
 //   covariance H P H^T + Q of that pairing alone, bearing difference wrapped), greedy in
-//   order of increasing distance so no candidate takes two observations.
+//   order of increasing distance so no candidate takes two sightings.
 // kJcbb: joint compatibility branch and bound (Neira and Tardos, "Data association in
 //   stochastic mapping using the joint compatibility test", IEEE T-RA 17(6), 2001): the
 //   hypothesis with the most pairings whose JOINT innovation (stacked, with the full joint

@@ -13,7 +13,7 @@ class DeadReckoning final : public Estimator {
 
   std::string name() const override { return "dr"; }
   Status predict(const Control& u, double dt_s) override;
-  Status update(const Observations&) override { return Status::ok(); }
+  Status update(const Scan&) override { return Status::ok(); }
 
   Pose2 pose_mean() const override { return pose_; }
   Eigen::Matrix3d pose_covariance() const override { return cov_; }

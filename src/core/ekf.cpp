@@ -22,7 +22,7 @@ Status ExtendedKalmanFilter::predict(const Control& u, double dt_s) {
   return Status::ok();
 }
 
-Status ExtendedKalmanFilter::correct(const std::vector<Sighting>& sightings) {
+Status ExtendedKalmanFilter::correct(const std::vector<PairedSighting>& sightings) {
   std::vector<int> local;
   const std::vector<int> idx = involved_indices(sightings, &local);
   const auto d = static_cast<Eigen::Index>(idx.size());
@@ -32,7 +32,7 @@ Status ExtendedKalmanFilter::correct(const std::vector<Sighting>& sightings) {
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m, d);  // over the involved indices only
   Eigen::VectorXd nu(m);
   for (std::size_t i = 0; i < sightings.size(); ++i) {
-    const Sighting& s = sightings[i];
+    const PairedSighting& s = sightings[i];
     const Eigen::Vector2d landmark =
         s.slot >= 0 ? state_.landmark_mean(s.slot) : s.known_position_m;
     Eigen::Matrix<double, 2, 3> H_pose;
@@ -54,7 +54,7 @@ Status ExtendedKalmanFilter::add_landmark(int landmark_id, const Eigen::Vector2d
   Eigen::Matrix<double, 2, 3> J_m_pose;
   Eigen::Matrix2d J_m_z;
   const Eigen::Vector2d mean =
-      landmark_from_observation(state_.pose(), z, &J_m_pose, &J_m_z);
+      landmark_from_sighting(state_.pose(), z, &J_m_pose, &J_m_z);
   // The full linearized initialization: P_mm = Jp P_rr Jp^T + Jz Q Jz^T and
   // P_mx = Jp P_rx, so the new landmark is correlated with the robot and the whole map.
   const Eigen::Matrix3d P_rr = state_.pose_cov();

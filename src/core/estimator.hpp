@@ -66,7 +66,7 @@ class Estimator {
 
   virtual std::string name() const = 0;
   virtual Status predict(const Control& u, double dt_s) = 0;
-  virtual Status update(const Observations& scan) = 0;
+  virtual Status update(const Scan& scan) = 0;
 
   virtual Pose2 pose_mean() const = 0;
   virtual Eigen::Matrix3d pose_covariance() const = 0;

@@ -28,7 +28,7 @@ Eigen::Matrix3d sampling_sqrt(const Eigen::Matrix3d& cov) {
 }
 
 // The innovation of z from pose against a landmark mean, with the Jacobians.
-Eigen::Vector2d innovation(const Pose2& pose, const Eigen::Vector2d& landmark, const Observation& o,
+Eigen::Vector2d innovation(const Pose2& pose, const Eigen::Vector2d& landmark, const Sighting& o,
                            Eigen::Matrix<double, 2, 3>* H_pose, Eigen::Matrix2d* H_landmark) {
   const Eigen::Vector2d z_hat = observe_landmark(pose, landmark, H_pose, H_landmark);
   return Eigen::Vector2d(o.range_m - z_hat(0), angle_diff(o.bearing_rad, z_hat(1)));
@@ -121,14 +121,14 @@ Status FastSlam::predict(const Control& u, double dt_s) {
 
 namespace {
 
-bool finite_sighting(const Observation& o) {
+bool finite_sighting(const Sighting& o) {
   return std::isfinite(o.range_m) && std::isfinite(o.bearing_rad);
 }
 
 }  // namespace
 
 std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p,
-                                                 const Observations& scan) const {
+                                                 const Scan& scan) const {
   std::vector<Decision> decisions(scan.size());
   if (setup_.association.method == AssociationMethod::kKnown) {
     // Known identities: the same decisions for every particle.
@@ -154,7 +154,7 @@ std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p,
   const Pose2& at = pending ? p.predicted : p.pose;
   AssociationInput input;
   input.sensor_cov = setup_.noise.sensor_cov;
-  for (const Observation& o : scan) {
+  for (const Sighting& o : scan) {
     input.z.emplace_back(o.range_m, o.bearing_rad);
     input.z_signature.push_back(o.signature);
   }
@@ -198,7 +198,7 @@ std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p,
   return decisions;
 }
 
-double FastSlam::update_particle(Particle* p, const Observations& scan,
+double FastSlam::update_particle(Particle* p, const Scan& scan,
                                  const std::vector<Decision>& decisions) {
   const Eigen::Matrix2d& Q = setup_.noise.sensor_cov;
   const bool known = setup_.association.method == AssociationMethod::kKnown;
@@ -266,7 +266,7 @@ double FastSlam::update_particle(Particle* p, const Observations& scan,
       ParticleLandmark l;
       l.id = new_landmark_id(scan[j], j);
       l.signature = scan[j].signature;
-      l.mean_m = landmark_from_observation(p->pose, z, nullptr, &J_z);
+      l.mean_m = landmark_from_sighting(p->pose, z, nullptr, &J_z);
       l.cov_m2 = symmetric(J_z * Q * J_z.transpose());
       l.observations = 1;
       p->grid.insert(p->map.size(), l.mean_m);
@@ -324,7 +324,7 @@ std::vector<int> FastSlam::removed_landmarks() const {
   return out;
 }
 
-Status FastSlam::update(const Observations& scan) {
+Status FastSlam::update(const Scan& scan) {
   if (scan.empty()) {
     for (Particle& p : particles_) p.pending = false;
     association_.clear();
@@ -385,7 +385,7 @@ SightingAssociation FastSlam::to_association(const Particle& p, int new_id,
   return {SightingAssociation::Kind::kRejected, -1};
 }
 
-int FastSlam::new_landmark_id(const Observation& o, std::size_t j) const {
+int FastSlam::new_landmark_id(const Sighting& o, std::size_t j) const {
   if (setup_.association.method == AssociationMethod::kKnown) return o.landmark_id;
   return sightings_fed_ + static_cast<int>(j) + 1;
 }

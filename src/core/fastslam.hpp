@@ -47,7 +47,7 @@ Fastslam2Proposal fastslam2_proposal(const Pose2& predicted, const Eigen::Matrix
 //   added) and weighs by N(nu; H_m Sigma_m H_m^T + Q) per sighting.
 // - 2.0 samples the pose from the motion prediction updated by the sightings
 //   (fastslam2_proposal); without sightings of mapped landmarks, from the motion prediction.
-// - A new landmark starts at the inverse observation from the particle's pose with
+// - A new landmark starts at the inverse sighting model from the particle's pose with
 //   Sigma = J_z Q J_z^T (the pose is known per particle), and multiplies the weight by p0,
 //   the density N(.; 0, Q) on the boundary of the new-landmark gate
 //   (association.new_landmark_probability; 0.9999 with known identities, where p0 is the
@@ -77,7 +77,7 @@ class FastSlam final : public Estimator {
 
   std::string name() const override { return version_ == Version::k1 ? "fastslam1" : "fastslam2"; }
   Status predict(const Control& u, double dt_s) override;
-  Status update(const Observations& scan) override;
+  Status update(const Scan& scan) override;
 
   Pose2 pose_mean() const override { return mean_; }
   Eigen::Matrix3d pose_covariance() const override { return cov_; }
@@ -114,8 +114,8 @@ class FastSlam final : public Estimator {
     bool start = false;
   };
 
-  std::vector<Decision> decide(const Particle& p, const Observations& scan) const;
-  double update_particle(Particle* p, const Observations& scan, const std::vector<Decision>& d);
+  std::vector<Decision> decide(const Particle& p, const Scan& scan) const;
+  double update_particle(Particle* p, const Scan& scan, const std::vector<Decision>& d);
   // The existence counter (association.prune_misses) of the particle's landmarks in view
   // at its pose that no sighting was paired with; those that fail it become tombstones and
   // leave the grid.
@@ -126,7 +126,7 @@ class FastSlam final : public Estimator {
   // The id a landmark started from sighting j of the scan gets: with known identities the
   // sensor's; otherwise the sighting's ordinal in the run, the same in every particle that
   // starts one from it (the sensor's ids, which clutter reports too, would name several).
-  int new_landmark_id(const Observation& o, std::size_t j) const;
+  int new_landmark_id(const Sighting& o, std::size_t j) const;
 
   EstimatorSetup setup_;
   Version version_;

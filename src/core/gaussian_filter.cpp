@@ -18,10 +18,10 @@ GaussianFilter::GaussianFilter(const EstimatorSetup& setup)
   }
 }
 
-Status GaussianFilter::update(const Observations& scan) {
+Status GaussianFilter::update(const Scan& scan) {
   using Kind = SightingAssociation::Kind;
   last_association_.assign(scan.size(), SightingAssociation{Kind::kRejected, -1});
-  std::vector<Sighting> sightings;
+  std::vector<PairedSighting> sightings;
   std::vector<NewLandmark> new_landmarks;
   std::unordered_set<int> starting;
   std::vector<int> to_remove;
@@ -29,8 +29,8 @@ Status GaussianFilter::update(const Observations& scan) {
     associate_scan(scan, &sightings, &new_landmarks, &to_remove);
   } else {
     for (std::size_t i = 0; i < scan.size(); ++i) {
-      const Observation& o = scan[i];
-      Sighting s;
+      const Sighting& o = scan[i];
+      PairedSighting s;
       s.z = Eigen::Vector2d(o.range_m, o.bearing_rad);
       if (setup_.problem == Problem::kLocalization) {
         auto it = known_map_.find(o.landmark_id);
@@ -49,7 +49,7 @@ Status GaussianFilter::update(const Observations& scan) {
         }
       }
       sightings.push_back(s);
-      ++observation_count_[o.landmark_id];
+      ++sighting_count_[o.landmark_id];
       last_association_[i] = SightingAssociation{Kind::kMatched, o.landmark_id};
     }
   }
@@ -72,15 +72,15 @@ Status GaussianFilter::update(const Observations& scan) {
   // started now has not yet had a chance to be seen again).
   if (Status st = remove_landmarks(to_remove); !st) return st;
   for (const NewLandmark& n : new_landmarks) {
-    const Observation& o = scan[n.index];
+    const Sighting& o = scan[n.index];
     if (Status st = add_landmark(n.id, Eigen::Vector2d(o.range_m, o.bearing_rad)); !st) return st;
-    observation_count_[n.id] = 1;
+    sighting_count_[n.id] = 1;
     signature_of_[n.id] = o.signature;
   }
   return Status::ok();
 }
 
-void GaussianFilter::associate_scan(const Observations& scan, std::vector<Sighting>* sightings,
+void GaussianFilter::associate_scan(const Scan& scan, std::vector<PairedSighting>* sightings,
                                     std::vector<NewLandmark>* new_landmarks,
                                     std::vector<int>* to_remove) {
   const Pose2 pose = state_.pose();
@@ -88,7 +88,7 @@ void GaussianFilter::associate_scan(const Observations& scan, std::vector<Sighti
   AssociationInput in;
   in.sensor_cov = setup_.noise.sensor_cov;
   std::vector<int> idx{0, 1, 2};  // P over the robot and the candidates in the state
-  std::vector<Sighting> as_sighting;  // per candidate: what a pairing with it corrects
+  std::vector<PairedSighting> as_sighting;  // per candidate: what a pairing with it corrects
   auto offer = [&](int id, int signature, const Eigen::Vector2d& position_m, int slot) {
     const double range_m = (position_m - pose.head<2>()).norm();
     // Beyond the reach, or at the robot's centre (no bearing): not a candidate.
@@ -97,7 +97,7 @@ void GaussianFilter::associate_scan(const Observations& scan, std::vector<Sighti
     c.id = id;
     c.signature = signature;
     c.z_hat = observe_landmark(pose, position_m, &c.H_pose, &c.H_landmark);
-    Sighting s;
+    PairedSighting s;
     s.z = Eigen::Vector2d::Zero();  // the paired sighting's, filled in below
     s.slot = slot;
     if (slot >= 0) {
@@ -121,7 +121,7 @@ void GaussianFilter::associate_scan(const Observations& scan, std::vector<Sighti
     }
   }
   in.P = state_.block(idx);
-  for (const Observation& o : scan) {
+  for (const Sighting& o : scan) {
     in.z.emplace_back(o.range_m, o.bearing_rad);
     in.z_signature.push_back(o.signature);
   }
@@ -130,11 +130,11 @@ void GaussianFilter::associate_scan(const Observations& scan, std::vector<Sighti
   for (std::size_t i = 0; i < scan.size(); ++i) {
     const int c = result.candidate_of_z[i];
     if (c >= 0) {
-      Sighting s = as_sighting[static_cast<std::size_t>(c)];
+      PairedSighting s = as_sighting[static_cast<std::size_t>(c)];
       s.z = in.z[i];
       sightings->push_back(s);
       const int id = in.candidates[static_cast<std::size_t>(c)].id;
-      ++observation_count_[id];
+      ++sighting_count_[id];
       last_association_[i] = SightingAssociation{Kind::kMatched, id};
     } else if (setup_.problem == Problem::kSlam && result.starts_landmark[i]) {
       const int id = next_own_id_++;
@@ -159,7 +159,7 @@ void GaussianFilter::associate_scan(const Observations& scan, std::vector<Sighti
     const double reach_m = setup_.association.sensor_range_m;
     if (!(cand.z_hat(0) + kPruneViewSigmas * std::sqrt(std::max(0.0, var)) <= reach_m)) continue;
     const int unseen = ++unseen_in_view_[cand.id];
-    if (unseen - observation_count_[cand.id] >= prune_misses) to_remove->push_back(cand.id);
+    if (unseen - sighting_count_[cand.id] >= prune_misses) to_remove->push_back(cand.id);
   }
 }
 
@@ -174,7 +174,7 @@ Status GaussianFilter::remove_landmarks(const std::vector<int>& ids) {
     if (const int slot = state_.slot_of(id); slot >= 0) rejected_in_row_by_slot_[slot] = count;
   }
   for (int id : ids) {
-    observation_count_.erase(id);
+    sighting_count_.erase(id);
     unseen_in_view_.erase(id);
     signature_of_.erase(id);
     removed_ids_.push_back(id);
@@ -190,14 +190,14 @@ std::vector<LandmarkEstimate> GaussianFilter::landmarks() const {
     e.id = state_.id_at(slot);
     e.mean_m = state_.landmark_mean(slot);
     e.cov_m2 = state_.landmark_cov(slot);
-    auto it = observation_count_.find(e.id);
-    e.observations = it == observation_count_.end() ? 0 : it->second;
+    auto it = sighting_count_.find(e.id);
+    e.observations = it == sighting_count_.end() ? 0 : it->second;
     out.push_back(e);
   }
   return out;
 }
 
-std::vector<int> GaussianFilter::involved_indices(const std::vector<Sighting>& sightings,
+std::vector<int> GaussianFilter::involved_indices(const std::vector<PairedSighting>& sightings,
                                                   std::vector<int>* local_index) {
   std::vector<int> idx{0, 1, 2};
   std::unordered_map<int, int> local_by_slot;
@@ -225,7 +225,7 @@ Eigen::MatrixXd GaussianFilter::stacked_sensor_cov(std::size_t sightings) const 
 Status GaussianFilter::gated_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
                                     const Eigen::MatrixXd& S,
                                     const Eigen::VectorXd& nu,
-                                    const std::vector<Sighting>& sightings_in) {
+                                    const std::vector<PairedSighting>& sightings_in) {
   if (!(setup_.innovation_gate.probability > 0.0)) return state_.update(idx, H, S, nu);
   // Chi-square gate per sighting (Bar-Shalom, Li, Kirubarajan 2001, section 5.3.4 on
   // validation regions); for 2 degrees of freedom the quantile is closed form,

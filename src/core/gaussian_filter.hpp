@@ -15,7 +15,7 @@ class GaussianFilter : public Estimator {
  public:
   explicit GaussianFilter(const EstimatorSetup& setup);
 
-  Status update(const Observations& scan) final;
+  Status update(const Scan& scan) final;
 
   Pose2 pose_mean() const final { return state_.pose(); }
   Eigen::Matrix3d pose_covariance() const final { return state_.pose_cov(); }
@@ -42,19 +42,19 @@ class GaussianFilter : public Estimator {
  protected:
   // A sighting of a landmark whose position is either in the state (slot >= 0) or known
   // (localization: slot = -1, known_position_m set).
-  struct Sighting {
+  struct PairedSighting {
     Eigen::Vector2d z;  // (range, bearing)
     int slot = -1;
     Eigen::Vector2d known_position_m = Eigen::Vector2d::Zero();
   };
 
-  virtual Status correct(const std::vector<Sighting>& sightings) = 0;
+  virtual Status correct(const std::vector<PairedSighting>& sightings) = 0;
   virtual Status add_landmark(int landmark_id, const Eigen::Vector2d& z) = 0;
 
   // State indices a correction touches: the robot, then each sighted in-state landmark once.
   // local_index[i] is the position of sighting i's landmark x-coordinate in that list
   // (-1 for a known-map landmark).
-  static std::vector<int> involved_indices(const std::vector<Sighting>& sightings,
+  static std::vector<int> involved_indices(const std::vector<PairedSighting>& sightings,
                                            std::vector<int>* local_index);
   // Q repeated along the diagonal, once per sighting.
   Eigen::MatrixXd stacked_sensor_cov(std::size_t sightings) const;
@@ -64,7 +64,7 @@ class GaussianFilter : public Estimator {
   // S and nu. With the gate off this is exactly state_.update(idx, H, S, nu).
   Status gated_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
                       const Eigen::MatrixXd& S,
-                      const Eigen::VectorXd& nu, const std::vector<Sighting>& sightings);
+                      const Eigen::VectorXd& nu, const std::vector<PairedSighting>& sightings);
 
   EstimatorSetup setup_;
   GaussianState state_;
@@ -79,7 +79,7 @@ class GaussianFilter : public Estimator {
   // sightings to correct with, the landmarks to start (SLAM) and last_association_.
   // Also counts the scan's evidence for each mapped landmark (association.prune_misses)
   // and lists those that fail the existence test in *to_remove.
-  void associate_scan(const Observations& scan, std::vector<Sighting>* sightings,
+  void associate_scan(const Scan& scan, std::vector<PairedSighting>* sightings,
                       std::vector<NewLandmark>* new_landmarks, std::vector<int>* to_remove);
   // Marginalizes these landmarks out of the state and forgets their bookkeeping.
   Status remove_landmarks(const std::vector<int>& ids);
@@ -88,7 +88,7 @@ class GaussianFilter : public Estimator {
   std::vector<SightingAssociation> last_association_;
   std::unordered_map<int, int> signature_of_;  // SLAM, own ids: the founding sighting's class
   int next_own_id_ = 1;                        // ids of landmarks started by association
-  std::unordered_map<int, int> observation_count_;
+  std::unordered_map<int, int> sighting_count_;
   std::unordered_map<int, int> unseen_in_view_;  // pruning: scans in view, nothing paired
   std::vector<int> removed_ids_;
   int rejected_in_row_ = 0;  // gated-out sightings since the last accepted one

@@ -39,7 +39,7 @@ Status ParticleFilter::predict(const Control& u, double dt_s) {
   return Status::ok();
 }
 
-void ParticleFilter::score(const Observations& scan, std::vector<double>* log_likelihood) {
+void ParticleFilter::score(const Scan& scan, std::vector<double>* log_likelihood) {
   log_likelihood->assign(poses_.size(), 0.0);
   const Eigen::Matrix2d& Q = setup_.noise.sensor_cov;
   // map_of_z[i][j]: the map index particle i pairs sighting j with, or -1.
@@ -59,7 +59,7 @@ void ParticleFilter::score(const Observations& scan, std::vector<double>* log_li
     map_of_z.resize(poses_.size());
     AssociationInput input;
     input.sensor_cov = Q;
-    for (const Observation& o : scan) {
+    for (const Sighting& o : scan) {
       input.z.emplace_back(o.range_m, o.bearing_rad);
       input.z_signature.push_back(o.signature);
     }
@@ -117,7 +117,7 @@ void ParticleFilter::fill_association(std::size_t best) {
   }
 }
 
-Status ParticleFilter::update(const Observations& scan) {
+Status ParticleFilter::update(const Scan& scan) {
   if (scan.empty()) {
     association_.clear();
     return Status::ok();

@@ -32,7 +32,7 @@ class ParticleFilter final : public Estimator {
 
   std::string name() const override { return "pf"; }
   Status predict(const Control& u, double dt_s) override;
-  Status update(const Observations& scan) override;
+  Status update(const Scan& scan) override;
 
   Pose2 pose_mean() const override { return mean_; }
   Eigen::Matrix3d pose_covariance() const override { return cov_; }
@@ -49,7 +49,7 @@ class ParticleFilter final : public Estimator {
 
  private:
   // The log likelihood of the scan for every particle; keeps the pairings in decisions_.
-  void score(const Observations& scan, std::vector<double>* log_likelihood);
+  void score(const Scan& scan, std::vector<double>* log_likelihood);
   // association_ from the decisions of particle `best`.
   void fill_association(std::size_t best);
   void refresh_statistics();

@@ -26,7 +26,7 @@ Eigen::Vector2d observe_landmark(const Pose2& pose, const Eigen::Vector2d& landm
   return z;
 }
 
-Eigen::Vector2d landmark_from_observation(const Pose2& pose, const Eigen::Vector2d& z,
+Eigen::Vector2d landmark_from_sighting(const Pose2& pose, const Eigen::Vector2d& z,
                                           Eigen::Matrix<double, 2, 3>* J_m_pose,
                                           Eigen::Matrix2d* J_m_z) {
   const double range_m = z(0);

@@ -14,9 +14,9 @@ Eigen::Vector2d observe_landmark(const Pose2& pose, const Eigen::Vector2d& landm
                                  Eigen::Matrix<double, 2, 3>* J_z_pose = nullptr,
                                  Eigen::Matrix2d* J_z_landmark = nullptr);
 
-// Inverse observation: the landmark position that z = (r, phi) seen from pose implies.
+// Inverse sensor model: the landmark position that z = (r, phi) seen from pose implies.
 // J_m_pose is 2x3, J_m_z 2x2; used to add a landmark to the SLAM state.
-Eigen::Vector2d landmark_from_observation(const Pose2& pose, const Eigen::Vector2d& z,
+Eigen::Vector2d landmark_from_sighting(const Pose2& pose, const Eigen::Vector2d& z,
                                           Eigen::Matrix<double, 2, 3>* J_m_pose = nullptr,
                                           Eigen::Matrix2d* J_m_z = nullptr);
 

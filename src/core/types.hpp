@@ -16,7 +16,7 @@ struct Control {
 
 // One range-bearing sighting in the robot frame. landmark_id is the identity the sensor
 // reports (the seed's tau); signature is the landmark's class, 0 when unknown.
-struct Observation {
+struct Sighting {
   int landmark_id = 0;
   double range_m = 0.0;
   double bearing_rad = 0.0;
@@ -39,6 +39,6 @@ struct LandmarkEstimate {
   int observations = 0;  // sightings used so far, including the one that initialized it
 };
 
-using Observations = std::vector<Observation>;
+using Scan = std::vector<Sighting>;
 
 }  // namespace slamlab

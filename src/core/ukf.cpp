@@ -63,7 +63,7 @@ Status UnscentedKalmanFilter::predict(const Control& u, double dt_s) {
   return Status::ok();
 }
 
-Status UnscentedKalmanFilter::correct(const std::vector<Sighting>& sightings) {
+Status UnscentedKalmanFilter::correct(const std::vector<PairedSighting>& sightings) {
   std::vector<int> local;
   const std::vector<int> idx = involved_indices(sightings, &local);
   const auto d = static_cast<Eigen::Index>(idx.size());
@@ -87,7 +87,7 @@ Status UnscentedKalmanFilter::correct(const std::vector<Sighting>& sightings) {
   for (Eigen::Index c = 0; c < points.cols(); ++c) {
     const Pose2 pose = points.col(c).head<3>();
     for (std::size_t i = 0; i < sightings.size(); ++i) {
-      const Sighting& s = sightings[i];
+      const PairedSighting& s = sightings[i];
       const Eigen::Vector2d landmark =
           s.slot >= 0 ? Eigen::Vector2d(points.col(c).segment<2>(local[i]))
                       : s.known_position_m;
@@ -133,7 +133,7 @@ Status UnscentedKalmanFilter::add_landmark(int landmark_id, const Eigen::Vector2
   Eigen::Matrix<double, 2, Eigen::Dynamic> landmark_points(2, points.cols());
   for (Eigen::Index c = 0; c < points.cols(); ++c) {
     landmark_points.col(c) =
-        landmark_from_observation(points.col(c).head<3>(), points.col(c).tail<2>());
+        landmark_from_sighting(points.col(c).head<3>(), points.col(c).tail<2>());
   }
   const std::vector<bool> no_angles{false, false};
   const Eigen::Vector2d mean = weighted_mean(landmark_points, w.mean, no_angles);

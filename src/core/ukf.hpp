@@ -23,7 +23,7 @@ class UnscentedKalmanFilter final : public GaussianFilter {
   Status predict(const Control& u, double dt_s) override;
 
  protected:
-  Status correct(const std::vector<Sighting>& sightings) override;
+  Status correct(const std::vector<PairedSighting>& sightings) override;
   Status add_landmark(int landmark_id, const Eigen::Vector2d& z) override;
 };
 

@@ -76,7 +76,7 @@ struct RunRecord {
   std::vector<double> t_s;
   std::vector<Pose2> true_pose;
   std::vector<Control> command;
-  std::vector<Observations> scan;
+  std::vector<Scan> scan;
   // Simulations: per step, the truth of each sighting of scan (same lengths). Empty for a
   // replay, whose sightings' truth is unknown.
   std::vector<std::vector<SightingTruth>> scan_truth;

@@ -130,13 +130,13 @@ ReplayInput read_mrclam(const std::string& dataset_dir, int robot, MrclamReadSta
         ++stats.robot_sightings;
         continue;
       }
-      Observation z;
+      Sighting z;
       z.landmark_id = it->second;
       z.range_m = range;
       z.bearing_rad = bearing;
-      in.observations.push_back({t, z});
+      in.sightings.push_back({t, z});
     }
-    sort_by_time(&in.observations, &stats.out_of_order_lines);
+    sort_by_time(&in.sightings, &stats.out_of_order_lines);
   }
   {
     const Lines f = load(dir, prefix + "Groundtruth.dat");
@@ -156,7 +156,7 @@ ReplayInput read_mrclam(const std::string& dataset_dir, int robot, MrclamReadSta
   // times is exact (Sterbenz), so equal timestamps stay equal.
   in.time_origin_s = std::max(in.controls.front().t_s, in.truth.front().t_s);
   for (ControlEvent& e : in.controls) e.t_s -= in.time_origin_s;
-  for (ObservationEvent& e : in.observations) e.t_s -= in.time_origin_s;
+  for (SightingEvent& e : in.sightings) e.t_s -= in.time_origin_s;
   for (TruthSample& e : in.truth) e.t_s -= in.time_origin_s;
 
   in.notes = {

@@ -52,7 +52,7 @@ NoiseFit fit_noise(const ReplayInput& input, double window_s) {
   // Sensor: each sighting against the range and bearing the true pose (interpolated at
   // its time) and the true landmark give; ranges off by more than 1 m are outliers.
   std::vector<double> range_res, bearing_res;
-  for (const ObservationEvent& e : input.observations) {
+  for (const SightingEvent& e : input.sightings) {
     auto lm = map.find(e.z.landmark_id);
     const std::optional<Pose2> pose = interpolate_truth(input.truth, e.t_s);
     if (lm == map.end() || !pose) continue;
@@ -77,7 +77,7 @@ NoiseFit fit_noise(const ReplayInput& input, double window_s) {
   // The replay's step: distinct event times.
   std::vector<double> times;
   for (const ControlEvent& e : input.controls) times.push_back(e.t_s);
-  for (const ObservationEvent& e : input.observations) times.push_back(e.t_s);
+  for (const SightingEvent& e : input.sightings) times.push_back(e.t_s);
   std::sort(times.begin(), times.end());
   times.erase(std::unique(times.begin(), times.end()), times.end());
   std::vector<double> dts;

@@ -115,7 +115,7 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
   if (input.controls.empty()) {
     throw ReplayInputError(input.source_path, 0, "no control events to replay");
   }
-  if (!sorted_by_time(input.controls) || !sorted_by_time(input.observations) ||
+  if (!sorted_by_time(input.controls) || !sorted_by_time(input.sightings) ||
       !sorted_by_time(input.truth)) {
     throw std::invalid_argument("replay_inputs: events are not sorted by time");
   }
@@ -135,7 +135,7 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
   std::vector<double> times{start};
   for (const ControlEvent& e : input.controls)
     if (e.t_s > start && e.t_s <= end) times.push_back(e.t_s);
-  for (const ObservationEvent& e : input.observations)
+  for (const SightingEvent& e : input.sightings)
     if (e.t_s > start && e.t_s <= end) times.push_back(e.t_s);
   times.push_back(end);
   std::sort(times.begin(), times.end());
@@ -151,7 +151,7 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
   const std::size_t n = times.size();
   record.t_s = times;
   record.command.assign(n, Control{});
-  record.scan.assign(n, Observations{});
+  record.scan.assign(n, Scan{});
   record.true_pose.assign(n, Pose2::Zero());
 
   // Zero-order hold: step k's command is the last one issued at or before t_{k-1}.
@@ -164,7 +164,7 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
   int dropped = 0;
   double max_range = 0.0;
   std::vector<double> ranges;
-  for (const ObservationEvent& e : input.observations) {
+  for (const SightingEvent& e : input.sightings) {
     if (e.t_s < start || e.t_s > end) {
       ++dropped;
       continue;

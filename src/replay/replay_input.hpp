@@ -19,9 +19,9 @@ struct ControlEvent {
 };
 
 // One range-bearing sighting taken at t_s. Sightings with the same time form one scan.
-struct ObservationEvent {
+struct SightingEvent {
   double t_s = 0.0;
-  Observation z;
+  Sighting z;
 };
 
 // A true pose (Vicon, or a simulator's) at t_s.
@@ -38,7 +38,7 @@ struct ReplayInput {
   std::string source_path;        // folder or file it was read from
   double time_origin_s = 0.0;     // what t = 0 is (MRCLAM: Unix time of the start)
   std::vector<ControlEvent> controls;
-  std::vector<ObservationEvent> observations;  // landmark sightings only
+  std::vector<SightingEvent> sightings;     // landmark sightings only
   std::vector<TruthSample> truth;              // may be empty
   std::vector<Landmark> landmarks;             // the map (known map / map truth); may be empty
   std::optional<double> end_s;    // the end of the last command's hold, when the file says

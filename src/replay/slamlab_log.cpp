@@ -81,12 +81,12 @@ ReplayInput read_slamlab_log(const std::string& path) {
                               Control{parse_double(path, l, 2), parse_double(path, l, 3)}});
     } else if (key == "z") {
       expect_columns(path, l, 5);
-      ObservationEvent e;
+      SightingEvent e;
       e.t_s = parse_double(path, l, 1);
       e.z.landmark_id = parse_int(path, l, 2);
       e.z.range_m = parse_double(path, l, 3);
       e.z.bearing_rad = parse_double(path, l, 4);
-      log.observations.push_back(e);
+      log.sightings.push_back(e);
     } else if (key == "x") {
       expect_columns(path, l, 5);
       log.truth.push_back({parse_double(path, l, 1),
@@ -141,7 +141,7 @@ ReplayInput read_slamlab_log(const std::string& path) {
   if (has_noise) log.noise = noise;
   // Events may come in any order; equal times keep the order of the file.
   stable_sort_by_time(&log.controls);
-  stable_sort_by_time(&log.observations);
+  stable_sort_by_time(&log.sightings);
   stable_sort_by_time(&log.truth);
   log.notes = {{"log", path}};
   return log;
@@ -149,7 +149,7 @@ ReplayInput read_slamlab_log(const std::string& path) {
 
 std::string slamlab_log_text(const ReplayInput& log) {
   std::string out;
-  out.reserve(64 * (log.controls.size() + log.observations.size() + log.truth.size()) + 1024);
+  out.reserve(64 * (log.controls.size() + log.sightings.size() + log.truth.size()) + 1024);
   auto num = [](double v) { return format_double(v); };
   auto line = [&](const std::string& key, const auto& matrix) {
     out += key;
@@ -179,9 +179,9 @@ std::string slamlab_log_text(const ReplayInput& log) {
   // Events merged in time order; at equal times: truth, command, sightings.
   std::size_t c = 0, z = 0, x = 0;
   const double inf = std::numeric_limits<double>::infinity();
-  while (c < log.controls.size() || z < log.observations.size() || x < log.truth.size()) {
+  while (c < log.controls.size() || z < log.sightings.size() || x < log.truth.size()) {
     const double tc = c < log.controls.size() ? log.controls[c].t_s : inf;
-    const double tz = z < log.observations.size() ? log.observations[z].t_s : inf;
+    const double tz = z < log.sightings.size() ? log.sightings[z].t_s : inf;
     const double tx = x < log.truth.size() ? log.truth[x].t_s : inf;
     if (tx <= tc && tx <= tz) {
       const TruthSample& s = log.truth[x++];
@@ -190,7 +190,7 @@ std::string slamlab_log_text(const ReplayInput& log) {
       const ControlEvent& e = log.controls[c++];
       out += "u " + num(e.t_s) + " " + num(e.u.v_mps) + " " + num(e.u.omega_radps) + "\n";
     } else {
-      const ObservationEvent& e = log.observations[z++];
+      const SightingEvent& e = log.sightings[z++];
       out += "z " + num(e.t_s) + " " + std::to_string(e.z.landmark_id) + " " + num(e.z.range_m) +
              " " + num(e.z.bearing_rad) + "\n";
     }
@@ -213,7 +213,7 @@ ReplayInput log_from_record(const RunRecord& record, const EstimatorSetup& setup
   const std::size_t n = record.t_s.size();
   for (std::size_t k = 0; k < n; ++k) {
     if (k > 0) log.controls.push_back({record.t_s[k - 1], record.command[k]});
-    for (const Observation& o : record.scan[k]) log.observations.push_back({record.t_s[k], o});
+    for (const Sighting& o : record.scan[k]) log.sightings.push_back({record.t_s[k], o});
     if (record.has_truth) log.truth.push_back({record.t_s[k], record.true_pose[k]});
   }
   if (n > 0) log.end_s = record.t_s.back();

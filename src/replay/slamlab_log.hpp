@@ -8,7 +8,7 @@
 
 namespace slamlab {
 
-// The slamlab log: a plain text file of time-stamped control and observation events (and,
+// The slamlab log: a plain text file of time-stamped control and sighting events (and,
 // optionally, true poses), with the map and noise model a robot knows. The format is
 // documented in src/replay/README.md ("The slamlab log format").
 //
@@ -22,7 +22,7 @@ ReplayInput read_slamlab_log(const std::string& path);
 std::string slamlab_log_text(const ReplayInput& log);
 
 // The log of a finished run: step k's command as a control event at t_{k-1} (it is held
-// from k-1 to k), step k's scan as observation events at t_k, the true poses at every
+// from k-1 to k), step k's scan as sighting events at t_k, the true poses at every
 // step, the end time t_N, the run's seed, and the estimators' setup (mode, initial estimate,
 // noise, unscented parameters, the map in localization or the true map in SLAM). Replaying
 // it with log_replay_options gives the run's estimates bit for bit, those of the particle

@@ -24,9 +24,9 @@ Json matrix_json(const Eigen::MatrixXd& m) {
   return rows;
 }
 
-Json scan_json(const Observations& scan) {
+Json scan_json(const Scan& scan) {
   Json out = Json::array();
-  for (const Observation& o : scan) {
+  for (const Sighting& o : scan) {
     out.push_back(Json::array({o.landmark_id, o.range_m, o.bearing_rad, o.signature}));
   }
   return out;
@@ -76,13 +76,13 @@ class Reader {
     }
     return m;
   }
-  Observations scan(const Json& j, const std::string& path) const {
-    Observations out;
+  Scan scan(const Json& j, const std::string& path) const {
+    Scan out;
     array(j, path);
     for (std::size_t i = 0; i < j.size(); ++i) {
       const std::string p = path + "[" + std::to_string(i) + "]";
       array(j[i], p, 4);
-      out.push_back(Observation{integer(j[i][0], p + "[0]"), number(j[i][1], p + "[1]"),
+      out.push_back(Sighting{integer(j[i][0], p + "[0]"), number(j[i][1], p + "[1]"),
                                 number(j[i][2], p + "[2]"), integer(j[i][3], p + "[3]")});
     }
     return out;

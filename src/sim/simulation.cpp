@@ -49,21 +49,21 @@ Eigen::Matrix<double, N, N> noise_sqrt(const Eigen::Matrix<double, N, N>& cov, c
 
 }  // namespace
 
-Observations scan_landmarks(const Pose2& pose, const std::vector<Landmark>& landmarks,
+Scan scan_landmarks(const Pose2& pose, const std::vector<Landmark>& landmarks,
                             const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
                             RandomStream* noise) {
-  Observations scan;
+  Scan scan;
   for (const Landmark& l : landmarks) {
     const Eigen::Vector2d position(l.x_m, l.y_m);
     if ((position - pose.head<2>()).norm() > sensor.max_range_m) continue;
     const Eigen::Vector2d z = observe_landmark(pose, position);
     const Eigen::Vector2d e = noise->gaussian<2>(noise_sqrt_cov);
-    scan.push_back(Observation{l.id, z(0) + e(0), wrap_angle(z(1) + e(1)), l.signature});
+    scan.push_back(Sighting{l.id, z(0) + e(0), wrap_angle(z(1) + e(1)), l.signature});
   }
   return scan;
 }
 
-Observations scan_world(const Pose2& pose, const std::vector<Landmark>& landmarks,
+Scan scan_world(const Pose2& pose, const std::vector<Landmark>& landmarks,
                         const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
                         RandomStream* noise, const SensorFailureStreams& failures,
                         std::vector<SightingTruth>* truth) {
@@ -71,7 +71,7 @@ Observations scan_world(const Pose2& pose, const std::vector<Landmark>& landmark
   const bool misidentification =
       sensor.misidentification_probability > 0.0 && failures.misidentification;
   const bool clutter = sensor.clutter_rate > 0.0 && failures.clutter;
-  Observations scan;
+  Scan scan;
   truth->clear();
   for (std::size_t j = 0; j < landmarks.size(); ++j) {
     const Landmark& l = landmarks[j];
@@ -92,14 +92,14 @@ Observations scan_world(const Pose2& pose, const std::vector<Landmark>& landmark
       reported_id = landmarks[other].id;
     }
     if (!seen) continue;
-    scan.push_back(Observation{reported_id, z(0) + e(0), wrap_angle(z(1) + e(1)), l.signature});
+    scan.push_back(Sighting{reported_id, z(0) + e(0), wrap_angle(z(1) + e(1)), l.signature});
     truth->push_back(SightingTruth{false, l.id});
   }
   if (clutter) {
     const int count = poisson(sensor.clutter_rate, failures.clutter);
     for (int c = 0; c < count; ++c) {
       RandomStream* draw = failures.clutter;
-      Observation o;
+      Sighting o;
       o.range_m = sensor.max_range_m * (1.0 - draw->uniform());  // (0, max_range]
       o.bearing_rad = kPi * (1.0 - 2.0 * draw->uniform());       // (-pi, pi]
       o.landmark_id = landmarks.empty() ? -1 : landmarks[uniform_index(landmarks.size(), draw)].id;

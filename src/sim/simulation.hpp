@@ -60,7 +60,7 @@ struct SimStep {
   double t_s = 0.0;  // time at the end of the step
   Control command;
   Pose2 true_pose = Pose2::Zero();
-  Observations scan;
+  Scan scan;
   std::vector<SightingTruth> truth;  // per sighting of scan: where it really came from
 };
 
@@ -82,7 +82,7 @@ class RandomStream;
 // The scan from a pose: every landmark within max_range, range and bearing with noise
 // L e (L L^T = Q) drawn from `noise`. The perfect sensor: sensor's failure settings are
 // not applied (see scan_world).
-Observations scan_landmarks(const Pose2& pose, const std::vector<Landmark>& landmarks,
+Scan scan_landmarks(const Pose2& pose, const std::vector<Landmark>& landmarks,
                             const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
                             RandomStream* noise);
 
@@ -96,7 +96,7 @@ struct SensorFailureStreams {
 // The scan with the sensor's failures (missed detections, misidentified ids, clutter) and
 // the truth of each sighting in `truth`. With the failures off it equals scan_landmarks,
 // draw for draw.
-Observations scan_world(const Pose2& pose, const std::vector<Landmark>& landmarks,
+Scan scan_world(const Pose2& pose, const std::vector<Landmark>& landmarks,
                         const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
                         RandomStream* noise, const SensorFailureStreams& failures,
                         std::vector<SightingTruth>* truth);

@@ -39,12 +39,12 @@ SlamWorkload::SlamWorkload(int landmarks, int visible, std::uint64_t seed)
   setup_.noise.sensor_cov = Eigen::Vector2d(0.02 * 0.02, 0.01 * 0.01).asDiagonal();
 }
 
-Observations SlamWorkload::sight(const std::vector<int>& indices) {
-  Observations scan;
+Scan SlamWorkload::sight(const std::vector<int>& indices) {
+  Scan scan;
   for (int i : indices) {
     const Landmark& l = landmarks_[static_cast<std::size_t>(i)];
     const Eigen::Vector2d z = observe_landmark(pose_, Eigen::Vector2d(l.x_m, l.y_m));
-    scan.push_back(Observation{l.id, z(0) + 0.02 * noise_.normal(),
+    scan.push_back(Sighting{l.id, z(0) + 0.02 * noise_.normal(),
                                wrap_angle(z(1) + 0.01 * noise_.normal()), 0});
   }
   return scan;

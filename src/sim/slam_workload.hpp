@@ -21,7 +21,7 @@ class SlamWorkload {
  public:
   struct Step {
     Control command;
-    Observations scan;
+    Scan scan;
   };
 
   SlamWorkload(int landmarks, int visible, std::uint64_t seed = 7);
@@ -35,7 +35,7 @@ class SlamWorkload {
   const EstimatorSetup& setup() const { return setup_; }
 
  private:
-  Observations sight(const std::vector<int>& ids);
+  Scan sight(const std::vector<int>& ids);
 
   std::vector<Landmark> landmarks_;
   int visible_;

@@ -25,7 +25,7 @@ int main() {
   for (int k = 0; k < 100; ++k) {
     truth = slamlab::motion_step(truth, u, 0.1);
     if (!filter->predict(u, 0.1)) return 1;
-    slamlab::Observations scan;
+    slamlab::Scan scan;
     for (const slamlab::Landmark& l : setup.known_map) {
       const Eigen::Vector2d z = slamlab::observe_landmark(truth, Eigen::Vector2d(l.x_m, l.y_m));
       scan.push_back({l.id, z(0), z(1), 0});

@@ -50,7 +50,7 @@ inline RunRecord fake_run(const FakeRunOptions& o = {}) {
     r.t_s.push_back(r.dt_s * k);
     r.true_pose.push_back(Pose2(p.x(), p.y(), heading));
     r.command.push_back({0.6, 0.0});
-    Observations scan;
+    Scan scan;
     for (const Landmark& l : r.true_landmarks) {
       const Eigen::Vector2d d(l.x_m - p.x(), l.y_m - p.y());
       if (d.norm() <= o.sensor_range_m) {
@@ -75,7 +75,7 @@ inline RunRecord fake_run(const FakeRunOptions& o = {}) {
       P(0, 1) = P(1, 0) = 0.3 * sx * sy;
       P(2, 2) = 0.01 * 0.01;
       t.pose_cov.push_back(P);
-      for (const Observation& z : r.scan[static_cast<std::size_t>(k)]) {
+      for (const Sighting& z : r.scan[static_cast<std::size_t>(k)]) {
         if (first_seen[static_cast<std::size_t>(z.landmark_id - 1)] < 0) first_seen[static_cast<std::size_t>(z.landmark_id - 1)] = k;
       }
       if (o.mode == "slam" && (k % 10 == 0 || k == o.steps - 1)) {

@@ -67,8 +67,8 @@ TEST(MrclamCut, ReadsRobot3WithItsPitfalls) {
   EXPECT_GT(stats.robot_sightings, 50);  // the cut sees the other robots often
   EXPECT_EQ(stats.odometry_repeated_times, 1);
   EXPECT_EQ(stats.out_of_order_lines, 0);
-  EXPECT_GT(in.observations.size(), 300u);
-  for (const auto& o : in.observations) {
+  EXPECT_GT(in.sightings.size(), 300u);
+  for (const auto& o : in.sightings) {
     EXPECT_GE(o.z.landmark_id, 6);
     EXPECT_LE(o.z.landmark_id, 20);
   }
@@ -78,8 +78,8 @@ TEST(MrclamCut, ReadsRobot3WithItsPitfalls) {
   EXPECT_LT(in.truth.front().t_s, 0.0);
   // Sightings sharing a timestamp stay together, in file order.
   int shared = 0;
-  for (std::size_t i = 1; i < in.observations.size(); ++i)
-    shared += in.observations[i].t_s == in.observations[i - 1].t_s;
+  for (std::size_t i = 1; i < in.sightings.size(); ++i)
+    shared += in.sightings[i].t_s == in.sightings[i - 1].t_s;
   EXPECT_GT(shared, 50);
 }
 
@@ -88,9 +88,9 @@ TEST_F(FakeMrclam, MeasurementColumnIsABarcodeMappedThroughBarcodesDat) {
   write("Robot1_Measurement.dat", "100.010 \t 81 \t 2.0 \t 1.5 \r\n100.010 \t 7 \t 2.0 \t 0.0 \r\n");
   MrclamReadStats stats;
   const ReplayInput in = read(&stats);
-  ASSERT_EQ(in.observations.size(), 1u);
-  EXPECT_EQ(in.observations[0].z.landmark_id, 7);
-  EXPECT_DOUBLE_EQ(in.observations[0].z.bearing_rad, 1.5);
+  ASSERT_EQ(in.sightings.size(), 1u);
+  EXPECT_EQ(in.sightings[0].z.landmark_id, 7);
+  EXPECT_DOUBLE_EQ(in.sightings[0].z.bearing_rad, 1.5);
   EXPECT_EQ(stats.unknown_barcodes, 1);
 }
 
@@ -99,8 +99,8 @@ TEST_F(FakeMrclam, OtherRobotsAndMisreadsAreDropped) {
         "100.010 \t 14 \t 1.0 \t 0.0 \r\n100.010 \t 63 \t 2.0 \t 0.0 \r\n100.010 \t 99 \t 3.0 \t 0.0 \r\n");
   MrclamReadStats stats;
   const ReplayInput in = read(&stats);
-  ASSERT_EQ(in.observations.size(), 1u);
-  EXPECT_EQ(in.observations[0].z.landmark_id, 6);
+  ASSERT_EQ(in.sightings.size(), 1u);
+  EXPECT_EQ(in.sightings[0].z.landmark_id, 6);
   EXPECT_EQ(stats.robot_sightings, 1);
   EXPECT_EQ(stats.unknown_barcodes, 1);
 }
@@ -129,8 +129,8 @@ TEST_F(FakeMrclam, OutOfOrderLinesAreSorted) {
   ASSERT_EQ(in.controls.size(), 3u);
   EXPECT_DOUBLE_EQ(in.controls[1].u.v_mps, 0.2);
   EXPECT_DOUBLE_EQ(in.controls[2].u.v_mps, 0.3);
-  ASSERT_EQ(in.observations.size(), 2u);
-  EXPECT_EQ(in.observations[0].z.landmark_id, 7);
+  ASSERT_EQ(in.sightings.size(), 2u);
+  EXPECT_EQ(in.sightings[0].z.landmark_id, 7);
 }
 
 TEST_F(FakeMrclam, EachSightingIsAppliedAtItsOwnTimeWithTheHeldCommand) {

@@ -98,7 +98,7 @@ ReplayInput lost_robot(int steps = 100) {
     if (i > 0) {
       // One landmark per scan, in turn: a scan is either accepted or rejected as a whole.
       const Landmark& l = in.landmarks[static_cast<std::size_t>(i) % in.landmarks.size()];
-      in.observations.push_back({t, Observation{l.id, std::hypot(l.x_m, l.y_m), std::atan2(l.y_m, l.x_m), 0}});
+      in.sightings.push_back({t, Sighting{l.id, std::hypot(l.x_m, l.y_m), std::atan2(l.y_m, l.x_m), 0}});
     }
   }
   return in;
@@ -130,9 +130,9 @@ TEST(Gate, LockOutProtectionLetsALostFilterRecover) {
 TEST(Gate, RejectsAnOutlierThatWouldPullTheFilter) {
   ReplayInput in = lost_robot();
   in.initial_pose = Pose2::Zero();
-  in.observations.push_back({5.05, Observation{1, 4.5, 0.0, 0}});  // 1.5 m off
-  std::stable_sort(in.observations.begin(), in.observations.end(),
-                   [](const ObservationEvent& a, const ObservationEvent& b) { return a.t_s < b.t_s; });
+  in.sightings.push_back({5.05, Sighting{1, 4.5, 0.0, 0}});  // 1.5 m off
+  std::stable_sort(in.sightings.begin(), in.sightings.end(),
+                   [](const SightingEvent& a, const SightingEvent& b) { return a.t_s < b.t_s; });
   const RunRecord gated = replay_run(in, lost_options(0.999, 5));
   const RunRecord open = replay_run(in, lost_options(0.0, 5));
   // The step of the outlier is the one at 5.05.

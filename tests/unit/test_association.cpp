@@ -361,8 +361,8 @@ SimulationOptions seed_slam() {
 
 // Sightings keyed by (step, true landmark id), for comparing a run with failures against the
 // perfect sensor's.
-std::map<std::pair<std::size_t, int>, Observation> true_sightings(const SimulatedRun& run) {
-  std::map<std::pair<std::size_t, int>, Observation> out;
+std::map<std::pair<std::size_t, int>, Sighting> true_sightings(const SimulatedRun& run) {
+  std::map<std::pair<std::size_t, int>, Sighting> out;
   for (std::size_t k = 0; k < run.steps.size(); ++k) {
     const SimStep& s = run.steps[k];
     EXPECT_EQ(s.truth.size(), s.scan.size());
@@ -385,7 +385,7 @@ TEST(SensorFailures, OffByDefaultTheScansAreThePerfectSensorsBitForBit) {
   const Eigen::Matrix2d sqrt_q = root;
   std::size_t sightings = 0;
   for (const SimStep& s : run.steps) {
-    const Observations expected =
+    const Scan expected =
         scan_landmarks(s.true_pose, sim.landmarks, sim.sensor, sqrt_q, &sensor_noise);
     ASSERT_EQ(s.scan.size(), expected.size());
     for (std::size_t i = 0; i < expected.size(); ++i) {
@@ -429,7 +429,7 @@ TEST(SensorFailures, MisidentifiedSightingsReportAnotherLandmarksId) {
   std::map<int, int> wrong_as;  // reported id of the misidentified sightings of landmark 1
   int wrong = 0;
   for (const auto& [key, o] : reported) {
-    const Observation& truth = perfect.at(key);
+    const Sighting& truth = perfect.at(key);
     EXPECT_EQ(o.range_m, truth.range_m);
     EXPECT_EQ(o.bearing_rad, truth.bearing_rad);
     EXPECT_EQ(o.signature, truth.signature);
@@ -500,7 +500,7 @@ TEST(AssociationOutcomes, CountEverySightingOnceAndScoreByTheFoundingSighting) {
     r.true_pose.push_back(Pose2::Zero());
     r.command.push_back(Control{});
   }
-  const Observation o{0, 1.0, 0.0, 0};
+  const Sighting o{0, 1.0, 0.0, 0};
   r.scan = {{o, o}, {o, o, o}, {o, o}};
   r.scan_truth = {{{false, 2}, {false, 1}},
                   {{false, 1}, {true, -1}, {false, 2}},

@@ -44,12 +44,12 @@ struct GridWorld {
     }
   }
   Control command(int step) const { return Control{0.3, 0.15 * std::sin(step / 30.0)}; }
-  Observations scan() {
-    Observations out;
+  Scan scan() {
+    Scan out;
     for (const Landmark& l : landmarks) {
       const Eigen::Vector2d z = observe_landmark(pose, Eigen::Vector2d(l.x_m, l.y_m));
       if (z(0) > 2.0) continue;
-      out.push_back(Observation{l.id, z(0) + 0.02 * noise.normal(),
+      out.push_back(Sighting{l.id, z(0) + 0.02 * noise.normal(),
                                 wrap_angle(z(1) + 0.01 * noise.normal()), 0});
     }
     return out;
@@ -83,7 +83,7 @@ void expect_compressed_equals_dense(double tolerance) {
       ASSERT_TRUE(dense.predict(u, 0.1));
       ASSERT_TRUE(compressed.predict(u, 0.1));
     }
-    const Observations scan = world.scan();
+    const Scan scan = world.scan();
     ASSERT_TRUE(dense.update(scan));
     ASSERT_TRUE(compressed.update(scan)) << "step " << k;
     if (compressed.state().compressed()) ++steps_compressed;

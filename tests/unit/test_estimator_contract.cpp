@@ -103,7 +103,7 @@ class EstimatorContract : public ::testing::TestWithParam<ContractCase> {
       EXPECT_TRUE(predicted) << "step " << k << ": " << predicted.reason();
       const Status updated = estimator->update(s.scan);
       EXPECT_TRUE(updated) << "step " << k << ": " << updated.reason();
-      for (const Observation& o : s.scan) seen.insert(o.landmark_id);
+      for (const Sighting& o : s.scan) seen.insert(o.landmark_id);
 
       const Pose2 mean = estimator->pose_mean();
       const Eigen::Matrix3d P = estimator->pose_covariance();
@@ -176,8 +176,8 @@ TEST_P(EstimatorContract, NeverAnswersAnAbsurdSightingWithNaN) {
   ASSERT_NE(estimator, nullptr);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  for (const Observation& absurd : {Observation{1, nan, 0.2, 0}, Observation{2, inf, 0.1, 0}}) {
-    const Status s = estimator->update(Observations{absurd});
+  for (const Sighting& absurd : {Sighting{1, nan, 0.2, 0}, Sighting{2, inf, 0.1, 0}}) {
+    const Status s = estimator->update(Scan{absurd});
     // Either refused, or the estimate is still a number.
     if (s) {
       EXPECT_TRUE(estimator->pose_mean().allFinite());

@@ -43,10 +43,10 @@ Eigen::MatrixXd random_spd(int n, double scale, RandomStream* rng) {
 Eigen::Matrix2d diag2(double a, double b) { return Eigen::Vector2d(a, b).asDiagonal(); }
 Eigen::Matrix3d diag3(double a, double b, double c) { return Eigen::Vector3d(a, b, c).asDiagonal(); }
 
-Observation sighting(int id, const Pose2& pose, const Eigen::Vector2d& landmark,
+Sighting sighting(int id, const Pose2& pose, const Eigen::Vector2d& landmark,
                      const Eigen::Vector2d& noise = Eigen::Vector2d::Zero()) {
   const Eigen::Vector2d z = observe_landmark(pose, landmark);
-  return Observation{id, z(0) + noise(0), wrap_angle(z(1) + noise(1)), 0};
+  return Sighting{id, z(0) + noise(0), wrap_angle(z(1) + noise(1)), 0};
 }
 
 // A GaussianState holding exactly the given full mean and covariance (3 + 2k states).
@@ -94,10 +94,10 @@ class ReferenceDenseEkf {
     x_.head<3>() = next;
   }
 
-  void update(const Observations& scan) {
-    std::vector<const Observation*> used, fresh;
+  void update(const Scan& scan) {
+    std::vector<const Sighting*> used, fresh;
     std::vector<Eigen::Vector2d> known;
-    for (const Observation& o : scan) {
+    for (const Sighting& o : scan) {
       if (setup_.problem == Problem::kLocalization) {
         for (const Landmark& l : setup_.known_map) {
           if (l.id == o.landmark_id) {
@@ -110,7 +110,7 @@ class ReferenceDenseEkf {
         known.emplace_back();
       } else {
         bool already = false;
-        for (const Observation* f : fresh) already = already || f->landmark_id == o.landmark_id;
+        for (const Sighting* f : fresh) already = already || f->landmark_id == o.landmark_id;
         if (!already) fresh.push_back(&o);
       }
     }
@@ -140,7 +140,7 @@ class ReferenceDenseEkf {
       const Eigen::MatrixXd I_KH = Eigen::MatrixXd::Identity(n, n) - K * H;
       P_ = I_KH * P_ * I_KH.transpose() + K * Q * K.transpose();
     }
-    for (const Observation* o : fresh) add(o->landmark_id, Eigen::Vector2d(o->range_m, o->bearing_rad));
+    for (const Sighting* o : fresh) add(o->landmark_id, Eigen::Vector2d(o->range_m, o->bearing_rad));
   }
 
   Pose2 pose() const { return x_.head<3>(); }
@@ -157,7 +157,7 @@ class ReferenceDenseEkf {
   void add(int id, const Eigen::Vector2d& z) {
     Eigen::Matrix<double, 2, 3> Jp;
     Eigen::Matrix2d Jz;
-    const Eigen::Vector2d m = landmark_from_observation(x_.head<3>(), z, &Jp, &Jz);
+    const Eigen::Vector2d m = landmark_from_sighting(x_.head<3>(), z, &Jp, &Jz);
     const auto n = x_.size();
     Eigen::MatrixXd P(n + 2, n + 2);
     P.topLeftCorner(n, n) = P_;
@@ -353,7 +353,7 @@ TEST(LinearPredict, UkfHeadingMeanStaysAtPiWhenSigmaPointsStraddleIt) {
 struct Drive {
   std::vector<Landmark> landmarks;
   std::vector<Control> commands;       // commands[k]: from step k to k + 1
-  std::vector<Observations> scans;     // scans[k]: at step k
+  std::vector<Scan> scans;     // scans[k]: at step k
   std::vector<Pose2> truth;
 };
 
@@ -367,7 +367,7 @@ Drive make_drive(int steps, double range_m, std::uint64_t seed, const Pose2& sta
   Pose2 pose = start;
   for (int k = 0; k < steps; ++k) {
     d.truth.push_back(pose);
-    Observations scan;
+    Scan scan;
     for (const Landmark& l : landmarks) {
       const Eigen::Vector2d m(l.x_m, l.y_m);
       if ((m - pose.head<2>()).norm() > range_m) continue;
@@ -466,10 +466,10 @@ InitCase init_case() {
 TEST(LandmarkInit, EkfCovarianceIsTheFullLinearizedFormula) {
   const InitCase c = init_case();
   ExtendedKalmanFilter ekf(setup_with(Problem::kSlam, c.pose, c.P_rr, c.noise));
-  ASSERT_TRUE(ekf.update({Observation{7, c.z1(0), c.z1(1), 0}}));
+  ASSERT_TRUE(ekf.update({Sighting{7, c.z1(0), c.z1(1), 0}}));
   Eigen::Matrix<double, 2, 3> Jp;
   Eigen::Matrix2d Jz;
-  const Eigen::Vector2d m = landmark_from_observation(c.pose, c.z1, &Jp, &Jz);
+  const Eigen::Vector2d m = landmark_from_sighting(c.pose, c.z1, &Jp, &Jz);
   const Eigen::Matrix2d expected =
       Jp * c.P_rr * Jp.transpose() + Jz * c.noise.sensor_cov * Jz.transpose();
   const std::vector<LandmarkEstimate> map = ekf.landmarks();
@@ -489,11 +489,11 @@ TEST(LandmarkInit, EkfCrossCovarianceIsJpTimesRobotCovariance) {
   // becomes the average of two sightings: P_mm' = Jp P_rr Jp^T + Jz Q Jz^T / 2.
   const InitCase c = init_case();
   ExtendedKalmanFilter ekf(setup_with(Problem::kSlam, c.pose, c.P_rr, c.noise));
-  ASSERT_TRUE(ekf.update({Observation{7, c.z1(0), c.z1(1), 0}}));
-  ASSERT_TRUE(ekf.update({Observation{7, c.z2(0), c.z2(1), 0}}));
+  ASSERT_TRUE(ekf.update({Sighting{7, c.z1(0), c.z1(1), 0}}));
+  ASSERT_TRUE(ekf.update({Sighting{7, c.z2(0), c.z2(1), 0}}));
   Eigen::Matrix<double, 2, 3> Jp;
   Eigen::Matrix2d Jz;
-  const Eigen::Vector2d m = landmark_from_observation(c.pose, c.z1, &Jp, &Jz);
+  const Eigen::Vector2d m = landmark_from_sighting(c.pose, c.z1, &Jp, &Jz);
   EXPECT_TRUE(matrices_near(ekf.pose_mean(), c.pose, 1e-15));
   EXPECT_TRUE(matrices_near(ekf.pose_covariance(), c.P_rr, 1e-18));
   const LandmarkEstimate e = ekf.landmarks().at(0);
@@ -528,10 +528,10 @@ TEST(LandmarkInit, EkfCrossCovarianceWithEarlierLandmarks) {
   const EstimatorSetup setup = setup_with(Problem::kSlam, c.pose, c.P_rr, c.noise);
   ExtendedKalmanFilter ekf(setup);
   ReferenceDenseEkf dense(setup);
-  const Observations first{Observation{1, 0.5, 0.3, 0}};
-  const Observations second{Observation{2, 0.4, -0.8, 0}};
-  const Observations both{Observation{1, 0.43, 0.22, 0}, Observation{2, 0.45, -0.93, 0}};
-  for (const Observations* scan : {&first, &second, &both}) {
+  const Scan first{Sighting{1, 0.5, 0.3, 0}};
+  const Scan second{Sighting{2, 0.4, -0.8, 0}};
+  const Scan both{Sighting{1, 0.43, 0.22, 0}, Sighting{2, 0.45, -0.93, 0}};
+  for (const Scan* scan : {&first, &second, &both}) {
     if (scan != &first) {
       ASSERT_TRUE(ekf.predict(Control{0.1, 0.3}, 0.5));
       dense.predict(Control{0.1, 0.3}, 0.5);
@@ -557,14 +557,14 @@ TEST(LandmarkInit, UkfIsCloseToTheEkfForSmallNoise) {
   const InitCase c = init_case();
   ExtendedKalmanFilter ekf(setup_with(Problem::kSlam, c.pose, c.P_rr, c.noise));
   UnscentedKalmanFilter ukf(setup_with(Problem::kSlam, c.pose, c.P_rr, c.noise));
-  ASSERT_TRUE(ekf.update({Observation{7, c.z1(0), c.z1(1), 0}}));
-  ASSERT_TRUE(ukf.update({Observation{7, c.z1(0), c.z1(1), 0}}));
+  ASSERT_TRUE(ekf.update({Sighting{7, c.z1(0), c.z1(1), 0}}));
+  ASSERT_TRUE(ukf.update({Sighting{7, c.z1(0), c.z1(1), 0}}));
   const LandmarkEstimate e = ekf.landmarks().at(0);
   const LandmarkEstimate u = ukf.landmarks().at(0);
   EXPECT_LT((u.cov_m2 - e.cov_m2).norm(), 2e-3 * e.cov_m2.norm());
   EXPECT_LT((u.mean_m - e.mean_m).norm(), 1e-2 * std::sqrt(e.cov_m2.trace()));
   // Its cross covariance: the re-sighting from the same pose barely moves the robot.
-  ASSERT_TRUE(ukf.update({Observation{7, c.z2(0), c.z2(1), 0}}));
+  ASSERT_TRUE(ukf.update({Sighting{7, c.z2(0), c.z2(1), 0}}));
   EXPECT_LT((ukf.pose_covariance() - c.P_rr).norm(), 2e-3 * c.P_rr.norm());
   EXPECT_LT((ukf.pose_mean() - c.pose).norm(), 1e-2 * std::sqrt(c.P_rr.trace()));
 }
@@ -586,7 +586,7 @@ TEST(NearlyLinear, EkfAndUkfAgreeOnFarLandmarks) {
   const Eigen::Matrix3d P = random_spd(3, 0.01, &rng);
   const Pose2 pose(0.5, -0.2, 0.1);
   const Pose2 truth(0.55, -0.25, 0.11);
-  Observations scan;
+  Scan scan;
   for (const Landmark& l : far) scan.push_back(sighting(l.id, truth, Eigen::Vector2d(l.x_m, l.y_m)));
   ExtendedKalmanFilter ekf(setup_with(Problem::kLocalization, pose, P, noise, far));
   UnscentedKalmanFilter ukf(setup_with(Problem::kLocalization, pose, P, noise, far));
@@ -630,7 +630,7 @@ void expect_tracks_across_pi(const std::string& name, Problem problem) {
       ASSERT_TRUE(f->predict(d.commands[k - 1], dt));
     }
     ASSERT_TRUE(f->update(d.scans[k]));
-    for (const Observation& o : d.scans[k]) {
+    for (const Sighting& o : d.scans[k]) {
       bearing_below_pi = bearing_below_pi || o.bearing_rad > kPi - 0.05;
       bearing_above_minus_pi = bearing_above_minus_pi || o.bearing_rad < -kPi + 0.05;
     }

@@ -236,12 +236,12 @@ TEST(FastSlamLandmarkGrid, AMeanMovedIntoAnotherCellIsFoundInIt) {
     for (bool full_pass : {false, true}) {
       FastSlam fs(setup, version);
       fs.set_full_candidate_pass(full_pass);
-      ASSERT_TRUE(fs.update({Observation{7, 0.5, 0.0, 0}}));
-      ASSERT_TRUE(fs.update({Observation{7, 1.9, 0.0, 0}}));
+      ASSERT_TRUE(fs.update({Sighting{7, 0.5, 0.0, 0}}));
+      ASSERT_TRUE(fs.update({Sighting{7, 1.9, 0.0, 0}}));
       ASSERT_EQ(fs.last_association()[0].kind, SightingAssociation::Kind::kMatched);
       EXPECT_NEAR(fs.landmarks()[0].mean_m.x(), 1.2, 1e-12);
       ASSERT_TRUE(fs.predict(Control{2.1, 0.0}, 1.0));
-      ASSERT_TRUE(fs.update({Observation{7, 0.85, kPi, 0}}));
+      ASSERT_TRUE(fs.update({Sighting{7, 0.85, kPi, 0}}));
       EXPECT_EQ(fs.last_association()[0].kind, SightingAssociation::Kind::kMatched);
       EXPECT_EQ(fs.landmark_count(), 1);
       maps.push_back(fs.landmarks());

@@ -91,8 +91,8 @@ RunRecord two_step_record() {
   r.t_s = {0.0, 0.1};
   r.true_pose = {Pose2(0, 0, kPi - 0.01), Pose2(1, 0, kPi - 0.01)};
   r.command = {Control{}, Control{}};
-  r.scan = {Observations{Observation{1, 1.0, 0.0, 0}},
-            Observations{Observation{1, 1.0, 0.0, 0}, Observation{2, 1.0, 0.0, 0}}};
+  r.scan = {Scan{Sighting{1, 1.0, 0.0, 0}},
+            Scan{Sighting{1, 1.0, 0.0, 0}, Sighting{2, 1.0, 0.0, 0}}};
   r.true_landmarks = {Landmark{1, 1.0, 1.0, 0}, Landmark{2, 3.0, 0.0, 0}, Landmark{3, 9, 9, 0}};
   return r;
 }

@@ -131,15 +131,15 @@ TEST(RangeBearing, BearingStraightBehindIsPlusPi) {
   EXPECT_EQ(observe_landmark(Pose2(0, 0, kPi), Eigen::Vector2d(1, 0))(1), kPi);
 }
 
-TEST(RangeBearing, InverseObservationRoundTrips) {
+TEST(RangeBearing, InverseSightingRoundTrips) {
   RandomStream rng(11, 0);
   for (int i = 0; i < 200; ++i) {
     const Pose2 pose(4 * rng.uniform() - 2, 4 * rng.uniform() - 2,
                      wrap_angle(kTwoPi * rng.uniform()));
     const Eigen::Vector2d m(4 * rng.uniform() - 2, 4 * rng.uniform() - 2);
     const Eigen::Vector2d z = observe_landmark(pose, m);
-    EXPECT_LT((landmark_from_observation(pose, z) - m).norm(), 1e-12);
-    const Eigen::Vector2d z_back = observe_landmark(pose, landmark_from_observation(pose, z));
+    EXPECT_LT((landmark_from_sighting(pose, z) - m).norm(), 1e-12);
+    const Eigen::Vector2d z_back = observe_landmark(pose, landmark_from_sighting(pose, z));
     EXPECT_NEAR(z_back(0), z(0), 1e-12);
     EXPECT_NEAR(angle_diff(z_back(1), z(1)), 0.0, 1e-12);
   }
@@ -154,7 +154,7 @@ struct ModelPoint {
   Control u;
   double dt_s;
   Eigen::Vector2d landmark_m;  // for observe_landmark
-  Eigen::Vector2d z;           // for landmark_from_observation
+  Eigen::Vector2d z;           // for landmark_from_sighting
 };
 
 std::vector<ModelPoint> model_points() {
@@ -241,22 +241,22 @@ TEST_P(ModelJacobians, ObserveLandmarkJ_z_landmark) {
   EXPECT_TRUE(jacobians_match(H, numeric_jacobian(f, p.landmark_m, kZOut)));
 }
 
-TEST_P(ModelJacobians, LandmarkFromObservationJ_m_pose) {
+TEST_P(ModelJacobians, LandmarkFromSightingJ_m_pose) {
   const ModelPoint& p = GetParam();
   Eigen::Matrix<double, 2, 3> J;
-  landmark_from_observation(p.pose, p.z, &J, nullptr);
+  landmark_from_sighting(p.pose, p.z, &J, nullptr);
   auto f = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
-    return landmark_from_observation(Pose2(x), p.z);
+    return landmark_from_sighting(Pose2(x), p.z);
   };
   EXPECT_TRUE(jacobians_match(J, numeric_jacobian(f, p.pose)));
 }
 
-TEST_P(ModelJacobians, LandmarkFromObservationJ_m_z) {
+TEST_P(ModelJacobians, LandmarkFromSightingJ_m_z) {
   const ModelPoint& p = GetParam();
   Eigen::Matrix2d J;
-  landmark_from_observation(p.pose, p.z, nullptr, &J);
+  landmark_from_sighting(p.pose, p.z, nullptr, &J);
   auto f = [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
-    return landmark_from_observation(p.pose, Eigen::Vector2d(z));
+    return landmark_from_sighting(p.pose, Eigen::Vector2d(z));
   };
   EXPECT_TRUE(jacobians_match(J, numeric_jacobian(f, p.z)));
 }
@@ -266,8 +266,8 @@ TEST_P(ModelJacobians, OptionalOutputsDoNotChangeTheValues) {
   Eigen::Matrix<double, 2, 3> J23;
   Eigen::Matrix2d J22;
   EXPECT_EQ(observe_landmark(p.pose, p.landmark_m), observe_landmark(p.pose, p.landmark_m, &J23, &J22));
-  EXPECT_EQ(landmark_from_observation(p.pose, p.z),
-            landmark_from_observation(p.pose, p.z, &J23, &J22));
+  EXPECT_EQ(landmark_from_sighting(p.pose, p.z),
+            landmark_from_sighting(p.pose, p.z, &J23, &J22));
 }
 
 INSTANTIATE_TEST_SUITE_P(Points, ModelJacobians, ::testing::ValuesIn(model_points()),

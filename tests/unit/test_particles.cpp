@@ -42,9 +42,9 @@ Eigen::Matrix3d diag3(double a, double b, double c) {
   return Eigen::Vector3d(a, b, c).asDiagonal();
 }
 
-Observation sighting(int id, const Pose2& pose, const Eigen::Vector2d& landmark) {
+Sighting sighting(int id, const Pose2& pose, const Eigen::Vector2d& landmark) {
   const Eigen::Vector2d z = observe_landmark(pose, landmark);
-  return Observation{id, z(0), z(1), 0};
+  return Sighting{id, z(0), z(1), 0};
 }
 
 double sum(const std::vector<PoseSample>& samples) {
@@ -218,7 +218,7 @@ TEST(ParticleFilterPf, MeanAndCovarianceApproachTheKalmanFiltersAsParticlesGrow)
   // exact one. The particle posterior's error against it, in the EKF's own standard
   // deviations, must shrink as 1/sqrt(particles).
   const Pose2 truth(0.08, -0.05, 0.004);
-  const Observations scan{sighting(1, truth, {50.0, 0.0}), sighting(2, truth, {0.0, 50.0})};
+  const Scan scan{sighting(1, truth, {50.0, 0.0}), sighting(2, truth, {0.0, 50.0})};
   auto ekf = make_estimator("ekf", localization_setup(1, 1));
   ASSERT_TRUE(ekf->update(scan));
   const Pose2 m_ekf = ekf->pose_mean();
@@ -288,7 +288,7 @@ TEST(ParticleFilterPf, UnderflowingAndImpossibleLikelihoodsNeverGiveNaN) {
   EstimatorSetup setup = localization_setup(200, 9);
   ParticleFilter pf(setup);
   // A sighting 1 km off in range: every likelihood is about exp(-5e7), 0 as a double.
-  Observation far = sighting(1, Pose2::Zero(), {50.0, 0.0});
+  Sighting far = sighting(1, Pose2::Zero(), {50.0, 0.0});
   far.range_m += 1000.0;
   ASSERT_TRUE(pf.update({far}));
   EXPECT_TRUE(pf.pose_mean().allFinite());
@@ -297,7 +297,7 @@ TEST(ParticleFilterPf, UnderflowingAndImpossibleLikelihoodsNeverGiveNaN) {
   EXPECT_EQ(pf.weight_recoveries(), 0);  // log weights: no underflow at all
   // A non-finite sighting: no particle has a finite likelihood; the weights are kept.
   const std::vector<PoseSample> before = pf.pose_samples();
-  Observation broken = sighting(2, Pose2::Zero(), {0.0, 50.0});
+  Sighting broken = sighting(2, Pose2::Zero(), {0.0, 50.0});
   broken.range_m = std::numeric_limits<double>::quiet_NaN();
   ASSERT_TRUE(pf.update({broken}));
   EXPECT_EQ(pf.weight_recoveries(), 1);
@@ -420,7 +420,7 @@ TEST(FastSlam2, ProposalAndWeightEqualTheClosedFormOnALinearGaussianModel) {
   }
 }
 
-TEST(FastSlam, NewLandmarkStartsAtTheInverseObservationWithJzQJzT) {
+TEST(FastSlam, NewLandmarkStartsAtTheInverseSightingWithJzQJzT) {
   EstimatorSetup setup;
   setup.problem = Problem::kSlam;
   setup.initial_pose = Pose2(0.3, -0.2, 0.7);
@@ -428,13 +428,13 @@ TEST(FastSlam, NewLandmarkStartsAtTheInverseObservationWithJzQJzT) {
   setup.particles.count = 5;
   for (FastSlam::Version version : {FastSlam::Version::k1, FastSlam::Version::k2}) {
     FastSlam fs(setup, version);
-    const Observation o{42, 1.5, 0.4, 0};
+    const Sighting o{42, 1.5, 0.4, 0};
     ASSERT_TRUE(fs.update({o}));
     ASSERT_EQ(fs.landmark_count(), 1);
     const std::vector<LandmarkEstimate> map = fs.landmarks();
     Eigen::Matrix2d J_z;
     const Eigen::Vector2d mean =
-        landmark_from_observation(setup.initial_pose, Eigen::Vector2d(1.5, 0.4), nullptr, &J_z);
+        landmark_from_sighting(setup.initial_pose, Eigen::Vector2d(1.5, 0.4), nullptr, &J_z);
     EXPECT_EQ(map[0].id, 42);
     EXPECT_LT((map[0].mean_m - mean).norm(), 1e-14);
     EXPECT_LT((map[0].cov_m2 - J_z * setup.noise.sensor_cov * J_z.transpose()).norm(), 1e-18);

@@ -148,13 +148,13 @@ EstimatorSetup standing_setup(int prune_misses) {
   return setup;
 }
 
-Observations standing_scan(int k) {
+Scan standing_scan(int k) {
   // The sensor's identities, which nearest neighbour ignores.
-  Observations scan{Observation{1, 2.0, 0.0, 0}};
+  Scan scan{Sighting{1, 2.0, 0.0, 0}};
   if (k == 0) {
-    scan.push_back(Observation{7, 3.0, 1.5, 0});    // in view: 3 m + 2 sigma < 5 m
-    scan.push_back(Observation{8, 4.995, -1.5, 0}); // within 5 m, but not by 2 sigma
-    scan.push_back(Observation{9, 5.5, 3.0, 0});    // beyond the reach
+    scan.push_back(Sighting{7, 3.0, 1.5, 0});    // in view: 3 m + 2 sigma < 5 m
+    scan.push_back(Sighting{8, 4.995, -1.5, 0}); // within 5 m, but not by 2 sigma
+    scan.push_back(Sighting{9, 5.5, 3.0, 0});    // beyond the reach
   }
   return scan;
 }
@@ -212,10 +212,10 @@ void expect_fastslam_counter(FastSlam::Version version, bool full_candidate_pass
     if (k > 0) {
       ASSERT_TRUE(pruned.predict(Control{0.0, 0.0}, 0.1));
     }
-    Observations scan = standing_scan(k);
+    Scan scan = standing_scan(k);
     // From scan 5 a sighting where the pruned landmark was: it starts a new landmark (the
     // tombstone is no candidate) instead of reviving the old one.
-    if (k == 5) scan.push_back(Observation{10, 3.0, 1.5, 0});
+    if (k == 5) scan.push_back(Sighting{10, 3.0, 1.5, 0});
     ASSERT_TRUE(pruned.update(scan));
     counts.push_back(pruned.landmark_count());
   }
@@ -242,8 +242,8 @@ TEST(LandmarkPruning, KnownIdentitiesIgnoreIt) {
   EstimatorSetup setup = standing_setup(1);
   setup.association.method = AssociationMethod::kKnown;
   ExtendedKalmanFilter ekf(setup);
-  ASSERT_TRUE(ekf.update(Observations{{1, 2.0, 0.0, 0}, {2, 3.0, 1.5, 0}}));
-  for (int k = 0; k < 5; ++k) ASSERT_TRUE(ekf.update(Observations{{1, 2.0, 0.0, 0}}));
+  ASSERT_TRUE(ekf.update(Scan{{1, 2.0, 0.0, 0}, {2, 3.0, 1.5, 0}}));
+  for (int k = 0; k < 5; ++k) ASSERT_TRUE(ekf.update(Scan{{1, 2.0, 0.0, 0}}));
   EXPECT_EQ(ekf.landmark_count(), 2);
   EXPECT_TRUE(ekf.removed_landmarks().empty());
 }

@@ -159,7 +159,7 @@ TEST(Simulation, SeesExactlyTheLandmarksWithinMaxRange) {
     for (const Landmark& l : s.sim.landmarks) {
       const double d = (Eigen::Vector2d(l.x_m, l.y_m) - step.true_pose.head<2>()).norm();
       bool in_scan = false;
-      for (const Observation& o : step.scan) in_scan = in_scan || o.landmark_id == l.id;
+      for (const Sighting& o : step.scan) in_scan = in_scan || o.landmark_id == l.id;
       if (in_scan) {
         ++seen;
         EXPECT_LE(d, s.sim.sensor.max_range_m) << "landmark " << l.id << " at t " << step.t_s;
@@ -167,7 +167,7 @@ TEST(Simulation, SeesExactlyTheLandmarksWithinMaxRange) {
         ++missed_inside;
       }
     }
-    for (const Observation& o : step.scan) {
+    for (const Sighting& o : step.scan) {
       EXPECT_GT(o.bearing_rad, -kPi);
       EXPECT_LE(o.bearing_rad, kPi);
     }
