@@ -11,6 +11,6 @@ set_target_properties(slamlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINA
 target_compile_definitions(slamlab PRIVATE SLAMLAB_VERSION="${PROJECT_VERSION}")
 slamlab_target_defaults(slamlab)
 install(TARGETS slamlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# Issue 5: the replay command (src/replay).
+# The replay command (src/replay).
 target_sources(slamlab PRIVATE replay_command.cpp)
 target_link_libraries(slamlab PRIVATE slamlab::replay)

@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
   bench_cmd->add_flag("--dense", bench.dense,
                       "Update the whole covariance every step (no compressed filter)");
 
-  // Issue 5: `replay mrclam DATASET_DIR ...` and `replay log FILE ...` (src/app/replay_command.cpp).
+  // `replay mrclam DATASET_DIR ...` and `replay log FILE ...` (src/app/replay_command.cpp).
   ReplayArgs replay;
   CLI::App* replay_cmd = add_replay_subcommand(app, replay);
 

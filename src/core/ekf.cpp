@@ -7,15 +7,15 @@
 namespace slamlab {
 
 Status ExtendedKalmanFilter::predict(const Control& u, double dt_s) {
-  Eigen::Matrix3d G;
-  Eigen::Matrix<double, 3, 2> V;
-  const Pose2 pose = motion_step(state_.pose(), u, dt_s, &G, &V);
-  // Control noise M enters through V; R is added on the pose (Probabilistic Robotics,
-  // Table 7.2 lines 2-7, with the seed's additive R).
-  const Eigen::Matrix3d pose_cov = G * state_.pose_cov() * G.transpose() +
-                                   V * setup_.noise.control_cov * V.transpose() +
+  Eigen::Matrix3d J_f_pose;
+  Eigen::Matrix<double, 3, 2> J_f_u;
+  const Pose2 pose = motion_step(state_.pose(), u, dt_s, &J_f_pose, &J_f_u);
+  // Control noise M enters through J_f_u; R is added on the pose (Probabilistic Robotics,
+  // Table 7.2 lines 2-7, with an additive R; docs/models.md, Motion).
+  const Eigen::Matrix3d pose_cov = J_f_pose * state_.pose_cov() * J_f_pose.transpose() +
+                                   J_f_u * setup_.noise.control_cov * J_f_u.transpose() +
                                    setup_.noise.process_cov;
-  state_.predict(pose, pose_cov, G);
+  state_.predict(pose, pose_cov, J_f_pose);
   if (!pose.allFinite() || !pose_cov.allFinite()) {
     return Status::failure("prediction produced a non-finite pose or covariance");
   }
@@ -35,19 +35,19 @@ Status ExtendedKalmanFilter::correct(const std::vector<PairedSighting>& sighting
     const PairedSighting& s = sightings[i];
     const Eigen::Vector2d landmark =
         s.slot >= 0 ? state_.landmark_mean(s.slot) : s.known_position_m;
-    Eigen::Matrix<double, 2, 3> H_pose;
-    Eigen::Matrix2d H_landmark;
-    const Eigen::Vector2d z_hat = observe_landmark(pose, landmark, &H_pose, &H_landmark);
+    Eigen::Matrix<double, 2, 3> J_z_pose;
+    Eigen::Matrix2d J_z_landmark;
+    const Eigen::Vector2d z_hat = observe_landmark(pose, landmark, &J_z_pose, &J_z_landmark);
     const auto r = static_cast<Eigen::Index>(2 * i);
-    H.block<2, 3>(r, 0) = H_pose;
-    if (s.slot >= 0) H.block<2, 2>(r, local[i]) = H_landmark;
+    H.block<2, 3>(r, 0) = J_z_pose;
+    if (s.slot >= 0) H.block<2, 2>(r, local[i]) = J_z_landmark;
     nu(r) = s.z(0) - z_hat(0);
     nu(r + 1) = angle_diff(s.z(1), z_hat(1));
   }
 
   const Eigen::MatrixXd P_local = state_.block(idx);
   const Eigen::MatrixXd S = H * P_local * H.transpose() + stacked_sensor_cov(sightings.size());
-  return gated_update(idx, H, S, nu, sightings);  // the innovation gate, off unless asked (issue 5)
+  return gated_update(idx, H, S, nu, sightings);  // the innovation gate, off unless asked
 }
 
 Status ExtendedKalmanFilter::add_landmark(int landmark_id, const Eigen::Vector2d& z) {
@@ -55,8 +55,8 @@ Status ExtendedKalmanFilter::add_landmark(int landmark_id, const Eigen::Vector2d
   Eigen::Matrix2d J_m_z;
   const Eigen::Vector2d mean =
       landmark_from_sighting(state_.pose(), z, &J_m_pose, &J_m_z);
-  // The full linearized initialization: P_mm = Jp P_rr Jp^T + Jz Q Jz^T and
-  // P_mx = Jp P_rx, so the new landmark is correlated with the robot and the whole map.
+  // The full linearized initialization: P_mm = J_m_pose P_rr J_m_pose^T + J_m_z Q J_m_z^T and
+  // P_mx = J_m_pose P_rx, so the new landmark is correlated with the robot and the whole map.
   const Eigen::Matrix3d P_rr = state_.pose_cov();
   const Eigen::Matrix2d cov = J_m_pose * P_rr * J_m_pose.transpose() +
                               J_m_z * setup_.noise.sensor_cov * J_m_z.transpose();

@@ -6,7 +6,7 @@ namespace slamlab {
 
 // Extended Kalman filter for localization and SLAM with known correspondences
 // (Thrun, Burgard, Fox, "Probabilistic Robotics", 2005: Table 7.2 for localization,
-// Table 10.1 for SLAM), with the seed's motion and sensor models, all sightings of a scan
+// Table 10.1 for SLAM), with the motion and sensor models of docs/models.md, all sightings of a scan
 // in one batch update and the update restricted to the robot and the sighted landmarks.
 class ExtendedKalmanFilter final : public GaussianFilter {
  public:

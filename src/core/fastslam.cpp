@@ -102,12 +102,12 @@ Status FastSlam::predict(const Control& u, double dt_s) {
       const Control noisy{u.v_mps + du(0), u.omega_radps + du(1)};
       p.pose = motion_step(p.pose, noisy, dt_s) + rng_.gaussian<3>(process_sqrt_);
     } else {
-      // The linearized motion prediction N(g(x, u), V M V^T + R) that the update refines;
+      // The linearized motion prediction N(g(x, u), J_f_u M J_f_u^T + R) that the update refines;
       // until then the particle holds a draw from it.
-      Eigen::Matrix3d G;
-      Eigen::Matrix<double, 3, 2> V;
-      p.predicted = motion_step(p.pose, u, dt_s, &G, &V);
-      p.motion_cov = V * setup_.noise.control_cov * V.transpose() + setup_.noise.process_cov;
+      Eigen::Matrix3d J_f_pose;
+      Eigen::Matrix<double, 3, 2> J_f_u;
+      p.predicted = motion_step(p.pose, u, dt_s, &J_f_pose, &J_f_u);
+      p.motion_cov = J_f_u * setup_.noise.control_cov * J_f_u.transpose() + setup_.noise.process_cov;
       p.pose = p.predicted + rng_.gaussian<3>(sampling_sqrt(p.motion_cov));
       p.pending = true;
     }
@@ -260,14 +260,14 @@ double FastSlam::update_particle(Particle* p, const Scan& scan,
   for (std::size_t j = 0; j < scan.size(); ++j) {
     const Decision& d = decisions[j];
     if (d.start) {
-      // New landmark: the pose is known per particle, so only Q maps through J_z.
+      // New landmark: the pose is known per particle, so only Q maps through J_m_z.
       const Eigen::Vector2d z(scan[j].range_m, scan[j].bearing_rad);
-      Eigen::Matrix2d J_z;
+      Eigen::Matrix2d J_m_z;
       ParticleLandmark l;
       l.id = new_landmark_id(scan[j], j);
       l.signature = scan[j].signature;
-      l.mean_m = landmark_from_sighting(p->pose, z, nullptr, &J_z);
-      l.cov_m2 = symmetric(J_z * Q * J_z.transpose());
+      l.mean_m = landmark_from_sighting(p->pose, z, nullptr, &J_m_z);
+      l.cov_m2 = symmetric(J_m_z * Q * J_m_z.transpose());
       l.observations = 1;
       p->grid.insert(p->map.size(), l.mean_m);
       p->map.push_back(l);
@@ -299,10 +299,10 @@ void FastSlam::prune(Particle* p, const std::vector<Decision>& decisions) const 
     if (l.removed || paired[static_cast<std::size_t>(slot)]) continue;
     // The range's variance with the spread of the particles' poses (cov_, as of the
     // prediction): a particle's pose is one hypothesis, and the sensor saw from the true one.
-    Eigen::Matrix<double, 2, 3> H_pose;
-    Eigen::Matrix2d H;
-    const Eigen::Vector2d z_hat = observe_landmark(p->pose, l.mean_m, &H_pose, &H);
-    const double var = (H_pose * cov_ * H_pose.transpose() + H * l.cov_m2 * H.transpose())(0, 0) + Q(0, 0);
+    Eigen::Matrix<double, 2, 3> J_z_pose;
+    Eigen::Matrix2d J_z_landmark;
+    const Eigen::Vector2d z_hat = observe_landmark(p->pose, l.mean_m, &J_z_pose, &J_z_landmark);
+    const double var = (J_z_pose * cov_ * J_z_pose.transpose() + J_z_landmark * l.cov_m2 * J_z_landmark.transpose())(0, 0) + Q(0, 0);
     if (!(z_hat(0) + kPruneViewSigmas * std::sqrt(std::max(0.0, var)) <= reach_m)) continue;
     ParticleLandmark counted = l;
     ++counted.unseen_in_view;

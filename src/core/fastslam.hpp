@@ -85,7 +85,7 @@ class FastSlam final : public Estimator {
   int landmark_count() const override;
   std::vector<PoseSample> pose_samples() const override;
   std::vector<SightingAssociation> last_association() const override { return association_; }
-  // The highest-weight particle's tombstones, in slot order (issue 6, pruning).
+  // The highest-weight particle's tombstones, in slot order (pruning).
   std::vector<int> removed_landmarks() const override;
 
   int weight_recoveries() const { return weight_recoveries_; }

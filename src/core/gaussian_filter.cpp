@@ -54,7 +54,7 @@ Status GaussianFilter::update(const Scan& scan) {
     }
   }
   if (!sightings.empty()) {
-    // Gate lock-out protection (issue 5), second stage: when a reopened scan (taken whole)
+    // Gate lock-out protection, second stage: when a reopened scan (taken whole)
     // has not brought the filter back, the next reopen first inflates the pose covariance
     // just enough to admit the most plausible sighting rejected last, and gates the scan
     // again with it; the cross covariances are kept (G = I), so P stays positive

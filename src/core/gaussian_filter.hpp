@@ -30,10 +30,10 @@ class GaussianFilter : public Estimator {
   // The compressed filter's settings (GaussianState::Compression).
   void set_compression(const GaussianState::Compression& c) { state_.set_compression(c); }
 
-  // What the last update made of each sighting (issue 6), for every association method.
+  // What the last update made of each sighting, for every association method.
   std::vector<SightingAssociation> last_association() const final { return last_association_; }
 
-  // Landmarks removed so far by the existence test (issue 6), in the order removed.
+  // Landmarks removed so far by the existence test, in the order removed.
   std::vector<int> removed_landmarks() const final { return removed_ids_; }
 
   // Sightings the innovation gate has left out so far (0 with the gate off).
@@ -59,8 +59,8 @@ class GaussianFilter : public Estimator {
   // Q repeated along the diagonal, once per sighting.
   Eigen::MatrixXd stacked_sensor_cov(std::size_t sightings) const;
 
-  // state_.update(idx, H, S, nu) through the innovation gate of setup_.innovation_gate.probability
-  // (issue 5): the sightings that fail it are dropped by taking the row/column subset of H,
+  // state_.update(idx, H, S, nu) through the innovation gate of setup_.innovation_gate.probability:
+  // the sightings that fail it are dropped by taking the row/column subset of H,
   // S and nu. With the gate off this is exactly state_.update(idx, H, S, nu).
   Status gated_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
                       const Eigen::MatrixXd& S,
@@ -75,7 +75,7 @@ class GaussianFilter : public Estimator {
     std::size_t index = 0;
     int id = 0;
   };
-  // Nearest neighbour or JCBB (issue 6) over the landmarks near the estimate: fills the
+  // Nearest neighbour or JCBB over the landmarks near the estimate: fills the
   // sightings to correct with, the landmarks to start (SLAM) and last_association_.
   // Also counts the scan's evidence for each mapped landmark (association.prune_misses)
   // and lists those that fail the existence test in *to_remove.

@@ -76,7 +76,7 @@ class GaussianState {
                       const Eigen::Matrix<double, 2, 3>& J_pose,
                       const Eigen::Matrix<double, 2, 3>& cross_pose);
 
-  // Marginalizes these landmarks out (issue 6, pruning): their rows and columns leave the
+  // Marginalizes these landmarks out (pruning): their rows and columns leave the
   // mean and covariance, the others keep their values and order (slots shift down). A
   // compressed state is first folded by the global update, which can fail. Unknown ids are
   // ignored.

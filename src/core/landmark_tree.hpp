@@ -13,7 +13,7 @@ struct ParticleLandmark {
   Eigen::Matrix2d cov_m2 = Eigen::Matrix2d::Zero();
   int observations = 0;
   int signature = 0;  // the class of the sighting that started it (0: unknown)
-  // Existence (issue 6, pruning): scans that predicted it in view with nothing paired, and
+  // Existence (pruning): scans that predicted it in view with nothing paired, and
   // whether it was removed for that. A removed landmark stays as a tombstone, so that slots
   // stay stable; only FastSLAM's readers skip it.
   int unseen_in_view = 0;

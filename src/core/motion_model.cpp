@@ -8,7 +8,7 @@ namespace slamlab {
 
 Pose2 motion_step(const Pose2& pose, const Control& u, double dt_s, Eigen::Matrix3d* J_f_pose,
                   Eigen::Matrix<double, 3, 2>* J_f_u) {
-  // The seed's eq. (6) moves along the heading reached at the end of the step.
+  // The model moves along the heading reached at the end of the step.
   const double heading_end_rad = pose(2) + u.omega_radps * dt_s;
   const double c = std::cos(heading_end_rad);
   const double s = std::sin(heading_end_rad);

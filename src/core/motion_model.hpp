@@ -6,7 +6,7 @@
 
 namespace slamlab {
 
-// The seed's velocity motion model, eq. (6):
+// The velocity motion model (docs/models.md, Motion):
 //   x' = x + v dt cos(theta + omega dt),  y' = y + v dt sin(theta + omega dt),
 //   theta' = theta + omega dt (wrapped).
 // J_f_pose is G (3x3), J_f_u is V (3x2, with respect to (v, omega)). Either may be null.

@@ -26,8 +26,8 @@ ParticleFilter::ParticleFilter(const EstimatorSetup& setup)
 
 Status ParticleFilter::predict(const Control& u, double dt_s) {
   if (resample_pending_) resample();
-  // Sampled velocity motion model (Probabilistic Robotics Table 5.3 with the seed's
-  // eq. (6) and additive R): the control noise goes through the model, R on top.
+  // Sampled velocity motion model (Probabilistic Robotics Table 5.3 with the model of
+  // docs/models.md, Motion, and additive R): the control noise goes through the model, R on top.
   for (Pose2& p : poses_) {
     const Eigen::Vector2d du = rng_.gaussian<2>(control_sqrt_);
     const Control noisy{u.v_mps + du(0), u.omega_radps + du(1)};

@@ -9,7 +9,7 @@
 namespace slamlab {
 
 // Monte Carlo localization with a known map (Probabilistic Robotics, Table 8.2, with the
-// sampled velocity model of the seed's eq. (6) and the range-bearing likelihood): each
+// sampled velocity model of docs/models.md, Motion, and the range-bearing likelihood): each
 // particle moves by the commanded control plus a draw of the control noise M, then by a draw
 // of the additive process noise R; an update multiplies its weight by N(z - h(x, m); 0, Q)
 // for every sighting of a map landmark (bearing innovation wrapped). Weights are kept as

@@ -6,7 +6,7 @@
 
 namespace slamlab {
 
-// The seed's range-bearing model, eq. (5): z = (r, phi) with r = |m - p| and
+// The range-bearing model (docs/models.md, Sensing): z = (r, phi) with r = |m - p| and
 // phi = atan2(my - y, mx - x) - theta, wrapped. J_z_pose is 2x3, J_z_landmark 2x2.
 // Undefined at r = 0 (the Jacobians divide by r): callers never observe a landmark
 // at the robot's centre.

@@ -15,7 +15,7 @@ struct Control {
 };
 
 // One range-bearing sighting in the robot frame. landmark_id is the identity the sensor
-// reports (the seed's tau); signature is the landmark's class, 0 when unknown.
+// reports (tau in docs/models.md, Sensing); signature is the landmark's class, 0 when unknown.
 struct Sighting {
   int landmark_id = 0;
   double range_m = 0.0;

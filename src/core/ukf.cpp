@@ -112,7 +112,7 @@ Status UnscentedKalmanFilter::correct(const std::vector<PairedSighting>& sightin
     nu(r) = sightings[i].z(0) - z_mean(r);
     nu(r + 1) = angle_diff(sightings[i].z(1), z_mean(r + 1));
   }
-  return gated_update(idx, H, S, nu, sightings);  // the innovation gate, off unless asked (issue 5)
+  return gated_update(idx, H, S, nu, sightings);  // the innovation gate, off unless asked
 }
 
 Status UnscentedKalmanFilter::add_landmark(int landmark_id, const Eigen::Vector2d& z) {

@@ -18,7 +18,7 @@ SigmaWeights sigma_weights(int dim, const UnscentedParams& params) {
   w.covariance = w.mean;
   w.mean(0) = lambda / (n + lambda);
   // Julier's scaled UT: the extra 1 - alpha^2 + beta on the central covariance weight
-  // (the seed's eq. (14) misprints alpha as lambda).
+  // (docs/models.md, UKF: the lab application misprints alpha as lambda).
   w.covariance(0) = w.mean(0) + 1.0 - params.alpha * params.alpha + params.beta;
   w.scale = std::sqrt(n + lambda);
   return w;

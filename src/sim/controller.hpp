@@ -7,7 +7,7 @@
 
 namespace slamlab {
 
-// The seed's waypoint follower: constant forward speed, steering toward the current
+// The lab exercise's waypoint follower: constant forward speed, steering toward the current
 // waypoint with the angular speed that would face it within one period, limited to
 // max_turn_rate. A waypoint within tolerance is reached and the next one becomes current;
 // after the last, the list starts again until it has been driven `loops` times.

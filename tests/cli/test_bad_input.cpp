@@ -137,7 +137,7 @@ std::vector<BadFile> bad_files() {
        replaced(R"("noise_std": [0.01, 0.02])",
                 R"("noise_std": [0.01, 0.02], "noise_cov": [[1e-4, 0], [0, 4e-4]])"),
        {"sensor.noise_cov", "expected", "sensor.noise_std", "found both"}},
-      // Issue 6: association, sensor failures, particles, filters that fit one mode only.
+      // Association, sensor failures, particles, filters that fit one mode only.
       {"UnknownAssociation",
        replaced(R"("max_range": 0.5)", R"("max_range": 0.5, "association": "closest")"),
        {"sensor.association", "expected \"known\", \"nearest\" or \"jcbb\"", "found",

@@ -1,4 +1,4 @@
-// Data association (issue 6): the chi-square gates, nearest neighbour, JCBB against an
+// Data association: the chi-square gates, nearest neighbour, JCBB against an
 // exhaustive search of every hypothesis, a hand-made scene where nearest neighbour pairs
 // wrongly and JCBB does not, agreement when landmarks are far apart, and signatures; the
 // simulated sensor failures (missed detections, misidentification, clutter) and their truth.
@@ -200,7 +200,7 @@ TEST(Association, SignaturesNarrowTheCandidates) {
   }
 }
 
-// The seed's warning made concrete: two landmarks 3 m ahead, 0.6 m apart across the path, and a
+// The lab exercise's warning made concrete: two landmarks 3 m ahead, 0.6 m apart across the path, and a
 // robot whose lateral position is uncertain (0.3 m) and 0.4 m off. Each sighting alone fits
 // more than one landmark; nearest neighbour gives the first sighting to the wrong one and
 // then has nothing left for the second, JCBB pairs both through the common pose error.
@@ -375,7 +375,7 @@ std::map<std::pair<std::size_t, int>, Sighting> true_sightings(const SimulatedRu
 
 // With the failures off, the scans are those of the perfect sensor, draw for draw: the
 // sensor noise stream (number 3 of the seed) replayed through scan_landmarks gives the same
-// bits, so runs made before issue 6 repeat exactly.
+// bits, so runs without failures repeat exactly.
 TEST(SensorFailures, OffByDefaultTheScansAreThePerfectSensorsBitForBit) {
   const SimulationOptions sim = seed_slam();
   const SimulatedRun run = simulate(sim);
@@ -550,7 +550,7 @@ TEST(AssociationOutcomes, CountEverySightingOnceAndScoreByTheFoundingSighting) {
   EXPECT_EQ(compute_metrics(r, t).landmarks_mapped, 0);
 }
 
-// ---- the shipped scenarios of issue 6 ----
+// ---- the shipped association scenarios ----
 
 struct Outcome {
   FilterMetrics metrics;
@@ -644,7 +644,7 @@ TEST(ShippedScenarios, MisidentifiedKnownIdentitiesGoAstrayAndTheGateHolds) {
   EXPECT_LT(jcbb.at("ekf").metrics.position_rmse_m, 0.01);
 }
 
-// SLAM without identities on the seed's scenario: both methods map the six landmarks, each
+// SLAM without identities on the lab exercise's scenario: both methods map the six landmarks, each
 // once, with errors like those of known identities (scored through the founding sightings,
 // since the estimators number their landmarks themselves).
 TEST(ShippedScenarios, SeedSlamWithoutIdentitiesMapsEveryLandmarkOnce) {

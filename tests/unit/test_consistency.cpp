@@ -1,6 +1,6 @@
 // Statistical consistency (Bar-Shalom et al. 2001, section 5.4.2): over N seeded Monte-Carlo
 // runs of the seed scenarios, the average pose NEES of EKF and UKF lies in the 95% chi-square
-// interval of an N-run average, and most steps do too; and the seed's SLAM map accuracy.
+// interval of an N-run average, and most steps do too; and the lab exercise's SLAM map accuracy.
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -78,7 +78,7 @@ TEST(Consistency, SeedSlamWithZeroInitialCovarianceNeesIsInTheChiSquareBand) {
 }
 
 TEST(SeedSlam, LandmarkErrorsAreAboutACentimetre) {
-  // The seed's Table 2: every landmark mapped to about a centimetre.
+  // The lab report's Table 2: every landmark mapped to about a centimetre.
   const Scenario s = load("seed-slam.json");
   FilterRunOptions options;
   options.problem = s.problem;

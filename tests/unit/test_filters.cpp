@@ -83,14 +83,14 @@ class ReferenceDenseEkf {
   }
 
   void predict(const Control& u, double dt_s) {
-    Eigen::Matrix3d G;
-    Eigen::Matrix<double, 3, 2> V;
-    const Pose2 next = motion_step(x_.head<3>(), u, dt_s, &G, &V);
+    Eigen::Matrix3d J_f_pose;
+    Eigen::Matrix<double, 3, 2> J_f_u;
+    const Pose2 next = motion_step(x_.head<3>(), u, dt_s, &J_f_pose, &J_f_u);
     Eigen::MatrixXd F = Eigen::MatrixXd::Identity(x_.size(), x_.size());
-    F.topLeftCorner<3, 3>() = G;
+    F.topLeftCorner<3, 3>() = J_f_pose;
     P_ = F * P_ * F.transpose();
     P_.topLeftCorner<3, 3>() +=
-        V * setup_.noise.control_cov * V.transpose() + setup_.noise.process_cov;
+        J_f_u * setup_.noise.control_cov * J_f_u.transpose() + setup_.noise.process_cov;
     x_.head<3>() = next;
   }
 
@@ -124,11 +124,11 @@ class ReferenceDenseEkf {
         const auto r = static_cast<Eigen::Index>(2 * i);
         const int k = setup_.problem == Problem::kSlam ? index_of(used[i]->landmark_id) : -1;
         const Eigen::Vector2d landmark = k >= 0 ? Eigen::Vector2d(x_.segment<2>(k)) : known[i];
-        Eigen::Matrix<double, 2, 3> Hp;
-        Eigen::Matrix2d Hm;
-        const Eigen::Vector2d z_hat = observe_landmark(x_.head<3>(), landmark, &Hp, &Hm);
-        H.block<2, 3>(r, 0) = Hp;
-        if (k >= 0) H.block<2, 2>(r, k) = Hm;
+        Eigen::Matrix<double, 2, 3> J_z_pose;
+        Eigen::Matrix2d J_z_landmark;
+        const Eigen::Vector2d z_hat = observe_landmark(x_.head<3>(), landmark, &J_z_pose, &J_z_landmark);
+        H.block<2, 3>(r, 0) = J_z_pose;
+        if (k >= 0) H.block<2, 2>(r, k) = J_z_landmark;
         Q.block<2, 2>(r, r) = setup_.noise.sensor_cov;
         nu(r) = used[i]->range_m - z_hat(0);
         nu(r + 1) = angle_diff(used[i]->bearing_rad, z_hat(1));
@@ -155,16 +155,16 @@ class ReferenceDenseEkf {
 
  private:
   void add(int id, const Eigen::Vector2d& z) {
-    Eigen::Matrix<double, 2, 3> Jp;
-    Eigen::Matrix2d Jz;
-    const Eigen::Vector2d m = landmark_from_sighting(x_.head<3>(), z, &Jp, &Jz);
+    Eigen::Matrix<double, 2, 3> J_m_pose;
+    Eigen::Matrix2d J_m_z;
+    const Eigen::Vector2d m = landmark_from_sighting(x_.head<3>(), z, &J_m_pose, &J_m_z);
     const auto n = x_.size();
     Eigen::MatrixXd P(n + 2, n + 2);
     P.topLeftCorner(n, n) = P_;
-    P.block(n, 0, 2, n) = Jp * P_.topRows(3);
+    P.block(n, 0, 2, n) = J_m_pose * P_.topRows(3);
     P.block(0, n, n, 2) = P.block(n, 0, 2, n).transpose();
-    P.block<2, 2>(n, n) = Jp * P_.topLeftCorner<3, 3>() * Jp.transpose() +
-                          Jz * setup_.noise.sensor_cov * Jz.transpose();
+    P.block<2, 2>(n, n) = J_m_pose * P_.topLeftCorner<3, 3>() * J_m_pose.transpose() +
+                          J_m_z * setup_.noise.sensor_cov * J_m_z.transpose();
     P_ = P;
     x_.conservativeResize(n + 2);
     x_.tail<2>() = m;
@@ -446,7 +446,7 @@ TEST(EkfVersusDense, LocalizationEqualsDenseTextbookEkf) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Landmark initialization: P_mm = Jp P_rr Jp^T + Jz Q Jz^T, P_mx = Jp P_rx.
+// Landmark initialization: P_mm = J_m_pose P_rr J_m_pose^T + J_m_z Q J_m_z^T, P_mx = J_m_pose P_rx.
 
 struct InitCase {
   Pose2 pose{0.3, -0.2, 0.4};
@@ -467,11 +467,11 @@ TEST(LandmarkInit, EkfCovarianceIsTheFullLinearizedFormula) {
   const InitCase c = init_case();
   ExtendedKalmanFilter ekf(setup_with(Problem::kSlam, c.pose, c.P_rr, c.noise));
   ASSERT_TRUE(ekf.update({Sighting{7, c.z1(0), c.z1(1), 0}}));
-  Eigen::Matrix<double, 2, 3> Jp;
-  Eigen::Matrix2d Jz;
-  const Eigen::Vector2d m = landmark_from_sighting(c.pose, c.z1, &Jp, &Jz);
+  Eigen::Matrix<double, 2, 3> J_m_pose;
+  Eigen::Matrix2d J_m_z;
+  const Eigen::Vector2d m = landmark_from_sighting(c.pose, c.z1, &J_m_pose, &J_m_z);
   const Eigen::Matrix2d expected =
-      Jp * c.P_rr * Jp.transpose() + Jz * c.noise.sensor_cov * Jz.transpose();
+      J_m_pose * c.P_rr * J_m_pose.transpose() + J_m_z * c.noise.sensor_cov * J_m_z.transpose();
   const std::vector<LandmarkEstimate> map = ekf.landmarks();
   ASSERT_EQ(map.size(), 1u);
   EXPECT_EQ(map[0].id, 7);
@@ -484,37 +484,37 @@ TEST(LandmarkInit, EkfCovarianceIsTheFullLinearizedFormula) {
 
 TEST(LandmarkInit, EkfCrossCovarianceIsJpTimesRobotCovariance) {
   // Seen again from the same pose, the landmark says nothing about the robot: with
-  // h(x, g(x, z)) = z, H_p + H_m Jp = 0, so Cov(x, z2) = P_rr H_p^T + P_xm H_m^T vanishes
-  // exactly when P_mx = Jp P_rr. The pose must then be left as it was, and the landmark
-  // becomes the average of two sightings: P_mm' = Jp P_rr Jp^T + Jz Q Jz^T / 2.
+  // h(x, g(x, z)) = z, H_p + H_m J_m_pose = 0, so Cov(x, z2) = P_rr H_p^T + P_xm H_m^T vanishes
+  // exactly when P_mx = J_m_pose P_rr. The pose must then be left as it was, and the landmark
+  // becomes the average of two sightings: P_mm' = J_m_pose P_rr J_m_pose^T + J_m_z Q J_m_z^T / 2.
   const InitCase c = init_case();
   ExtendedKalmanFilter ekf(setup_with(Problem::kSlam, c.pose, c.P_rr, c.noise));
   ASSERT_TRUE(ekf.update({Sighting{7, c.z1(0), c.z1(1), 0}}));
   ASSERT_TRUE(ekf.update({Sighting{7, c.z2(0), c.z2(1), 0}}));
-  Eigen::Matrix<double, 2, 3> Jp;
-  Eigen::Matrix2d Jz;
-  const Eigen::Vector2d m = landmark_from_sighting(c.pose, c.z1, &Jp, &Jz);
+  Eigen::Matrix<double, 2, 3> J_m_pose;
+  Eigen::Matrix2d J_m_z;
+  const Eigen::Vector2d m = landmark_from_sighting(c.pose, c.z1, &J_m_pose, &J_m_z);
   EXPECT_TRUE(matrices_near(ekf.pose_mean(), c.pose, 1e-15));
   EXPECT_TRUE(matrices_near(ekf.pose_covariance(), c.P_rr, 1e-18));
   const LandmarkEstimate e = ekf.landmarks().at(0);
   EXPECT_EQ(e.observations, 2);
   const Eigen::VectorXd nu = c.z2 - c.z1;
-  const Eigen::VectorXd mean_expected = m + 0.5 * Jz * nu;
+  const Eigen::VectorXd mean_expected = m + 0.5 * J_m_z * nu;
   const Eigen::MatrixXd cov_expected =
-      Jp * c.P_rr * Jp.transpose() + 0.5 * Jz * c.noise.sensor_cov * Jz.transpose();
+      J_m_pose * c.P_rr * J_m_pose.transpose() + 0.5 * J_m_z * c.noise.sensor_cov * J_m_z.transpose();
   EXPECT_TRUE(matrices_near(e.mean_m, mean_expected, 1e-15));
   EXPECT_TRUE(matrices_near(e.cov_m2, cov_expected, 1e-18));
 
   // The same re-sighting on a state whose landmark lacks the cross covariance moves the
   // robot: proof that the check above can fail.
   GaussianState wrong(c.pose, c.P_rr);
-  wrong.add_landmark(7, m, Jp * c.P_rr * Jp.transpose() + Jz * c.noise.sensor_cov * Jz.transpose(),
+  wrong.add_landmark(7, m, J_m_pose * c.P_rr * J_m_pose.transpose() + J_m_z * c.noise.sensor_cov * J_m_z.transpose(),
                      Eigen::Matrix<double, 2, 3>::Zero(), Eigen::Matrix<double, 2, 3>::Zero());
-  Eigen::Matrix<double, 2, 3> Hp;
-  Eigen::Matrix2d Hm;
-  observe_landmark(c.pose, m, &Hp, &Hm);
+  Eigen::Matrix<double, 2, 3> J_z_pose;
+  Eigen::Matrix2d J_z_landmark;
+  observe_landmark(c.pose, m, &J_z_pose, &J_z_landmark);
   Eigen::MatrixXd H(2, 5);
-  H << Hp, Hm;
+  H << J_z_pose, J_z_landmark;
   const Eigen::MatrixXd P = full_cov(wrong);
   ASSERT_TRUE(wrong.update(all_states(5), H, H * P * H.transpose() + c.noise.sensor_cov, nu));
   EXPECT_GT((wrong.pose_cov() - c.P_rr).cwiseAbs().maxCoeff(), 1e-6);
@@ -539,7 +539,7 @@ TEST(LandmarkInit, EkfCrossCovarianceWithEarlierLandmarks) {
     ASSERT_TRUE(ekf.update(*scan));
     dense.update(*scan);
   }
-  // After landmark 2 is started, P(lm2, lm1) = Jp P(r, lm1); after the joint update every
+  // After landmark 2 is started, P(lm2, lm1) = J_m_pose P(r, lm1); after the joint update every
   // block reflects it.
   EXPECT_TRUE(matrices_near(ekf.pose_covariance(), dense.pose_cov(), 1e-16));
   const std::vector<LandmarkEstimate> map = ekf.landmarks();

@@ -1,4 +1,4 @@
-// The seed's motion and range-bearing models: values by hand, every analytic Jacobian against
+// The motion and range-bearing models (docs/models.md, Motion and Sensing): values by hand, every analytic Jacobian against
 // the central-difference one over a parameterized set of points (manif style: identity, near
 // it, random, and headings and bearings on both sides of +-pi), and angle wrapping.
 #include <gtest/gtest.h>
@@ -108,10 +108,10 @@ TEST(MotionModel, HeadingIsWrappedAcrossPi) {
 TEST(MotionModel, JacobianOutputsDoNotChangeTheValue) {
   const Pose2 pose(0.4, -1.2, 2.9);
   const Control u{0.7, -0.4};
-  Eigen::Matrix3d G;
-  Eigen::Matrix<double, 3, 2> V;
-  EXPECT_EQ(motion_step(pose, u, 0.1), motion_step(pose, u, 0.1, &G, &V));
-  EXPECT_EQ(motion_step(pose, u, 0.1), motion_step(pose, u, 0.1, nullptr, &V));
+  Eigen::Matrix3d J_f_pose;
+  Eigen::Matrix<double, 3, 2> J_f_u;
+  EXPECT_EQ(motion_step(pose, u, 0.1), motion_step(pose, u, 0.1, &J_f_pose, &J_f_u));
+  EXPECT_EQ(motion_step(pose, u, 0.1), motion_step(pose, u, 0.1, nullptr, &J_f_u));
 }
 
 TEST(RangeBearing, ValuesByHand) {
@@ -202,63 +202,63 @@ class ModelJacobians : public ::testing::TestWithParam<ModelPoint> {};
 
 TEST_P(ModelJacobians, MotionStepJ_f_pose) {
   const ModelPoint& p = GetParam();
-  Eigen::Matrix3d G;
-  motion_step(p.pose, p.u, p.dt_s, &G, nullptr);
+  Eigen::Matrix3d J_f_pose;
+  motion_step(p.pose, p.u, p.dt_s, &J_f_pose, nullptr);
   auto f = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
     return motion_step(Pose2(x), p.u, p.dt_s);
   };
-  EXPECT_TRUE(jacobians_match(G, numeric_jacobian(f, p.pose, kPoseOut)));
+  EXPECT_TRUE(jacobians_match(J_f_pose, numeric_jacobian(f, p.pose, kPoseOut)));
 }
 
 TEST_P(ModelJacobians, MotionStepJ_f_u) {
   const ModelPoint& p = GetParam();
-  Eigen::Matrix<double, 3, 2> V;
-  motion_step(p.pose, p.u, p.dt_s, nullptr, &V);
+  Eigen::Matrix<double, 3, 2> J_f_u;
+  motion_step(p.pose, p.u, p.dt_s, nullptr, &J_f_u);
   auto f = [&](const Eigen::VectorXd& u) -> Eigen::VectorXd {
     return motion_step(p.pose, Control{u(0), u(1)}, p.dt_s);
   };
-  EXPECT_TRUE(jacobians_match(V, numeric_jacobian(f, Eigen::Vector2d(p.u.v_mps, p.u.omega_radps),
+  EXPECT_TRUE(jacobians_match(J_f_u, numeric_jacobian(f, Eigen::Vector2d(p.u.v_mps, p.u.omega_radps),
                                                   kPoseOut)));
 }
 
 TEST_P(ModelJacobians, ObserveLandmarkJ_z_pose) {
   const ModelPoint& p = GetParam();
-  Eigen::Matrix<double, 2, 3> H;
-  observe_landmark(p.pose, p.landmark_m, &H, nullptr);
+  Eigen::Matrix<double, 2, 3> J_z_pose;
+  observe_landmark(p.pose, p.landmark_m, &J_z_pose, nullptr);
   auto f = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
     return observe_landmark(Pose2(x), p.landmark_m);
   };
-  EXPECT_TRUE(jacobians_match(H, numeric_jacobian(f, p.pose, kZOut)));
+  EXPECT_TRUE(jacobians_match(J_z_pose, numeric_jacobian(f, p.pose, kZOut)));
 }
 
 TEST_P(ModelJacobians, ObserveLandmarkJ_z_landmark) {
   const ModelPoint& p = GetParam();
-  Eigen::Matrix2d H;
-  observe_landmark(p.pose, p.landmark_m, nullptr, &H);
+  Eigen::Matrix2d J_z_landmark;
+  observe_landmark(p.pose, p.landmark_m, nullptr, &J_z_landmark);
   auto f = [&](const Eigen::VectorXd& m) -> Eigen::VectorXd {
     return observe_landmark(p.pose, Eigen::Vector2d(m));
   };
-  EXPECT_TRUE(jacobians_match(H, numeric_jacobian(f, p.landmark_m, kZOut)));
+  EXPECT_TRUE(jacobians_match(J_z_landmark, numeric_jacobian(f, p.landmark_m, kZOut)));
 }
 
 TEST_P(ModelJacobians, LandmarkFromSightingJ_m_pose) {
   const ModelPoint& p = GetParam();
-  Eigen::Matrix<double, 2, 3> J;
-  landmark_from_sighting(p.pose, p.z, &J, nullptr);
+  Eigen::Matrix<double, 2, 3> J_m_pose;
+  landmark_from_sighting(p.pose, p.z, &J_m_pose, nullptr);
   auto f = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
     return landmark_from_sighting(Pose2(x), p.z);
   };
-  EXPECT_TRUE(jacobians_match(J, numeric_jacobian(f, p.pose)));
+  EXPECT_TRUE(jacobians_match(J_m_pose, numeric_jacobian(f, p.pose)));
 }
 
 TEST_P(ModelJacobians, LandmarkFromSightingJ_m_z) {
   const ModelPoint& p = GetParam();
-  Eigen::Matrix2d J;
-  landmark_from_sighting(p.pose, p.z, nullptr, &J);
+  Eigen::Matrix2d J_m_z;
+  landmark_from_sighting(p.pose, p.z, nullptr, &J_m_z);
   auto f = [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
     return landmark_from_sighting(p.pose, Eigen::Vector2d(z));
   };
-  EXPECT_TRUE(jacobians_match(J, numeric_jacobian(f, p.z)));
+  EXPECT_TRUE(jacobians_match(J_m_z, numeric_jacobian(f, p.z)));
 }
 
 TEST_P(ModelJacobians, OptionalOutputsDoNotChangeTheValues) {

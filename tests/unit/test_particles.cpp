@@ -432,12 +432,12 @@ TEST(FastSlam, NewLandmarkStartsAtTheInverseSightingWithJzQJzT) {
     ASSERT_TRUE(fs.update({o}));
     ASSERT_EQ(fs.landmark_count(), 1);
     const std::vector<LandmarkEstimate> map = fs.landmarks();
-    Eigen::Matrix2d J_z;
+    Eigen::Matrix2d J_m_z;
     const Eigen::Vector2d mean =
-        landmark_from_sighting(setup.initial_pose, Eigen::Vector2d(1.5, 0.4), nullptr, &J_z);
+        landmark_from_sighting(setup.initial_pose, Eigen::Vector2d(1.5, 0.4), nullptr, &J_m_z);
     EXPECT_EQ(map[0].id, 42);
     EXPECT_LT((map[0].mean_m - mean).norm(), 1e-14);
-    EXPECT_LT((map[0].cov_m2 - J_z * setup.noise.sensor_cov * J_z.transpose()).norm(), 1e-18);
+    EXPECT_LT((map[0].cov_m2 - J_m_z * setup.noise.sensor_cov * J_m_z.transpose()).norm(), 1e-18);
     EXPECT_EQ(map[0].observations, 1);
     const std::vector<SightingAssociation> a = fs.last_association();
     ASSERT_EQ(a.size(), 1u);

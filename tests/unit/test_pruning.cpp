@@ -1,4 +1,4 @@
-// Landmark existence management (issue 6): removing a landmark marginalizes it out of the
+// Landmark existence management: removing a landmark marginalizes it out of the
 // Gaussian exactly, the miss counter removes what is not seen where it should be, and on the
 // shipped clutter scenario pruning leaves a map of (nearly) only real landmarks.
 #include <gtest/gtest.h>

@@ -269,7 +269,7 @@ std::string filter_names_except(const std::vector<std::string>& left_out) {
 }
 
 // The association, sensor failure and particle keys.
-std::vector<BadCase> issue6_cases() {
+std::vector<BadCase> association_cases() {
   const std::string sensor = R"("max_range": 0.5)";
   auto in_sensor = [&](const std::string& keys) { return with(sensor, sensor + ", " + keys); };
   const std::string methods = "\"known\", \"nearest\" or \"jcbb\"";
@@ -575,7 +575,7 @@ INSTANTIATE_TEST_SUITE_P(Contract, ScenarioBadInput, ::testing::ValuesIn(bad_cas
                          [](const ::testing::TestParamInfo<BadCase>& param_info) {
                            return param_info.param.label;
                          });
-INSTANTIATE_TEST_SUITE_P(Issue6, ScenarioBadInput, ::testing::ValuesIn(issue6_cases()),
+INSTANTIATE_TEST_SUITE_P(AssociationKeys, ScenarioBadInput, ::testing::ValuesIn(association_cases()),
                          [](const ::testing::TestParamInfo<BadCase>& param_info) {
                            return param_info.param.label;
                          });

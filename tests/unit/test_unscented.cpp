@@ -72,7 +72,7 @@ TEST_P(UnscentedCases, WeightsFollowTheScaledTransform) {
   ASSERT_EQ(w.covariance.size(), 2 * c.dim + 1);
   EXPECT_NEAR(w.mean.sum(), 1.0, 1e-12 * std::max(1.0, std::abs(w.mean(0))));
   EXPECT_NEAR(w.mean(0), lambda / (n + lambda), 1e-12 * std::max(1.0, std::abs(w.mean(0))));
-  // 1 - alpha^2 + beta, not the seed's misprinted 1 - lambda^2 + beta.
+  // 1 - alpha^2 + beta, not the misprinted (docs/models.md, UKF) 1 - lambda^2 + beta.
   EXPECT_NEAR(w.covariance(0) - w.mean(0), 1.0 - a * a + c.params.beta, 1e-9);
   for (int i = 1; i < 2 * c.dim + 1; ++i) {
     EXPECT_DOUBLE_EQ(w.mean(i), 1.0 / (2.0 * (n + lambda)));
