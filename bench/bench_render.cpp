@@ -19,7 +19,7 @@ using namespace slamlab;
 using namespace slamlab::render;
 
 const RunRecord& record() {
-  static const RunRecord r = fake::fake_run(fake::FakeRunOptions{2000, "slam", {"ekf", "ukf"}, 4.0});
+  static const RunRecord r = fake::fake_run(fake::FakeRunOptions{2000, Problem::kSlam, {"ekf", "ukf"}, 4.0});
   return r;
 }
 

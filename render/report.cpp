@@ -1,4 +1,5 @@
 #include "render/report.hpp"
+#include "core/estimator_registry.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -83,7 +84,7 @@ std::string image_tag(const ReportImage& image, const std::string& css_class) {
 }
 
 void landmark_table(std::ostringstream& out, const RunRecord& record, const FilterMetrics* m) {
-  const bool slam = record.mode == "slam";
+  const bool slam = record.problem == Problem::kSlam;
   if (!m) {
     out << "<p class=\"muted\">No metrics for this filter.</p>\n";
     return;
@@ -130,7 +131,7 @@ void association_table(std::ostringstream& out, const RunRecord& record,
          "estimate of a landmark, <b>false new</b> a landmark started from clutter or a second "
          "estimate of one already mapped, <b>clutter</b> false sightings left out or used.";
   // SLAM: what the final map holds that stands for no true landmark, and what was pruned.
-  const bool slam = record.mode == "slam";
+  const bool slam = record.problem == Problem::kSlam;
   if (slam) {
     out << " <b>spurious</b> estimates in the final map standing for no true landmark, "
            "<b>pruned</b> estimates removed for want of sightings, by where their first sighting "
@@ -172,8 +173,8 @@ struct MetricRow {
 
 const MetricRow kMetricRows[] = {
     {"status", [](const FilterMetrics& m) {
-       return std::string("<td class=\"n\"><span class=\"") + (m.status == "ok" ? "ok" : "bad") + "\">" +
-              html_escape(m.status) + "</span></td>";
+       return std::string("<td class=\"n\"><span class=\"") + (m.status == TrackStatus::kOk ? "ok" : "bad") + "\">" +
+              html_escape(track_status_name(m.status)) + "</span></td>";
      }},
     {"position RMSE [m]", [](const FilterMetrics& m) { return num(m.position_rmse_m, 4); }},
     {"heading RMSE [rad]", [](const FilterMetrics& m) { return num(m.heading_rmse_rad, 4); }},
@@ -248,16 +249,16 @@ std::string report_html(const ReportInput& input) {
       << "<title>slamlab report: " << html_escape(record.scenario_name) << "</title>\n<style>" << report_assets::kStyle
       << "</style></head><body>\n";
   out << "<h1>" << html_escape(record.scenario_name) << " <span class=\"muted\" style=\"font-weight:normal\">("
-      << html_escape(record.mode) << ")</span></h1>\n";
+      << html_escape(problem_name(record.problem)) << ")</span></h1>\n";
   if (!record.description.empty()) out << "<p>" << html_escape(record.description) << "</p>\n";
 
   for (const FilterTrack& track : record.filters) {
     const FilterMetrics* m = find_metrics(metrics, track.name);
-    const std::string status = m ? m->status : track.status;
-    if (status == "ok") continue;
+    const TrackStatus status = m ? m->status : track.status;
+    if (status == TrackStatus::kOk) continue;
     const std::string reason = m ? m->reason : track.reason;
     const int step = m ? m->diverged_step : track.diverged_step;
-    out << "<div class=\"alert diverged\">" << html_escape(track.name) << ": " << html_escape(status)
+    out << "<div class=\"alert diverged\">" << html_escape(track.name) << ": " << html_escape(track_status_name(status))
         << " at step " << step << (reason.empty() ? "" : " \u2014 " + html_escape(reason)) << "</div>\n";
   }
 
@@ -266,7 +267,7 @@ std::string report_html(const ReportInput& input) {
     out << "<tr><th>" << html_escape(k) << "</th><td>" << v << "</td></tr>\n";
   };
   kv("scenario", html_escape(record.scenario_name));
-  kv("problem", html_escape(record.mode));
+  kv("problem", html_escape(problem_name(record.problem)));
   kv("date", html_escape(input.date_text));
   kv("slamlab version", html_escape(input.version));
   kv("seed", std::to_string(record.seed));
@@ -324,8 +325,8 @@ std::string report_html(const ReportInput& input) {
     const ReportView* f = rf ? &rf->view(ViewKind::k2d) : nullptr;
     out << "<h2 id=\"filter-" << html_escape(track.name) << "\"><span class=\"swatch\" style=\"background:"
         << filter_colour(track.name, static_cast<int>(i)).css() << "\"></span>" << html_escape(track.name) << "</h2>\n";
-    if (m && m->status != "ok") {
-      out << "<div class=\"alert diverged\">" << html_escape(m->status) << " at step " << m->diverged_step
+    if (m && m->status != TrackStatus::kOk) {
+      out << "<div class=\"alert diverged\">" << html_escape(track_status_name(m->status)) << " at step " << m->diverged_step
           << (m->reason.empty() ? "" : ": " + html_escape(m->reason)) << "</div>\n";
     }
     if (m) {

@@ -1,4 +1,5 @@
 #include "render/scene.hpp"
+#include "core/estimator_registry.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -119,9 +120,9 @@ SceneEstimate make_estimate(const RunRecord& record, const FilterTrack& track, i
     }
   }
   if (const SampleSnapshot* samples = slamlab::samples_at(track, k)) estimate.particles = samples->samples;
-  estimate.diverged = track.status == "diverged" && track.diverged_step >= 0 &&
+  estimate.diverged = track.status == TrackStatus::kDiverged && track.diverged_step >= 0 &&
                       k >= std::min(track.diverged_step, last);
-  if (track.status == "diverged") {
+  if (track.status == TrackStatus::kDiverged) {
     estimate.status_text = "diverged at step " + std::to_string(track.diverged_step) +
                            (track.reason.empty() ? "" : ": " + track.reason);
   }
@@ -155,7 +156,7 @@ Scene frame_scene(const RunRecord& record, int filter_index, int step, const Sce
   const int k = std::clamp(step, 0, last);
   scene.step = k;
   scene.t_s = static_cast<std::size_t>(k) < record.t_s.size() ? record.t_s[static_cast<std::size_t>(k)] : 0.0;
-  scene.title = record.scenario_name + " \u2014 " + track.name + " (" + record.mode + ")";
+  scene.title = record.scenario_name + " \u2014 " + track.name + " (" + problem_name(record.problem) + ")";
   scene.subtitle = "step " + std::to_string(k) + " of " + std::to_string(record.step_count() - 1) +
                    ",  t = " + format_time(scene.t_s);
   fill_truth(record, k, &scene);
@@ -167,7 +168,7 @@ Scene frame_scene(const RunRecord& record, int filter_index, int step, const Sce
                   (estimate.pose.head<2>() - scene.true_pose.head<2>()).norm());
     scene.info_lines.push_back(line);
   }
-  if (record.mode == "slam") {
+  if (record.problem == Problem::kSlam) {
     // More estimates than true landmarks (clutter, duplicates) would read "10 of 6".
     std::snprintf(line, sizeof line,
                   estimate.landmarks.size() > record.true_landmarks.size()
@@ -222,7 +223,7 @@ Scene final_scene(const RunRecord& record, const std::vector<int>& filter_indice
     scene.estimates.push_back(make_estimate(record, track, index, k, options));
   }
   scene.title = record.scenario_name + " \u2014 " + (filter_indices.size() > 1 ? "comparison: " : "") +
-                names + " (" + record.mode + ")";
+                names + " (" + problem_name(record.problem) + ")";
   scene.subtitle = "final state, step " + std::to_string(k) + ",  t = " + format_time(scene.t_s);
   fill_truth(record, k, &scene);
   return scene;

@@ -87,7 +87,7 @@ bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& met
     return m;
   };
   const bool truth = record.has_truth && !record.true_pose.empty();
-  const bool slam = record.mode == "slam";
+  const bool slam = record.problem == Problem::kSlam;
   const int plot_total = (estimator_count + (estimator_count > 1 ? 1 : 0)) * ((truth ? 1 : 0) + 1 + (slam ? 1 : 0));
   int plots_done = 0;
   auto plot_set = [&](const std::vector<int>& filters, const std::string& suffix, std::vector<ReportImage>* images) {

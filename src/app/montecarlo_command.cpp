@@ -98,7 +98,7 @@ int montecarlo_command(const MonteCarloArgs& args) {
     nlohmann::ordered_json r;
     r["seed"] = first_seed + i;
     for (const FilterMetrics& m : runs[i]) {
-      r[m.name] = {{"status", m.status},
+      r[m.name] = {{"status", track_status_name(m.status)},
                    {"position_rmse_m", m.position_rmse_m},
                    {"landmark_rmse_m", m.landmark_rmse_m ? nlohmann::ordered_json(*m.landmark_rmse_m)
                                                          : nullptr},

@@ -120,7 +120,7 @@ void write_outputs(const Replayed& r, const ReplayArgs& args, const std::string&
   for (const ReplayScores& s : r.scores) metrics.push_back(s.metrics);
   render_outputs(r.record, metrics, out, out_dir);
   for (const ReplayScores& s : r.scores) {
-    if (s.metrics.status != "ok") {
+    if (s.metrics.status != TrackStatus::kOk) {
       std::fprintf(stderr, "slamlab: %s diverged at step %d: %s\n", s.metrics.name.c_str(),
                    s.metrics.diverged_step, s.metrics.reason.c_str());
     }
@@ -206,14 +206,14 @@ int replay_mrclam(const ReplayArgs& args) {
     for (const ReplayScores& s : r.scores) {
       const FilterMetrics& m = s.metrics;
       auto opt = [](const std::optional<double>& v) { return v ? format_double(*v) : std::string(); };
-      csv += robot + "," + m.name + "," + m.status + "," + format_double(m.position_rmse_m) + "," +
+      csv += robot + "," + m.name + "," + track_status_name(m.status) + "," + format_double(m.position_rmse_m) + "," +
              format_double(m.heading_rmse_rad) + "," + opt(m.landmark_rmse_m) + "," +
              opt(s.landmark_rmse_aligned_m) + "," + opt(s.position_rmse_aligned_m) + "," +
              opt(m.anees) + "," + std::to_string(r.record.step_count()) + "\n";
       auto num = [](const std::optional<double>& v) {
         return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
       };
-      summary["robots"][robot][m.name] = {{"status", m.status},
+      summary["robots"][robot][m.name] = {{"status", track_status_name(m.status)},
                                           {"position_rmse_m", m.position_rmse_m},
                                           {"heading_rmse_rad", m.heading_rmse_rad},
                                           {"landmark_rmse_m", num(m.landmark_rmse_m)},

@@ -90,7 +90,7 @@ int run_command(const RunArgs& args) {
   write_run_outputs(record, metrics, out, out_dir);
 
   for (const FilterMetrics& m : metrics) {
-    if (m.status != "ok") {
+    if (m.status != TrackStatus::kOk) {
       std::fprintf(stderr, "slamlab: %s diverged at step %d: %s\n", m.name.c_str(),
                    m.diverged_step, m.reason.c_str());
     }

@@ -94,6 +94,12 @@ const char* problem_name(Problem problem) {
   return problem == Problem::kSlam ? "slam" : "localization";
 }
 
+std::optional<Problem> problem_from_name(const std::string& name) {
+  if (name == problem_name(Problem::kSlam)) return Problem::kSlam;
+  if (name == problem_name(Problem::kLocalization)) return Problem::kLocalization;
+  return std::nullopt;
+}
+
 bool estimator_settings_valid(const EstimatorInfo& info, const EstimatorSetup& setup,
                               std::string* why) {
   if (info.reads(S::kUnscented) && !setup.unscented.is_valid(why)) return false;

@@ -49,6 +49,8 @@ bool estimator_is_sample_based(const std::string& name);
 
 // "slam" or "localization", as the scenario's mode and the messages spell them.
 const char* problem_name(Problem problem);
+// The problem problem_name spells `name`; nullopt for any other text.
+std::optional<Problem> problem_from_name(const std::string& name);
 
 // Whether the settings the named estimator reads are valid (is_valid of each); why says which
 // is not.

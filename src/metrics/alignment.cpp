@@ -37,7 +37,7 @@ std::optional<RigidTransform2> align_rigid_2d(const std::vector<Eigen::Vector2d>
 ReplayScores score_replay(const RunRecord& record, const FilterTrack& track) {
   ReplayScores s;
   s.metrics = compute_metrics(record, track);
-  if (record.mode != "slam" || track.snapshots.empty() || !record.has_truth) return s;
+  if (record.problem != Problem::kSlam || track.snapshots.empty() || !record.has_truth) return s;
   std::unordered_map<int, Eigen::Vector2d> truth;
   for (const Landmark& l : record.true_landmarks) truth[l.id] = Eigen::Vector2d(l.x_m, l.y_m);
   std::vector<Eigen::Vector2d> est, ref;

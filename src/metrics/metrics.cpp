@@ -56,7 +56,7 @@ std::unordered_map<int, SightingTruth> landmark_founders(const RunRecord& record
 std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
                                                         const FilterTrack& track) {
   if (!association_known(record, track)) return std::nullopt;
-  const bool slam = record.mode == "slam";
+  const bool slam = record.problem == Problem::kSlam;
   AssociationOutcomes out;
   std::unordered_map<int, SightingTruth> founders;  // grows in step order
   std::unordered_map<int, int> estimates_of;        // true landmark id -> estimates started

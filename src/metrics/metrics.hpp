@@ -56,7 +56,7 @@ std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
 
 struct FilterMetrics {
   std::string name;
-  std::string status = "ok";
+  TrackStatus status = TrackStatus::kOk;
   std::string reason;
   int diverged_step = -1;
   double position_rmse_m = 0.0;

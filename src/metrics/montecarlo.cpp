@@ -41,7 +41,7 @@ std::vector<MonteCarloFilterSummary> summarize_monte_carlo(
     int good = 0;
     for (const std::vector<FilterMetrics>& run : runs) {
       const FilterMetrics& m = run[f];
-      if (m.status != "ok") {
+      if (m.status != TrackStatus::kOk) {
         ++s.diverged;
         continue;
       }

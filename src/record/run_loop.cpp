@@ -29,7 +29,7 @@ EstimatorSetup estimator_setup_for(const std::string& estimator_name, const RunI
 RunRecord run_estimators(RunInputs inputs, const RunLoopOptions& options) {
   RunRecord& record = inputs.record;
   const bool slam = inputs.setup.problem == Problem::kSlam;
-  record.mode = slam ? "slam" : "localization";
+  record.problem = slam ? Problem::kSlam : Problem::kLocalization;
   record.snapshot_every = std::max(1, options.snapshot_every);
   record.filters.clear();
   const int total = static_cast<int>(options.estimators.size());
@@ -75,7 +75,7 @@ void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam,
     if (status) status = estimator->update(record.scan[uk]);
     busy += Clock::now() - start;
     if (!status) {
-      track->status = "diverged";
+      track->status = TrackStatus::kDiverged;
       track->reason = status.reason();
       track->diverged_step = k;
       break;
@@ -102,7 +102,7 @@ void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam,
       if (k % every == 0 || last) track->snapshots.push_back(LandmarkSnapshot{k, std::move(map)});
     }
   }
-  if (slam && track->status != "ok" && !track->mean.empty()) {
+  if (slam && track->status != TrackStatus::kOk && !track->mean.empty()) {
     const int last_good = static_cast<int>(track->mean.size()) - 1;
     if (track->snapshots.empty() || track->snapshots.back().step != last_good) {
       track->snapshots.push_back(LandmarkSnapshot{last_good, estimator->landmarks()});

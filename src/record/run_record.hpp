@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -10,6 +11,21 @@
 #include "core/types.hpp"
 
 namespace slamlab {
+
+// How a filter's run ended: it ran every step, or a step failed (its Status).
+enum class TrackStatus { kOk, kDiverged };
+
+// "ok" or "diverged", as run.json, metrics.json and the report spell them.
+inline const char* track_status_name(TrackStatus status) {
+  return status == TrackStatus::kOk ? "ok" : "diverged";
+}
+
+// The status track_status_name spells `name`; nullopt for any other text.
+inline std::optional<TrackStatus> track_status_from_name(const std::string& name) {
+  if (name == track_status_name(TrackStatus::kOk)) return TrackStatus::kOk;
+  if (name == track_status_name(TrackStatus::kDiverged)) return TrackStatus::kDiverged;
+  return std::nullopt;
+}
 
 // The landmark estimates of one filter at one step (kept at frame steps and at the end).
 struct LandmarkSnapshot {
@@ -38,7 +54,7 @@ struct FilterTrack {
   std::vector<Eigen::Matrix3d> pose_cov;   // same length as mean
   std::vector<LandmarkSnapshot> snapshots; // ascending step; the last is the final map
   std::vector<int> first_seen_step;        // parallel to the final snapshot's landmarks
-  std::string status = "ok";               // "ok" or "diverged"
+  TrackStatus status = TrackStatus::kOk;
   std::string reason;                      // why it diverged
   int diverged_step = -1;
   double runtime_us_per_step = 0.0;        // estimator work only
@@ -60,7 +76,7 @@ struct RunRecord {
   // What was run, for the report.
   std::string scenario_name;
   std::string description;
-  std::string mode;  // "localization" or "slam"
+  Problem problem = Problem::kSlam;
   std::uint64_t seed = 0;
   double dt_s = 0.0;
   double sensor_max_range_m = 0.0;

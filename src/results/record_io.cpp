@@ -1,4 +1,5 @@
 #include "results/record_io.hpp"
+#include "core/estimator_registry.hpp"
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -100,7 +101,7 @@ std::string record_to_json(const RunRecord& r) {
   j["version"] = kFormatVersion;
   j["scenario_name"] = r.scenario_name;
   j["description"] = r.description;
-  j["mode"] = r.mode;
+  j["mode"] = problem_name(r.problem);
   j["seed"] = r.seed;
   j["dt_s"] = r.dt_s;
   j["sensor_max_range_m"] = r.sensor_max_range_m;
@@ -137,7 +138,7 @@ std::string record_to_json(const RunRecord& r) {
   for (const FilterTrack& t : r.filters) {
     Json f;
     f["name"] = t.name;
-    f["status"] = t.status;
+    f["status"] = track_status_name(t.status);
     f["reason"] = t.reason;
     f["diverged_step"] = t.diverged_step;
     f["runtime_us_per_step"] = t.runtime_us_per_step;
@@ -212,7 +213,9 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
   RunRecord r;
   r.scenario_name = in.string(in.at(j, "scenario_name", ""), "scenario_name");
   r.description = in.string(in.at(j, "description", ""), "description");
-  r.mode = in.string(in.at(j, "mode", ""), "mode");
+  const std::optional<Problem> problem = problem_from_name(in.string(in.at(j, "mode", ""), "mode"));
+  if (!problem) in.fail("mode", "expected \"localization\" or \"slam\"");
+  r.problem = *problem;
   const Json& seed = in.at(j, "seed", "");
   if (!seed.is_number_unsigned()) in.fail("seed", "expected an integer >= 0");
   r.seed = seed.get<std::uint64_t>();
@@ -273,7 +276,10 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
     const Json& fj = filters[f];
     FilterTrack t;
     t.name = in.string(in.at(fj, "name", p), p + "name");
-    t.status = in.string(in.at(fj, "status", p), p + "status");
+    const std::optional<TrackStatus> status =
+        track_status_from_name(in.string(in.at(fj, "status", p), p + "status"));
+    if (!status) in.fail(p + "status", "expected \"ok\" or \"diverged\"");
+    t.status = *status;
     t.reason = in.string(in.at(fj, "reason", p), p + "reason");
     t.diverged_step = in.integer(in.at(fj, "diverged_step", p), p + "diverged_step");
     t.runtime_us_per_step = in.number(in.at(fj, "runtime_us_per_step", p), p + "runtime_us_per_step");

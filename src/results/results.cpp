@@ -1,4 +1,5 @@
 #include "results/results.hpp"
+#include "core/estimator_registry.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -23,7 +24,7 @@ nlohmann::json optional_number(const std::optional<double>& v) {
 std::string metrics_json(const RunRecord& record, const std::vector<FilterMetrics>& metrics) {
   nlohmann::ordered_json j;
   j["scenario"] = record.scenario_name;
-  j["mode"] = record.mode;
+  j["mode"] = problem_name(record.problem);
   j["seed"] = record.seed;
   j["steps"] = record.step_count();
   j["dt_s"] = record.dt_s;
@@ -31,8 +32,8 @@ std::string metrics_json(const RunRecord& record, const std::vector<FilterMetric
   nlohmann::ordered_json filters = nlohmann::ordered_json::object();
   for (const FilterMetrics& m : metrics) {
     nlohmann::ordered_json f;
-    f["status"] = m.status;
-    if (m.status != "ok") {
+    f["status"] = track_status_name(m.status);
+    if (m.status != TrackStatus::kOk) {
       f["reason"] = m.reason;
       f["step"] = m.diverged_step;
     }

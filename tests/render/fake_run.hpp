@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/estimator_registry.hpp"
 #include "metrics/metrics.hpp"
 #include "record/run_record.hpp"
 
@@ -17,7 +18,7 @@ namespace slamlab::fake {
 
 struct FakeRunOptions {
   int steps = 400;
-  std::string mode = "slam";
+  Problem problem = Problem::kSlam;
   std::vector<std::string> filters = {"ekf", "ukf"};
   double sensor_range_m = 4.0;
 };
@@ -26,14 +27,14 @@ inline RunRecord fake_run(const FakeRunOptions& o = {}) {
   RunRecord r;
   r.scenario_name = "fake-square";
   r.description = "A synthetic square drive among eight landmarks, for renderer tests.";
-  r.mode = o.mode;
+  r.problem = o.problem;
   r.seed = 7;
   r.dt_s = 0.1;
   r.sensor_max_range_m = o.sensor_range_m;
   r.command_line = "slamlab run scenarios/fake-square.json --out out/fake";
   r.parameters = {{"landmarks", "8"}, {"initial pose", "[0, 0, 0]"}, {"R", "diag(0.01, 0.01, 0.005)^2"},
                   {"Q", "diag(0.05 m, 0.01 rad)^2"}, {"M", "diag(0.02, 0.01)^2"}, {"Sigma_0", "0"},
-                  {"path", "4 waypoints, 1 loop"}, {"duration", "40 s"}, {"problem type", o.mode},
+                  {"path", "4 waypoints, 1 loop"}, {"duration", "40 s"}, {"problem type", problem_name(o.problem)},
                   {"estimators", "ekf, ukf"}};
   const double lm[8][2] = {{-1, -1}, {3, -1.5}, {7, -1}, {8.5, 3}, {7, 7}, {3, 7.5}, {-1, 7}, {-1.5, 3}};
   for (int i = 0; i < 8; ++i) r.true_landmarks.push_back({i + 1, lm[i][0], lm[i][1], 0});
@@ -78,7 +79,7 @@ inline RunRecord fake_run(const FakeRunOptions& o = {}) {
       for (const Sighting& z : r.scan[static_cast<std::size_t>(k)]) {
         if (first_seen[static_cast<std::size_t>(z.landmark_id - 1)] < 0) first_seen[static_cast<std::size_t>(z.landmark_id - 1)] = k;
       }
-      if (o.mode == "slam" && (k % 10 == 0 || k == o.steps - 1)) {
+      if (o.problem == Problem::kSlam && (k % 10 == 0 || k == o.steps - 1)) {
         LandmarkSnapshot snap;
         snap.step = k;
         for (int i = 0; i < 8; ++i) {
@@ -95,7 +96,7 @@ inline RunRecord fake_run(const FakeRunOptions& o = {}) {
         t.snapshots.push_back(snap);
       }
     }
-    if (o.mode == "slam") {
+    if (o.problem == Problem::kSlam) {
       for (const LandmarkEstimate& e : t.snapshots.back().landmarks) t.first_seen_step.push_back(first_seen[static_cast<std::size_t>(e.id - 1)]);
     }
     t.runtime_us_per_step = 3.5 + static_cast<double>(f);

@@ -47,7 +47,7 @@ bool near(const Pixel& p, const Rgba& c, int tolerance = 3) {
 RunRecord small_localization_run() {
   fake::FakeRunOptions o;
   o.steps = 120;
-  o.mode = "localization";
+  o.problem = Problem::kLocalization;
   o.filters = {"ekf"};
   return fake::fake_run(o);
 }
@@ -166,7 +166,7 @@ TEST(RenderScene, PngEncoderRoundTripsThroughLibpng) {
 // SLAMLAB_UPDATE_REFERENCE=1 after an intended change (and look at the picture).
 TEST(RenderScene, MatchesTheCommittedReferenceImage) {
   const std::string reference = std::string(SLAMLAB_SOURCE_DIR) + "/tests/render/reference_frame_320x180.png";
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{200, "slam", {"ekf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{200, Problem::kSlam, {"ekf"}, 4.0});
   SurfacePtr image = render_scene_image(frame_scene(record, 0, 150, SceneOptions{}), 320, 180);
   if (std::getenv("SLAMLAB_UPDATE_REFERENCE")) {
     std::string error;

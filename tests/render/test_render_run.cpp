@@ -38,7 +38,7 @@ RenderOptions quick_options() {
 }
 
 TEST(RenderRun, WritesFramesFiguresPlotsAndReport) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{101, "slam", {"ekf", "ukf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{101, Problem::kSlam, {"ekf", "ukf"}, 4.0});
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record);
   const fs::path out = fresh_dir("run");
   // A stale frame from an earlier, longer run must not survive (it would enter the video).
@@ -99,7 +99,7 @@ TEST(RenderRun, WritesFramesFiguresPlotsAndReport) {
 }
 
 TEST(RenderRun, NoFramesStillWritesFiguresAndReport) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{60, "localization", {"ekf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{60, Problem::kLocalization, {"ekf"}, 4.0});
   const fs::path out = fresh_dir("noframes");
   RenderOptions options = quick_options();
   options.frames = false;
@@ -116,14 +116,14 @@ TEST(RenderRun, NoFramesStillWritesFiguresAndReport) {
 }
 
 TEST(RenderRun, DivergedFilterIsShownProminently) {
-  RunRecord record = fake::fake_run(fake::FakeRunOptions{80, "slam", {"ekf", "ukf"}, 4.0});
-  record.filters[1].status = "diverged";
+  RunRecord record = fake::fake_run(fake::FakeRunOptions{80, Problem::kSlam, {"ekf", "ukf"}, 4.0});
+  record.filters[1].status = TrackStatus::kDiverged;
   record.filters[1].reason = "covariance not positive definite";
   record.filters[1].diverged_step = 50;
   record.filters[1].mean.resize(51);
   record.filters[1].pose_cov.resize(51);
-  std::vector<FilterMetrics> metrics = fake::fake_metrics(fake::fake_run(fake::FakeRunOptions{80, "slam", {"ekf", "ukf"}, 4.0}));
-  metrics[1].status = "diverged";
+  std::vector<FilterMetrics> metrics = fake::fake_metrics(fake::fake_run(fake::FakeRunOptions{80, Problem::kSlam, {"ekf", "ukf"}, 4.0}));
+  metrics[1].status = TrackStatus::kDiverged;
   metrics[1].reason = record.filters[1].reason;
   metrics[1].diverged_step = 50;
   const fs::path out = fresh_dir("diverged");
@@ -137,7 +137,7 @@ TEST(RenderRun, DivergedFilterIsShownProminently) {
 }
 
 TEST(RenderRun, UnwritableOutputFolderIsAClearError) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{30, "slam", {"ekf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{30, Problem::kSlam, {"ekf"}, 4.0});
   const fs::path blocker = fresh_dir("blocker");
   std::ofstream(blocker) << "a file, not a folder";
   const RenderResult result = render_run(record, fake::fake_metrics(record), quick_options(), (blocker / "out").string());

@@ -52,7 +52,7 @@ std::string without_data(const std::string& text) {
 }
 
 std::map<std::string, std::string> render_into(const std::string& name, const std::string& date) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{81, "slam", {"ekf", "ukf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{81, Problem::kSlam, {"ekf", "ukf"}, 4.0});
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record);
   const fs::path out = fs::temp_directory_path() / ("slamlab_same_bytes_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(out);

@@ -94,7 +94,7 @@ TEST(ReportInChromium, LoadsOfflineWithTablesImagesAndVideo) {
   if (access(kChromium, X_OK) != 0) GTEST_SKIP() << kChromium << " is missing";
   const fs::path dir = fs::temp_directory_path() / ("slamlab_report_chromium_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{121, "slam", {"ekf", "ukf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{121, Problem::kSlam, {"ekf", "ukf"}, 4.0});
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record);
   RenderOptions options;
   options.width_px = 640;

@@ -57,7 +57,7 @@ TEST(ReportPruning, SlamTableShowsSpuriousAndPrunedCounts) {
 
 TEST(ReportPruning, LocalizationTableHasNoPruningColumns) {
   fake::FakeRunOptions o;
-  o.mode = "localization";
+  o.problem = Problem::kLocalization;
   const RunRecord record = fake::fake_run(o);
   const std::string table = association_table(report_of(record, with_outcomes(record, false)));
   ASSERT_FALSE(table.empty());

@@ -178,7 +178,7 @@ TEST(View3d, EllipsoidSilhouetteHasTheWidthTheCovarianceGives) {
 }
 
 TEST(View3d, IdenticalInputGivesIdenticalBytes) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{200, "slam", {"ekf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{200, Problem::kSlam, {"ekf"}, 4.0});
   const View3dSettings settings = view3d_settings(record, SceneOptions{}, CameraMode::kFixed);
   const Scene scene = frame_scene(record, 0, 150, SceneOptions{});
   auto a = make_renderer();
@@ -195,7 +195,7 @@ TEST(View3d, IdenticalInputGivesIdenticalBytes) {
 }
 
 TEST(View3d, CamerasFrameWhatTheyShould) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{200, "slam", {"ekf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{200, Problem::kSlam, {"ekf"}, 4.0});
   const Scene scene = frame_scene(record, 0, 120, SceneOptions{});
   View3dSettings settings = view3d_settings(record, SceneOptions{}, CameraMode::kFixed);
   const Camera3d fixed = view3d_camera(scene, settings, 1280, 720);
@@ -238,7 +238,7 @@ TEST(View3d, CamerasFrameWhatTheyShould) {
 }
 
 TEST(View3d, HeadingScaleIsANiceNumberFromTheRun) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{200, "slam", {"ekf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{200, Problem::kSlam, {"ekf"}, 4.0});
   const View3dSettings automatic = view3d_settings(record, SceneOptions{}, CameraMode::kFixed);
   // fake_run: position sigma about 0.1 m, heading sigma 0.01 rad.
   EXPECT_GE(automatic.heading_scale_m_per_rad, 5.0);
@@ -290,7 +290,7 @@ std::size_t count(const std::string& text, const std::string& what) {
 }
 
 TEST(View3dRenderRun, WritesFramesFigureAndReportSections) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{101, "slam", {"ekf", "ukf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{101, Problem::kSlam, {"ekf", "ukf"}, 4.0});
   const fs::path out = fresh_dir("run");
   fs::create_directories(out / "frames3d" / "ekf");
   std::ofstream(out / "frames3d" / "ekf" / "frame_000999.png") << "old";
@@ -313,7 +313,7 @@ TEST(View3dRenderRun, WritesFramesFigureAndReportSections) {
 }
 
 TEST(View3dRenderRun, WithoutView3dNothingChanges) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{61, "localization", {"ekf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{61, Problem::kLocalization, {"ekf"}, 4.0});
   const fs::path out = fresh_dir("off");
   RenderOptions options = quick_options();
   options.view3d = false;
@@ -325,7 +325,7 @@ TEST(View3dRenderRun, WithoutView3dNothingChanges) {
 }
 
 TEST(View3dRenderRun, AGlFailureKeepsThe2dOutputsAndIsReported) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{61, "slam", {"ekf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{61, Problem::kSlam, {"ekf"}, 4.0});
   const fs::path out = fresh_dir("fail");
   RenderOptions options = quick_options();
   options.view3d_samples = 64;  // more than llvmpipe (or any driver here) offers
@@ -339,7 +339,7 @@ TEST(View3dRenderRun, AGlFailureKeepsThe2dOutputsAndIsReported) {
 }
 
 TEST(View3dRenderRun, RejectsAnUnknownCamera) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{21, "slam", {"ekf"}, 4.0});
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{21, Problem::kSlam, {"ekf"}, 4.0});
   RenderOptions options = quick_options();
   options.camera = "orbit";
   const RenderResult result = render_run(record, fake::fake_metrics(record), options, fresh_dir("camera").string());

@@ -58,7 +58,7 @@ TEST(ReplayCut, LocalizationStaysWithinBoundAndBeatsDeadReckoning) {
   EXPECT_NEAR(r.t_s.back(), 80.0, 0.1);
   const std::vector<ReplayScores> s = score_all(r);
   for (const char* f : {"ekf", "ukf"}) {
-    EXPECT_EQ(metrics_of(s, f).status, "ok");
+    EXPECT_EQ(metrics_of(s, f).status, TrackStatus::kOk);
     EXPECT_LT(metrics_of(s, f).position_rmse_m, 0.2) << f;
     EXPECT_LT(metrics_of(s, f).heading_rmse_rad, 0.15) << f;
   }
@@ -76,7 +76,7 @@ TEST(ReplayCut, SlamMapsLandmarksAndAlignsTheMap) {
   ReplayOptions o = mrclam_replay_options(Problem::kSlam, mrclam_noise_defaults());
   const RunRecord r = replay_run(in, o);
   const ReplayScores s = score_replay(r, r.filters[0]);
-  EXPECT_EQ(s.metrics.status, "ok");
+  EXPECT_EQ(s.metrics.status, TrackStatus::kOk);
   EXPECT_GE(s.metrics.landmarks_mapped, 5);
   ASSERT_TRUE(s.landmark_rmse_aligned_m);
   ASSERT_TRUE(s.metrics.landmark_rmse_m);
@@ -311,7 +311,7 @@ TEST_F(FullDataset, KnownMapLocalizationOfEveryRobot) {
                                    mrclam_replay_options(Problem::kLocalization, mrclam_noise_defaults()));
     const std::vector<ReplayScores> s = score_all(r);
     for (const char* f : {"ekf", "ukf"}) {
-      EXPECT_EQ(metrics_of(s, f).status, "ok") << "robot " << robot << " " << f;
+      EXPECT_EQ(metrics_of(s, f).status, TrackStatus::kOk) << "robot " << robot << " " << f;
       EXPECT_LE(metrics_of(s, f).position_rmse_m, 0.25) << "robot " << robot << " " << f;
     }
     EXPECT_GT(metrics_of(s, "dr").position_rmse_m, 1.0) << "robot " << robot;
@@ -324,7 +324,7 @@ TEST_F(FullDataset, EkfSlamMapOfEveryRobotAfterAlignment) {
     o.dead_reckoning = false;
     const RunRecord r = replay_run(read_mrclam(kFull, robot), o);
     const ReplayScores s = score_replay(r, r.filters[0]);
-    EXPECT_EQ(s.metrics.status, "ok") << "robot " << robot;
+    EXPECT_EQ(s.metrics.status, TrackStatus::kOk) << "robot " << robot;
     ASSERT_TRUE(s.landmark_rmse_aligned_m) << "robot " << robot;
     EXPECT_LE(*s.landmark_rmse_aligned_m, 0.2) << "robot " << robot;
   }

@@ -493,7 +493,7 @@ TEST(SensorFailures, ClutterIsPoissonWithinTheSensorsReach) {
 TEST(AssociationOutcomes, CountEverySightingOnceAndScoreByTheFoundingSighting) {
   using Kind = SightingAssociation::Kind;
   RunRecord r;
-  r.mode = "slam";
+  r.problem = Problem::kSlam;
   r.true_landmarks = {Landmark{1, 0.0, 0.0, 0}, Landmark{2, 1.0, 0.0, 0}};
   for (int k = 0; k < 3; ++k) {
     r.t_s.push_back(k);
@@ -572,7 +572,7 @@ std::map<std::string, Outcome> run_shipped(
   std::map<std::string, Outcome> out;
   for (const FilterTrack& t : record.filters) {
     FilterMetrics m = compute_metrics(record, t);
-    EXPECT_EQ(m.status, "ok") << t.name;
+    EXPECT_EQ(m.status, TrackStatus::kOk) << t.name;
     if (!m.association) return {};  // the filter does not report its association
     const AssociationOutcomes counts = *m.association;
     out[t.name] = Outcome{std::move(m), counts};

@@ -87,7 +87,7 @@ TEST(SeedSlam, LandmarkErrorsAreAboutACentimetre) {
   const RunRecord record = run_filters(s.sim, simulate(s.sim), options);
   for (const FilterTrack& t : record.filters) {
     SCOPED_TRACE(t.name);
-    ASSERT_EQ(t.status, "ok");
+    ASSERT_EQ(t.status, TrackStatus::kOk);
     const FilterMetrics m = compute_metrics(record, t);
     EXPECT_EQ(m.landmarks_mapped, static_cast<int>(s.sim.landmarks.size()));
     for (const LandmarkError& l : m.landmarks) {

@@ -707,16 +707,16 @@ TEST(Divergence, RunFiltersMarksTheFailingFilterAndFinishesTheOthers) {
   for (int f : {0, 2}) {
     const FilterTrack& t = record.filters[static_cast<std::size_t>(f)];
     SCOPED_TRACE(t.name);
-    EXPECT_EQ(t.status, "diverged");
+    EXPECT_EQ(t.status, TrackStatus::kDiverged);
     EXPECT_NE(t.reason.find("positive definite"), std::string::npos) << t.reason;
     EXPECT_EQ(t.diverged_step, 0);
     EXPECT_TRUE(t.mean.empty());
     const FilterMetrics m = compute_metrics(record, t);
-    EXPECT_EQ(m.status, "diverged");
+    EXPECT_EQ(m.status, TrackStatus::kDiverged);
     EXPECT_EQ(m.diverged_step, 0);
   }
   const FilterTrack& dr = record.filters[1];
-  EXPECT_EQ(dr.status, "ok");
+  EXPECT_EQ(dr.status, TrackStatus::kOk);
   EXPECT_EQ(dr.diverged_step, -1);
   EXPECT_EQ(dr.mean.size(), run.steps.size());
   for (const Pose2& p : dr.mean) EXPECT_TRUE(p.allFinite());
@@ -740,7 +740,7 @@ TEST(Divergence, AFailureLaterInTheRunKeepsTheGoodSteps) {
   const RunRecord record = run_filters(sim, run, options);
   for (const FilterTrack& t : record.filters) {
     SCOPED_TRACE(t.name);
-    EXPECT_EQ(t.status, "diverged");
+    EXPECT_EQ(t.status, TrackStatus::kDiverged);
     EXPECT_EQ(t.diverged_step, first_scan);
     EXPECT_EQ(static_cast<int>(t.mean.size()), first_scan);
     for (const Pose2& p : t.mean) EXPECT_TRUE(p.allFinite());

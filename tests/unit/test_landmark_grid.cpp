@@ -191,7 +191,7 @@ FilterTrack run_fastslam(const SimulationOptions& sim, const RunRecord& steps,
 }
 
 void expect_same_bits(const FilterTrack& a, const FilterTrack& b) {
-  ASSERT_EQ(a.status, "ok");
+  ASSERT_EQ(a.status, TrackStatus::kOk);
   ASSERT_EQ(b.status, a.status);
   ASSERT_EQ(a.mean.size(), b.mean.size());
   for (std::size_t k = 0; k < a.mean.size(); ++k) {

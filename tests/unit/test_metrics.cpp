@@ -125,10 +125,10 @@ TEST(ComputeMetrics, ScoresATrackByHand) {
 }
 
 FilterMetrics fake_metrics(const std::string& name, std::vector<double> nees,
-                           std::string status = "ok") {
+                           TrackStatus status = TrackStatus::kOk) {
   FilterMetrics m;
   m.name = name;
-  m.status = std::move(status);
+  m.status = status;
   m.nees = std::move(nees);
   m.position_rmse_m = 0.1;
   return m;
@@ -137,7 +137,7 @@ FilterMetrics fake_metrics(const std::string& name, std::vector<double> nees,
 TEST(MonteCarlo, AveragesOverRunsAndStepsAndSkipsDivergedRuns) {
   const std::vector<std::vector<FilterMetrics>> runs{
       {fake_metrics("ekf", {kNaN, 2.0, 4.0}), fake_metrics("ukf", {1.0, 1.0})},
-      {fake_metrics("ekf", {kNaN, 4.0, 2.0}), fake_metrics("ukf", {100.0}, "diverged")},
+      {fake_metrics("ekf", {kNaN, 4.0, 2.0}), fake_metrics("ukf", {100.0}, TrackStatus::kDiverged)},
       {fake_metrics("ekf", {kNaN, 3.0}), fake_metrics("ukf", {5.0, 3.0})}};
   const std::vector<MonteCarloFilterSummary> s = summarize_monte_carlo(runs);
   ASSERT_EQ(s.size(), 2u);

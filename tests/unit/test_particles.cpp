@@ -481,7 +481,7 @@ double mean_landmark_rmse(Scenario s, const std::string& filter, int particles, 
   for (int seed = 1; seed <= seeds; ++seed) {
     s.sim.seed = static_cast<std::uint64_t>(seed);
     const FilterMetrics m = run_one(s, simulate(s.sim), filter, particles, 100 + seed);
-    EXPECT_EQ(m.status, "ok") << filter;
+    EXPECT_EQ(m.status, TrackStatus::kOk) << filter;
     EXPECT_EQ(m.landmarks_mapped, static_cast<int>(s.sim.landmarks.size())) << filter;
     total += m.landmark_rmse_m.value_or(1e9);
   }
@@ -564,7 +564,7 @@ TEST(FastSlamSeedSlam, PerParticleNearestNeighbourMapsTheSeedLandmarks) {
   for (AssociationMethod method : {AssociationMethod::kNearest, AssociationMethod::kJcbb}) {
     const FilterMetrics m = run_one(s, run, "fastslam2", 50, 1, method);
     SCOPED_TRACE(association_method_name(method));
-    ASSERT_EQ(m.status, "ok");
+    ASSERT_EQ(m.status, TrackStatus::kOk);
     EXPECT_EQ(m.landmarks_mapped, static_cast<int>(s.sim.landmarks.size()));
     ASSERT_TRUE(m.landmark_rmse_m.has_value());
     EXPECT_LT(*m.landmark_rmse_m, 0.03);

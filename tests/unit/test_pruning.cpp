@@ -301,7 +301,7 @@ TEST(ShippedScenarios, SlamClutterPruningRemovesTheClutterLandmarks) {
     SCOPED_TRACE(st.name);
     const FilterMetrics& m = on[f];
     ASSERT_EQ(m.name, st.name);
-    ASSERT_EQ(m.status, "ok");
+    ASSERT_EQ(m.status, TrackStatus::kOk);
     ASSERT_TRUE(m.association);
     const AssociationOutcomes& a = *m.association;
     EXPECT_EQ(m.association_method, st.method);
