@@ -28,7 +28,7 @@ Eigen::Matrix3d sampling_sqrt(const Eigen::Matrix3d& cov) {
 }
 
 // The innovation of z from pose against a landmark mean, with the Jacobians.
-Eigen::Vector2d innovation(const Pose2& pose, const Eigen::Vector2d& landmark, const Observation& o,
+Eigen::Vector2d innovation(const Pose2& pose, const Eigen::Vector2d& landmark, const Sighting& o,
                            Eigen::Matrix<double, 2, 3>* H_pose, Eigen::Matrix2d* H_landmark) {
   const Eigen::Vector2d z_hat = observe_landmark(pose, landmark, H_pose, H_landmark);
   return Eigen::Vector2d(o.range_m - z_hat(0), angle_diff(o.bearing_rad, z_hat(1)));
@@ -102,12 +102,12 @@ Status FastSlam::predict(const Control& u, double dt_s) {
       const Control noisy{u.v_mps + du(0), u.omega_radps + du(1)};
       p.pose = motion_step(p.pose, noisy, dt_s) + rng_.gaussian<3>(process_sqrt_);
     } else {
-      // The linearized motion prediction N(g(x, u), V M V^T + R) that the update refines;
+      // The linearized motion prediction N(g(x, u), J_f_u M J_f_u^T + R) that the update refines;
       // until then the particle holds a draw from it.
-      Eigen::Matrix3d G;
-      Eigen::Matrix<double, 3, 2> V;
-      p.predicted = motion_step(p.pose, u, dt_s, &G, &V);
-      p.motion_cov = V * setup_.noise.control_cov * V.transpose() + setup_.noise.process_cov;
+      Eigen::Matrix3d J_f_pose;
+      Eigen::Matrix<double, 3, 2> J_f_u;
+      p.predicted = motion_step(p.pose, u, dt_s, &J_f_pose, &J_f_u);
+      p.motion_cov = J_f_u * setup_.noise.control_cov * J_f_u.transpose() + setup_.noise.process_cov;
       p.pose = p.predicted + rng_.gaussian<3>(sampling_sqrt(p.motion_cov));
       p.pending = true;
     }
@@ -121,14 +121,14 @@ Status FastSlam::predict(const Control& u, double dt_s) {
 
 namespace {
 
-bool finite_sighting(const Observation& o) {
+bool finite_sighting(const Sighting& o) {
   return std::isfinite(o.range_m) && std::isfinite(o.bearing_rad);
 }
 
 }  // namespace
 
 std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p,
-                                                 const Observations& scan) const {
+                                                 const Scan& scan) const {
   std::vector<Decision> decisions(scan.size());
   if (setup_.association.method == AssociationMethod::kKnown) {
     // Known identities: the same decisions for every particle.
@@ -154,7 +154,7 @@ std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p,
   const Pose2& at = pending ? p.predicted : p.pose;
   AssociationInput input;
   input.sensor_cov = setup_.noise.sensor_cov;
-  for (const Observation& o : scan) {
+  for (const Sighting& o : scan) {
     input.z.emplace_back(o.range_m, o.bearing_rad);
     input.z_signature.push_back(o.signature);
   }
@@ -198,7 +198,7 @@ std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p,
   return decisions;
 }
 
-double FastSlam::update_particle(Particle* p, const Observations& scan,
+double FastSlam::update_particle(Particle* p, const Scan& scan,
                                  const std::vector<Decision>& decisions) {
   const Eigen::Matrix2d& Q = setup_.noise.sensor_cov;
   const bool known = setup_.association.method == AssociationMethod::kKnown;
@@ -260,14 +260,14 @@ double FastSlam::update_particle(Particle* p, const Observations& scan,
   for (std::size_t j = 0; j < scan.size(); ++j) {
     const Decision& d = decisions[j];
     if (d.start) {
-      // New landmark: the pose is known per particle, so only Q maps through J_z.
+      // New landmark: the pose is known per particle, so only Q maps through J_m_z.
       const Eigen::Vector2d z(scan[j].range_m, scan[j].bearing_rad);
-      Eigen::Matrix2d J_z;
+      Eigen::Matrix2d J_m_z;
       ParticleLandmark l;
       l.id = new_landmark_id(scan[j], j);
       l.signature = scan[j].signature;
-      l.mean_m = landmark_from_observation(p->pose, z, nullptr, &J_z);
-      l.cov_m2 = symmetric(J_z * Q * J_z.transpose());
+      l.mean_m = landmark_from_sighting(p->pose, z, nullptr, &J_m_z);
+      l.cov_m2 = symmetric(J_m_z * Q * J_m_z.transpose());
       l.observations = 1;
       p->grid.insert(p->map.size(), l.mean_m);
       p->map.push_back(l);
@@ -299,10 +299,10 @@ void FastSlam::prune(Particle* p, const std::vector<Decision>& decisions) const 
     if (l.removed || paired[static_cast<std::size_t>(slot)]) continue;
     // The range's variance with the spread of the particles' poses (cov_, as of the
     // prediction): a particle's pose is one hypothesis, and the sensor saw from the true one.
-    Eigen::Matrix<double, 2, 3> H_pose;
-    Eigen::Matrix2d H;
-    const Eigen::Vector2d z_hat = observe_landmark(p->pose, l.mean_m, &H_pose, &H);
-    const double var = (H_pose * cov_ * H_pose.transpose() + H * l.cov_m2 * H.transpose())(0, 0) + Q(0, 0);
+    Eigen::Matrix<double, 2, 3> J_z_pose;
+    Eigen::Matrix2d J_z_landmark;
+    const Eigen::Vector2d z_hat = observe_landmark(p->pose, l.mean_m, &J_z_pose, &J_z_landmark);
+    const double var = (J_z_pose * cov_ * J_z_pose.transpose() + J_z_landmark * l.cov_m2 * J_z_landmark.transpose())(0, 0) + Q(0, 0);
     if (!(z_hat(0) + kPruneViewSigmas * std::sqrt(std::max(0.0, var)) <= reach_m)) continue;
     ParticleLandmark counted = l;
     ++counted.unseen_in_view;
@@ -324,7 +324,7 @@ std::vector<int> FastSlam::removed_landmarks() const {
   return out;
 }
 
-Status FastSlam::update(const Observations& scan) {
+Status FastSlam::update(const Scan& scan) {
   if (scan.empty()) {
     for (Particle& p : particles_) p.pending = false;
     association_.clear();
@@ -385,7 +385,7 @@ SightingAssociation FastSlam::to_association(const Particle& p, int new_id,
   return {SightingAssociation::Kind::kRejected, -1};
 }
 
-int FastSlam::new_landmark_id(const Observation& o, std::size_t j) const {
+int FastSlam::new_landmark_id(const Sighting& o, std::size_t j) const {
   if (setup_.association.method == AssociationMethod::kKnown) return o.landmark_id;
   return sightings_fed_ + static_cast<int>(j) + 1;
 }

@@ -15,7 +15,7 @@ class GaussianFilter : public Estimator {
  public:
   explicit GaussianFilter(const EstimatorSetup& setup);
 
-  Status update(const Observations& scan) final;
+  Status update(const Scan& scan) final;
 
   Pose2 pose_mean() const final { return state_.pose(); }
   Eigen::Matrix3d pose_covariance() const final { return state_.pose_cov(); }
@@ -30,10 +30,10 @@ class GaussianFilter : public Estimator {
   // The compressed filter's settings (GaussianState::Compression).
   void set_compression(const GaussianState::Compression& c) { state_.set_compression(c); }
 
-  // What the last update made of each sighting (issue 6), for every association method.
+  // What the last update made of each sighting, for every association method.
   std::vector<SightingAssociation> last_association() const final { return last_association_; }
 
-  // Landmarks removed so far by the existence test (issue 6), in the order removed.
+  // Landmarks removed so far by the existence test, in the order removed.
   std::vector<int> removed_landmarks() const final { return removed_ids_; }
 
   // Sightings the innovation gate has left out so far (0 with the gate off).
@@ -42,29 +42,29 @@ class GaussianFilter : public Estimator {
  protected:
   // A sighting of a landmark whose position is either in the state (slot >= 0) or known
   // (localization: slot = -1, known_position_m set).
-  struct Sighting {
+  struct PairedSighting {
     Eigen::Vector2d z;  // (range, bearing)
     int slot = -1;
     Eigen::Vector2d known_position_m = Eigen::Vector2d::Zero();
   };
 
-  virtual Status correct(const std::vector<Sighting>& sightings) = 0;
+  virtual Status correct(const std::vector<PairedSighting>& sightings) = 0;
   virtual Status add_landmark(int landmark_id, const Eigen::Vector2d& z) = 0;
 
   // State indices a correction touches: the robot, then each sighted in-state landmark once.
   // local_index[i] is the position of sighting i's landmark x-coordinate in that list
   // (-1 for a known-map landmark).
-  static std::vector<int> involved_indices(const std::vector<Sighting>& sightings,
+  static std::vector<int> involved_indices(const std::vector<PairedSighting>& sightings,
                                            std::vector<int>* local_index);
   // Q repeated along the diagonal, once per sighting.
   Eigen::MatrixXd stacked_sensor_cov(std::size_t sightings) const;
 
-  // state_.update(idx, H, S, nu) through the innovation gate of setup_.innovation_gate.probability
-  // (issue 5): the sightings that fail it are dropped by taking the row/column subset of H,
+  // state_.update(idx, H, S, nu) through the innovation gate of setup_.innovation_gate.probability:
+  // the sightings that fail it are dropped by taking the row/column subset of H,
   // S and nu. With the gate off this is exactly state_.update(idx, H, S, nu).
   Status gated_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
                       const Eigen::MatrixXd& S,
-                      const Eigen::VectorXd& nu, const std::vector<Sighting>& sightings);
+                      const Eigen::VectorXd& nu, const std::vector<PairedSighting>& sightings);
 
   EstimatorSetup setup_;
   GaussianState state_;
@@ -75,11 +75,11 @@ class GaussianFilter : public Estimator {
     std::size_t index = 0;
     int id = 0;
   };
-  // Nearest neighbour or JCBB (issue 6) over the landmarks near the estimate: fills the
+  // Nearest neighbour or JCBB over the landmarks near the estimate: fills the
   // sightings to correct with, the landmarks to start (SLAM) and last_association_.
   // Also counts the scan's evidence for each mapped landmark (association.prune_misses)
   // and lists those that fail the existence test in *to_remove.
-  void associate_scan(const Observations& scan, std::vector<Sighting>* sightings,
+  void associate_scan(const Scan& scan, std::vector<PairedSighting>* sightings,
                       std::vector<NewLandmark>* new_landmarks, std::vector<int>* to_remove);
   // Marginalizes these landmarks out of the state and forgets their bookkeeping.
   Status remove_landmarks(const std::vector<int>& ids);
@@ -88,7 +88,7 @@ class GaussianFilter : public Estimator {
   std::vector<SightingAssociation> last_association_;
   std::unordered_map<int, int> signature_of_;  // SLAM, own ids: the founding sighting's class
   int next_own_id_ = 1;                        // ids of landmarks started by association
-  std::unordered_map<int, int> observation_count_;
+  std::unordered_map<int, int> sighting_count_;
   std::unordered_map<int, int> unseen_in_view_;  // pruning: scans in view, nothing paired
   std::vector<int> removed_ids_;
   int rejected_in_row_ = 0;  // gated-out sightings since the last accepted one

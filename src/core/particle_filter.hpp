@@ -9,7 +9,7 @@
 namespace slamlab {
 
 // Monte Carlo localization with a known map (Probabilistic Robotics, Table 8.2, with the
-// sampled velocity model of the seed's eq. (6) and the range-bearing likelihood): each
+// sampled velocity model of docs/models.md, Motion, and the range-bearing likelihood): each
 // particle moves by the commanded control plus a draw of the control noise M, then by a draw
 // of the additive process noise R; an update multiplies its weight by N(z - h(x, m); 0, Q)
 // for every sighting of a map landmark (bearing innovation wrapped). Weights are kept as
@@ -32,7 +32,7 @@ class ParticleFilter final : public Estimator {
 
   std::string name() const override { return "pf"; }
   Status predict(const Control& u, double dt_s) override;
-  Status update(const Observations& scan) override;
+  Status update(const Scan& scan) override;
 
   Pose2 pose_mean() const override { return mean_; }
   Eigen::Matrix3d pose_covariance() const override { return cov_; }
@@ -49,7 +49,7 @@ class ParticleFilter final : public Estimator {
 
  private:
   // The log likelihood of the scan for every particle; keeps the pairings in decisions_.
-  void score(const Observations& scan, std::vector<double>* log_likelihood);
+  void score(const Scan& scan, std::vector<double>* log_likelihood);
   // association_ from the decisions of particle `best`.
   void fill_association(std::size_t best);
   void refresh_statistics();

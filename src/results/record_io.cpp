@@ -1,4 +1,5 @@
 #include "results/record_io.hpp"
+#include "core/estimator_registry.hpp"
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -24,9 +25,9 @@ Json matrix_json(const Eigen::MatrixXd& m) {
   return rows;
 }
 
-Json scan_json(const Observations& scan) {
+Json scan_json(const Scan& scan) {
   Json out = Json::array();
-  for (const Observation& o : scan) {
+  for (const Sighting& o : scan) {
     out.push_back(Json::array({o.landmark_id, o.range_m, o.bearing_rad, o.signature}));
   }
   return out;
@@ -76,13 +77,13 @@ class Reader {
     }
     return m;
   }
-  Observations scan(const Json& j, const std::string& path) const {
-    Observations out;
+  Scan scan(const Json& j, const std::string& path) const {
+    Scan out;
     array(j, path);
     for (std::size_t i = 0; i < j.size(); ++i) {
       const std::string p = path + "[" + std::to_string(i) + "]";
       array(j[i], p, 4);
-      out.push_back(Observation{integer(j[i][0], p + "[0]"), number(j[i][1], p + "[1]"),
+      out.push_back(Sighting{integer(j[i][0], p + "[0]"), number(j[i][1], p + "[1]"),
                                 number(j[i][2], p + "[2]"), integer(j[i][3], p + "[3]")});
     }
     return out;
@@ -100,7 +101,7 @@ std::string record_to_json(const RunRecord& r) {
   j["version"] = kFormatVersion;
   j["scenario_name"] = r.scenario_name;
   j["description"] = r.description;
-  j["mode"] = r.mode;
+  j["mode"] = problem_name(r.problem);
   j["seed"] = r.seed;
   j["dt_s"] = r.dt_s;
   j["sensor_max_range_m"] = r.sensor_max_range_m;
@@ -137,7 +138,7 @@ std::string record_to_json(const RunRecord& r) {
   for (const FilterTrack& t : r.filters) {
     Json f;
     f["name"] = t.name;
-    f["status"] = t.status;
+    f["status"] = track_status_name(t.status);
     f["reason"] = t.reason;
     f["diverged_step"] = t.diverged_step;
     f["runtime_us_per_step"] = t.runtime_us_per_step;
@@ -212,7 +213,9 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
   RunRecord r;
   r.scenario_name = in.string(in.at(j, "scenario_name", ""), "scenario_name");
   r.description = in.string(in.at(j, "description", ""), "description");
-  r.mode = in.string(in.at(j, "mode", ""), "mode");
+  const std::optional<Problem> problem = problem_from_name(in.string(in.at(j, "mode", ""), "mode"));
+  if (!problem) in.fail("mode", "expected \"localization\" or \"slam\"");
+  r.problem = *problem;
   const Json& seed = in.at(j, "seed", "");
   if (!seed.is_number_unsigned()) in.fail("seed", "expected an integer >= 0");
   r.seed = seed.get<std::uint64_t>();
@@ -273,7 +276,10 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
     const Json& fj = filters[f];
     FilterTrack t;
     t.name = in.string(in.at(fj, "name", p), p + "name");
-    t.status = in.string(in.at(fj, "status", p), p + "status");
+    const std::optional<TrackStatus> status =
+        track_status_from_name(in.string(in.at(fj, "status", p), p + "status"));
+    if (!status) in.fail(p + "status", "expected \"ok\" or \"diverged\"");
+    t.status = *status;
     t.reason = in.string(in.at(fj, "reason", p), p + "reason");
     t.diverged_step = in.integer(in.at(fj, "diverged_step", p), p + "diverged_step");
     t.runtime_us_per_step = in.number(in.at(fj, "runtime_us_per_step", p), p + "runtime_us_per_step");

@@ -1,4 +1,4 @@
-// Data association (issue 6): the chi-square gates, nearest neighbour, JCBB against an
+// Data association: the chi-square gates, nearest neighbour, JCBB against an
 // exhaustive search of every hypothesis, a hand-made scene where nearest neighbour pairs
 // wrongly and JCBB does not, agreement when landmarks are far apart, and signatures; the
 // simulated sensor failures (missed detections, misidentification, clutter) and their truth.
@@ -200,7 +200,7 @@ TEST(Association, SignaturesNarrowTheCandidates) {
   }
 }
 
-// The seed's warning made concrete: two landmarks 3 m ahead, 0.6 m apart across the path, and a
+// The lab exercise's warning made concrete: two landmarks 3 m ahead, 0.6 m apart across the path, and a
 // robot whose lateral position is uncertain (0.3 m) and 0.4 m off. Each sighting alone fits
 // more than one landmark; nearest neighbour gives the first sighting to the wrong one and
 // then has nothing left for the second, JCBB pairs both through the common pose error.
@@ -361,8 +361,8 @@ SimulationOptions seed_slam() {
 
 // Sightings keyed by (step, true landmark id), for comparing a run with failures against the
 // perfect sensor's.
-std::map<std::pair<std::size_t, int>, Observation> true_sightings(const SimulatedRun& run) {
-  std::map<std::pair<std::size_t, int>, Observation> out;
+std::map<std::pair<std::size_t, int>, Sighting> true_sightings(const SimulatedRun& run) {
+  std::map<std::pair<std::size_t, int>, Sighting> out;
   for (std::size_t k = 0; k < run.steps.size(); ++k) {
     const SimStep& s = run.steps[k];
     EXPECT_EQ(s.truth.size(), s.scan.size());
@@ -375,7 +375,7 @@ std::map<std::pair<std::size_t, int>, Observation> true_sightings(const Simulate
 
 // With the failures off, the scans are those of the perfect sensor, draw for draw: the
 // sensor noise stream (number 3 of the seed) replayed through scan_landmarks gives the same
-// bits, so runs made before issue 6 repeat exactly.
+// bits, so runs without failures repeat exactly.
 TEST(SensorFailures, OffByDefaultTheScansAreThePerfectSensorsBitForBit) {
   const SimulationOptions sim = seed_slam();
   const SimulatedRun run = simulate(sim);
@@ -385,7 +385,7 @@ TEST(SensorFailures, OffByDefaultTheScansAreThePerfectSensorsBitForBit) {
   const Eigen::Matrix2d sqrt_q = root;
   std::size_t sightings = 0;
   for (const SimStep& s : run.steps) {
-    const Observations expected =
+    const Scan expected =
         scan_landmarks(s.true_pose, sim.landmarks, sim.sensor, sqrt_q, &sensor_noise);
     ASSERT_EQ(s.scan.size(), expected.size());
     for (std::size_t i = 0; i < expected.size(); ++i) {
@@ -429,7 +429,7 @@ TEST(SensorFailures, MisidentifiedSightingsReportAnotherLandmarksId) {
   std::map<int, int> wrong_as;  // reported id of the misidentified sightings of landmark 1
   int wrong = 0;
   for (const auto& [key, o] : reported) {
-    const Observation& truth = perfect.at(key);
+    const Sighting& truth = perfect.at(key);
     EXPECT_EQ(o.range_m, truth.range_m);
     EXPECT_EQ(o.bearing_rad, truth.bearing_rad);
     EXPECT_EQ(o.signature, truth.signature);
@@ -493,14 +493,14 @@ TEST(SensorFailures, ClutterIsPoissonWithinTheSensorsReach) {
 TEST(AssociationOutcomes, CountEverySightingOnceAndScoreByTheFoundingSighting) {
   using Kind = SightingAssociation::Kind;
   RunRecord r;
-  r.mode = "slam";
+  r.problem = Problem::kSlam;
   r.true_landmarks = {Landmark{1, 0.0, 0.0, 0}, Landmark{2, 1.0, 0.0, 0}};
   for (int k = 0; k < 3; ++k) {
     r.t_s.push_back(k);
     r.true_pose.push_back(Pose2::Zero());
     r.command.push_back(Control{});
   }
-  const Observation o{0, 1.0, 0.0, 0};
+  const Sighting o{0, 1.0, 0.0, 0};
   r.scan = {{o, o}, {o, o, o}, {o, o}};
   r.scan_truth = {{{false, 2}, {false, 1}},
                   {{false, 1}, {true, -1}, {false, 2}},
@@ -550,7 +550,7 @@ TEST(AssociationOutcomes, CountEverySightingOnceAndScoreByTheFoundingSighting) {
   EXPECT_EQ(compute_metrics(r, t).landmarks_mapped, 0);
 }
 
-// ---- the shipped scenarios of issue 6 ----
+// ---- the shipped association scenarios ----
 
 struct Outcome {
   FilterMetrics metrics;
@@ -572,7 +572,7 @@ std::map<std::string, Outcome> run_shipped(
   std::map<std::string, Outcome> out;
   for (const FilterTrack& t : record.filters) {
     FilterMetrics m = compute_metrics(record, t);
-    EXPECT_EQ(m.status, "ok") << t.name;
+    EXPECT_EQ(m.status, TrackStatus::kOk) << t.name;
     if (!m.association) return {};  // the filter does not report its association
     const AssociationOutcomes counts = *m.association;
     out[t.name] = Outcome{std::move(m), counts};
@@ -644,7 +644,7 @@ TEST(ShippedScenarios, MisidentifiedKnownIdentitiesGoAstrayAndTheGateHolds) {
   EXPECT_LT(jcbb.at("ekf").metrics.position_rmse_m, 0.01);
 }
 
-// SLAM without identities on the seed's scenario: both methods map the six landmarks, each
+// SLAM without identities on the lab exercise's scenario: both methods map the six landmarks, each
 // once, with errors like those of known identities (scored through the founding sightings,
 // since the estimators number their landmarks themselves).
 TEST(ShippedScenarios, SeedSlamWithoutIdentitiesMapsEveryLandmarkOnce) {

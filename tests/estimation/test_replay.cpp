@@ -58,7 +58,7 @@ TEST(ReplayCut, LocalizationStaysWithinBoundAndBeatsDeadReckoning) {
   EXPECT_NEAR(r.t_s.back(), 80.0, 0.1);
   const std::vector<ReplayScores> s = score_all(r);
   for (const char* f : {"ekf", "ukf"}) {
-    EXPECT_EQ(metrics_of(s, f).status, "ok");
+    EXPECT_EQ(metrics_of(s, f).status, TrackStatus::kOk);
     EXPECT_LT(metrics_of(s, f).position_rmse_m, 0.2) << f;
     EXPECT_LT(metrics_of(s, f).heading_rmse_rad, 0.15) << f;
   }
@@ -76,7 +76,7 @@ TEST(ReplayCut, SlamMapsLandmarksAndAlignsTheMap) {
   ReplayOptions o = mrclam_replay_options(Problem::kSlam, mrclam_noise_defaults());
   const RunRecord r = replay_run(in, o);
   const ReplayScores s = score_replay(r, r.filters[0]);
-  EXPECT_EQ(s.metrics.status, "ok");
+  EXPECT_EQ(s.metrics.status, TrackStatus::kOk);
   EXPECT_GE(s.metrics.landmarks_mapped, 5);
   ASSERT_TRUE(s.landmark_rmse_aligned_m);
   ASSERT_TRUE(s.metrics.landmark_rmse_m);
@@ -98,7 +98,7 @@ ReplayInput lost_robot(int steps = 100) {
     if (i > 0) {
       // One landmark per scan, in turn: a scan is either accepted or rejected as a whole.
       const Landmark& l = in.landmarks[static_cast<std::size_t>(i) % in.landmarks.size()];
-      in.observations.push_back({t, Observation{l.id, std::hypot(l.x_m, l.y_m), std::atan2(l.y_m, l.x_m), 0}});
+      in.sightings.push_back({t, Sighting{l.id, std::hypot(l.x_m, l.y_m), std::atan2(l.y_m, l.x_m), 0}});
     }
   }
   return in;
@@ -130,9 +130,9 @@ TEST(Gate, LockOutProtectionLetsALostFilterRecover) {
 TEST(Gate, RejectsAnOutlierThatWouldPullTheFilter) {
   ReplayInput in = lost_robot();
   in.initial_pose = Pose2::Zero();
-  in.observations.push_back({5.05, Observation{1, 4.5, 0.0, 0}});  // 1.5 m off
-  std::stable_sort(in.observations.begin(), in.observations.end(),
-                   [](const ObservationEvent& a, const ObservationEvent& b) { return a.t_s < b.t_s; });
+  in.sightings.push_back({5.05, Sighting{1, 4.5, 0.0, 0}});  // 1.5 m off
+  std::stable_sort(in.sightings.begin(), in.sightings.end(),
+                   [](const SightingEvent& a, const SightingEvent& b) { return a.t_s < b.t_s; });
   const RunRecord gated = replay_run(in, lost_options(0.999, 5));
   const RunRecord open = replay_run(in, lost_options(0.0, 5));
   // The step of the outlier is the one at 5.05.
@@ -311,7 +311,7 @@ TEST_F(FullDataset, KnownMapLocalizationOfEveryRobot) {
                                    mrclam_replay_options(Problem::kLocalization, mrclam_noise_defaults()));
     const std::vector<ReplayScores> s = score_all(r);
     for (const char* f : {"ekf", "ukf"}) {
-      EXPECT_EQ(metrics_of(s, f).status, "ok") << "robot " << robot << " " << f;
+      EXPECT_EQ(metrics_of(s, f).status, TrackStatus::kOk) << "robot " << robot << " " << f;
       EXPECT_LE(metrics_of(s, f).position_rmse_m, 0.25) << "robot " << robot << " " << f;
     }
     EXPECT_GT(metrics_of(s, "dr").position_rmse_m, 1.0) << "robot " << robot;
@@ -324,7 +324,7 @@ TEST_F(FullDataset, EkfSlamMapOfEveryRobotAfterAlignment) {
     o.dead_reckoning = false;
     const RunRecord r = replay_run(read_mrclam(kFull, robot), o);
     const ReplayScores s = score_replay(r, r.filters[0]);
-    EXPECT_EQ(s.metrics.status, "ok") << "robot " << robot;
+    EXPECT_EQ(s.metrics.status, TrackStatus::kOk) << "robot " << robot;
     ASSERT_TRUE(s.landmark_rmse_aligned_m) << "robot " << robot;
     EXPECT_LE(*s.landmark_rmse_aligned_m, 0.2) << "robot " << robot;
   }

@@ -91,8 +91,8 @@ RunRecord two_step_record() {
   r.t_s = {0.0, 0.1};
   r.true_pose = {Pose2(0, 0, kPi - 0.01), Pose2(1, 0, kPi - 0.01)};
   r.command = {Control{}, Control{}};
-  r.scan = {Observations{Observation{1, 1.0, 0.0, 0}},
-            Observations{Observation{1, 1.0, 0.0, 0}, Observation{2, 1.0, 0.0, 0}}};
+  r.scan = {Scan{Sighting{1, 1.0, 0.0, 0}},
+            Scan{Sighting{1, 1.0, 0.0, 0}, Sighting{2, 1.0, 0.0, 0}}};
   r.true_landmarks = {Landmark{1, 1.0, 1.0, 0}, Landmark{2, 3.0, 0.0, 0}, Landmark{3, 9, 9, 0}};
   return r;
 }
@@ -125,10 +125,10 @@ TEST(ComputeMetrics, ScoresATrackByHand) {
 }
 
 FilterMetrics fake_metrics(const std::string& name, std::vector<double> nees,
-                           std::string status = "ok") {
+                           TrackStatus status = TrackStatus::kOk) {
   FilterMetrics m;
   m.name = name;
-  m.status = std::move(status);
+  m.status = status;
   m.nees = std::move(nees);
   m.position_rmse_m = 0.1;
   return m;
@@ -137,7 +137,7 @@ FilterMetrics fake_metrics(const std::string& name, std::vector<double> nees,
 TEST(MonteCarlo, AveragesOverRunsAndStepsAndSkipsDivergedRuns) {
   const std::vector<std::vector<FilterMetrics>> runs{
       {fake_metrics("ekf", {kNaN, 2.0, 4.0}), fake_metrics("ukf", {1.0, 1.0})},
-      {fake_metrics("ekf", {kNaN, 4.0, 2.0}), fake_metrics("ukf", {100.0}, "diverged")},
+      {fake_metrics("ekf", {kNaN, 4.0, 2.0}), fake_metrics("ukf", {100.0}, TrackStatus::kDiverged)},
       {fake_metrics("ekf", {kNaN, 3.0}), fake_metrics("ukf", {5.0, 3.0})}};
   const std::vector<MonteCarloFilterSummary> s = summarize_monte_carlo(runs);
   ASSERT_EQ(s.size(), 2u);
