@@ -20,9 +20,9 @@ namespace {
 
 using slamlab::Control;
 using slamlab::Landmark;
-using slamlab::Sighting;
-using slamlab::Scan;
 using slamlab::Pose2;
+using slamlab::Scan;
+using slamlab::Sighting;
 
 constexpr int kVisible = 10;  // sightings per scan
 constexpr double kDt = 0.1;
@@ -72,8 +72,7 @@ class Scans {
     Scan scan;
     for (const Landmark& l : visible_) {
       const Eigen::Vector2d z = slamlab::observe_landmark(pose_, Eigen::Vector2d(l.x_m, l.y_m));
-      scan.push_back(
-          Sighting{l.id, z(0) + 0.01 * rng_.normal(), z(1) + 0.01 * rng_.normal(), 0});
+      scan.push_back(Sighting{l.id, z(0) + 0.01 * rng_.normal(), z(1) + 0.01 * rng_.normal(), 0});
     }
     return scan;
   }

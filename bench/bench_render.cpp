@@ -19,7 +19,8 @@ using namespace slamlab;
 using namespace slamlab::render;
 
 const RunRecord& record() {
-  static const RunRecord r = fake::fake_run(fake::FakeRunOptions{2000, Problem::kSlam, {"ekf", "ukf"}, 4.0});
+  static const RunRecord r =
+      fake::fake_run(fake::FakeRunOptions{2000, Problem::kSlam, {"ekf", "ukf"}, 4.0});
   return r;
 }
 
@@ -46,8 +47,9 @@ void BM_FramesDrawAndEncode(benchmark::State& state) {
     for (std::thread& t : pool) t.join();
     bytes = total / frames;
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(frames) * static_cast<double>(state.iterations()),
-                                                      benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(frames) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
   state.counters["png_bytes"] = static_cast<double>(bytes);
 }
 BENCHMARK(BM_FramesDrawAndEncode)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
@@ -63,7 +65,8 @@ BENCHMARK(BM_DrawOnly)->Unit(benchmark::kMillisecond);
 
 void BM_EncodeOurs(benchmark::State& state) {
   SurfacePtr image = render_scene_image(frame_scene(record(), 0, 1500, SceneOptions{}), 1280, 720);
-  const PngSettings settings{static_cast<int>(state.range(0)), state.range(1) == 1, static_cast<int>(state.range(2))};
+  const PngSettings settings{static_cast<int>(state.range(0)), state.range(1) == 1,
+                             static_cast<int>(state.range(2))};
   std::size_t bytes = 0;
   for (auto _ : state) {
     const std::vector<unsigned char> png = encode_png(image.get(), settings);
@@ -74,7 +77,13 @@ void BM_EncodeOurs(benchmark::State& state) {
 }
 // (zlib level, RLE strategy, row filter): the default (2, 0, up) and alternatives.
 BENCHMARK(BM_EncodeOurs)
-    ->Args({2, 0, 2})->Args({1, 0, 2})->Args({1, 1, 2})->Args({2, 0, 0})->Args({2, 0, 1})->Args({6, 0, 2})->Args({9, 0, 2})
+    ->Args({2, 0, 2})
+    ->Args({1, 0, 2})
+    ->Args({1, 1, 2})
+    ->Args({2, 0, 0})
+    ->Args({2, 0, 1})
+    ->Args({6, 0, 2})
+    ->Args({9, 0, 2})
     ->Unit(benchmark::kMillisecond);
 
 cairo_status_t count_bytes(void* closure, const unsigned char*, unsigned int length) {

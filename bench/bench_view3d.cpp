@@ -25,7 +25,8 @@ using namespace slamlab;
 using namespace slamlab::render;
 
 const RunRecord& record() {
-  static const RunRecord r = fake::fake_run(fake::FakeRunOptions{2000, Problem::kSlam, {"ekf", "ukf"}, 4.0});
+  static const RunRecord r =
+      fake::fake_run(fake::FakeRunOptions{2000, Problem::kSlam, {"ekf", "ukf"}, 4.0});
   return r;
 }
 
@@ -53,9 +54,11 @@ void BM_View3dDrawOnly(benchmark::State& state) {
     sum.composite_s += t.composite_s;
     sum.labels_s += t.labels_s;
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   // Where a frame's wall time goes, in milliseconds.
-  const double per_frame_ms = 1e3 / static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations()));
+  const double per_frame_ms =
+      1e3 / static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations()));
   state.counters["geometry_ms"] = sum.geometry_s * per_frame_ms;
   state.counters["floor_ms"] = sum.floor_s * per_frame_ms;
   state.counters["solids_gl_ms"] = sum.solids_s * per_frame_ms;
@@ -64,7 +67,12 @@ void BM_View3dDrawOnly(benchmark::State& state) {
   state.SetLabel(renderer->description());
 }
 // CPU is the whole process's: llvmpipe rasterizes on threads of its own.
-BENCHMARK(BM_View3dDrawOnly)->Arg(0)->Arg(1)->MeasureProcessCPUTime()->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_View3dDrawOnly)
+    ->Arg(0)
+    ->Arg(1)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // 40 frames of a filter, built, drawn and PNG-encoded, spread over `jobs` threads.
 void BM_View3dFramesDrawAndEncode(benchmark::State& state) {
@@ -104,19 +112,25 @@ void BM_View3dFramesDrawAndEncode(benchmark::State& state) {
     }
     bytes = total / frames;
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(frames) * static_cast<double>(state.iterations()),
-                                                      benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(frames) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
   state.counters["png_bytes"] = static_cast<double>(bytes);
 }
-BENCHMARK(BM_View3dFramesDrawAndEncode)->Arg(1)->Arg(2)->MeasureProcessCPUTime()->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_View3dFramesDrawAndEncode)
+    ->Arg(1)
+    ->Arg(2)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // A whole render_run (2000 steps, ekf + ukf, about 200 frames each, 2 jobs, no ffmpeg),
 // without (0) and with (1) the 3-D view: the cost the 3-D view adds to a run.
 void BM_RenderRun(benchmark::State& state) {
   const bool view3d = state.range(0) != 0;
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record());
-  const std::filesystem::path out =
-      std::filesystem::temp_directory_path() / ("slamlab_bench_view3d_" + std::to_string(::getpid()));
+  const std::filesystem::path out = std::filesystem::temp_directory_path() /
+                                    ("slamlab_bench_view3d_" + std::to_string(::getpid()));
   RenderOptions options;
   options.jobs = 2;
   options.ffmpeg_path = "none";
@@ -132,14 +146,21 @@ void BM_RenderRun(benchmark::State& state) {
   std::filesystem::remove_all(out);
 }
 // CPU is the whole process's (llvmpipe's and the workers' threads included).
-BENCHMARK(BM_RenderRun)->Arg(0)->Arg(1)->Iterations(1)->Repetitions(3)->MeasureProcessCPUTime()->UseRealTime()->Unit(benchmark::kSecond);
+BENCHMARK(BM_RenderRun)
+    ->Arg(0)
+    ->Arg(1)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
 
 // The same two runs back to back in each repetition, so that both see about the same load
 // from the rest of the machine: the medians of the ratios are steadier than ratios of medians.
 void BM_RenderRunRatio(benchmark::State& state) {
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record());
-  const std::filesystem::path out =
-      std::filesystem::temp_directory_path() / ("slamlab_bench_view3d_ratio_" + std::to_string(::getpid()));
+  const std::filesystem::path out = std::filesystem::temp_directory_path() /
+                                    ("slamlab_bench_view3d_ratio_" + std::to_string(::getpid()));
   auto process_cpu_s = [] {
     timespec t{};
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
@@ -172,7 +193,11 @@ void BM_RenderRunRatio(benchmark::State& state) {
   state.counters["wall_ratio"] = wall[1] / wall[0];
   state.counters["cpu_ratio"] = cpu[1] / cpu[0];
 }
-BENCHMARK(BM_RenderRunRatio)->Iterations(1)->Repetitions(5)->UseRealTime()->Unit(benchmark::kSecond);
+BENCHMARK(BM_RenderRunRatio)
+    ->Iterations(1)
+    ->Repetitions(5)
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 

@@ -18,14 +18,16 @@ namespace slamlab::render {
 
 std::string find_executable(const std::string& name) {
   if (name.empty()) return {};
-  if (name.find('/') != std::string::npos) return access(name.c_str(), X_OK) == 0 ? name : std::string();
+  if (name.find('/') != std::string::npos)
+    return access(name.c_str(), X_OK) == 0 ? name : std::string();
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path ? path : "");
   std::string dir;
   while (std::getline(dirs, dir, ':')) {
     if (dir.empty()) continue;
     const std::string candidate = dir + "/" + name;
-    if (access(candidate.c_str(), X_OK) == 0 && std::filesystem::is_regular_file(candidate)) return candidate;
+    if (access(candidate.c_str(), X_OK) == 0 && std::filesystem::is_regular_file(candidate))
+      return candidate;
   }
   return {};
 }
@@ -38,7 +40,8 @@ int run_process(const std::vector<std::string>& argv, const std::string& stderr_
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
   pid_t pid = 0;
   const int spawned = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
@@ -52,14 +55,22 @@ int run_process(const std::vector<std::string>& argv, const std::string& stderr_
 
 namespace {
 
-bool run_ffmpeg(const AnimationJob& job, std::vector<std::string> output_args, const std::string& format,
-                const std::string& path, std::string* error) {
+bool run_ffmpeg(const AnimationJob& job, std::vector<std::string> output_args,
+                const std::string& format, const std::string& path, std::string* error) {
   const std::string temporary = temporary_path_for(path);
   const std::string log = path + ".log";
-  std::vector<std::string> argv = {job.ffmpeg, "-nostdin", "-y", "-loglevel", "error",
-                                   "-framerate", std::to_string(job.fps), "-i", job.frame_pattern};
+  std::vector<std::string> argv = {job.ffmpeg,
+                                   "-nostdin",
+                                   "-y",
+                                   "-loglevel",
+                                   "error",
+                                   "-framerate",
+                                   std::to_string(job.fps),
+                                   "-i",
+                                   job.frame_pattern};
   argv.insert(argv.end(), output_args.begin(), output_args.end());
-  argv.insert(argv.end(), {"-threads", std::to_string(std::max(1, job.threads)), "-f", format, temporary});
+  argv.insert(argv.end(),
+              {"-threads", std::to_string(std::max(1, job.threads)), "-f", format, temporary});
   const int status = run_process(argv, log);
   std::error_code ec;
   if (status != 0) {
@@ -79,10 +90,11 @@ bool run_ffmpeg(const AnimationJob& job, std::vector<std::string> output_args, c
 
 bool encode_mp4(const AnimationJob& job, const std::string& path, std::string* error) {
   // H.264 in yuv420p plays everywhere; even dimensions are required by the chroma subsampling.
-  return run_ffmpeg(job,
-                    {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2:color=white", "-c:v", "libx264", "-preset",
-                     "veryfast", "-crf", "26", "-pix_fmt", "yuv420p", "-movflags", "+faststart"},
-                    "mp4", path, error);
+  return run_ffmpeg(
+      job,
+      {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2:color=white", "-c:v", "libx264", "-preset", "veryfast",
+       "-crf", "26", "-pix_fmt", "yuv420p", "-movflags", "+faststart"},
+      "mp4", path, error);
 }
 
 bool encode_gif(const AnimationJob& job, const std::string& path, std::string* error) {

@@ -33,8 +33,10 @@ void polyline(cairo_t* cr, const WorldToPixel& view, const std::vector<Eigen::Ve
   for (const Eigen::Vector2d& p : points_m) {
     if (!p.allFinite()) continue;
     const Eigen::Vector2d q = view(p);
-    if (first) cairo_move_to(cr, q.x(), q.y());
-    else cairo_line_to(cr, q.x(), q.y());
+    if (first)
+      cairo_move_to(cr, q.x(), q.y());
+    else
+      cairo_line_to(cr, q.x(), q.y());
     first = false;
   }
 }
@@ -117,17 +119,19 @@ void grid_and_axes(cairo_t* cr, const FrameLayout& layout, const WorldToPixel& v
     cairo_move_to(cr, px, m.bottom());
     cairo_line_to(cr, px, m.bottom() + tick);
     cairo_stroke(cr);
-    draw_text(cr, format_tick(x, step), px, m.bottom() + tick + 2, 0.86 * f, Align::kCenter, VAlign::kTop);
+    draw_text(cr, format_tick(x, step), px, m.bottom() + tick + 2, 0.86 * f, Align::kCenter,
+              VAlign::kTop);
   }
   for (double y : y_ticks) {
     const double py = std::round(view({0, y}).y()) + 0.5;
     cairo_move_to(cr, m.x_px - tick, py);
     cairo_line_to(cr, m.x_px, py);
     cairo_stroke(cr);
-    draw_text(cr, format_tick(y, step), m.x_px - tick - 3, py, 0.86 * f, Align::kRight, VAlign::kMiddle);
+    draw_text(cr, format_tick(y, step), m.x_px - tick - 3, py, 0.86 * f, Align::kRight,
+              VAlign::kMiddle);
   }
-  draw_text(cr, "x [m]", m.x_px + m.width_px / 2, layout.canvas.bottom() - 0.45 * f, f, Align::kCenter,
-            VAlign::kBottom);
+  draw_text(cr, "x [m]", m.x_px + m.width_px / 2, layout.canvas.bottom() - 0.45 * f, f,
+            Align::kCenter, VAlign::kBottom);
   cairo_save(cr);
   cairo_translate(cr, 0.5 * f, m.y_px + m.height_px / 2);
   cairo_rotate(cr, -M_PI / 2);
@@ -158,10 +162,12 @@ void scale_bar(cairo_t* cr, const FrameLayout& layout, const WorldToPixel& view)
 
 std::string sigma_text(const Scene& scene) {
   char text[96];
-  std::snprintf(text, sizeof text, "ellipses: %s\u03c3", format_tick(scene.ellipse_sigma, 0.1).c_str());
+  std::snprintf(text, sizeof text, "ellipses: %s\u03c3",
+                format_tick(scene.ellipse_sigma, 0.1).c_str());
   std::string s = text;
   if (std::abs(scene.ellipse_sigma - std::round(scene.ellipse_sigma)) < 1e-9) {
-    std::snprintf(text, sizeof text, "ellipses: %d\u03c3", static_cast<int>(std::lround(scene.ellipse_sigma)));
+    std::snprintf(text, sizeof text, "ellipses: %d\u03c3",
+                  static_cast<int>(std::lround(scene.ellipse_sigma)));
     s = text;
   }
   return s;
@@ -205,7 +211,8 @@ void side_panel(cairo_t* cr, const Scene& scene, const FrameLayout& layout) {
 
 }  // namespace
 
-void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout, const WorldToPixel& view) {
+void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout,
+                const WorldToPixel& view) {
   const double f = layout.font_px;
   const double unit = f / 14.0;  // line widths and marker sizes follow the type size
   cairo_save(cr);
@@ -295,7 +302,8 @@ void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout, cons
       const Eigen::Vector2d q = view(p.pose.head<2>());
       cairo_new_path(cr);
       cairo_move_to(cr, q.x(), q.y());
-      cairo_line_to(cr, q.x() + tick_px * std::cos(p.pose.z()), q.y() - tick_px * std::sin(p.pose.z()));
+      cairo_line_to(cr, q.x() + tick_px * std::cos(p.pose.z()),
+                    q.y() - tick_px * std::sin(p.pose.z()));
       set_colour(cr, e.colour, 0.08 + 0.5 * strength);
       cairo_stroke(cr);
       cairo_arc(cr, q.x(), q.y(), dot_px, 0, 2 * M_PI);

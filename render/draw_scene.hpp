@@ -23,7 +23,8 @@ FrameLayout frame_layout(double width_px, double height_px);
 // The view that fits the scene's workspace into the layout's map rectangle.
 WorldToPixel frame_view(const Scene& scene, const FrameLayout& layout);
 
-void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout, const WorldToPixel& view);
+void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout,
+                const WorldToPixel& view);
 
 // The scene on a new opaque image surface.
 SurfacePtr render_scene_image(const Scene& scene, int width_px, int height_px);

@@ -15,20 +15,25 @@ std::vector<LegendEntry> scene_legend(const Scene& scene, ViewKind view) {
   const Rgba shared = scene.estimates.size() == 1 ? scene.estimates[0].colour : colours::kInk;
   std::vector<LegendEntry> entries;
   entries.push_back({"planned path, waypoints", colours::kPlanned, LegendEntry::Symbol::kDashed});
-  if (scene.has_truth) entries.push_back({"true trajectory, robot", colours::kTruth, LegendEntry::Symbol::kLine});
+  if (scene.has_truth)
+    entries.push_back({"true trajectory, robot", colours::kTruth, LegendEntry::Symbol::kLine});
   for (const SceneEstimate& e : scene.estimates) {
-    entries.push_back({e.filter + (solid ? " estimate, robot" : " estimate"), e.colour, LegendEntry::Symbol::kLine});
+    entries.push_back({e.filter + (solid ? " estimate, robot" : " estimate"), e.colour,
+                       LegendEntry::Symbol::kLine});
   }
   if (!solid) {
     for (const SceneEstimate& e : scene.estimates) {
-      if (!e.particles.empty()) entries.push_back({e.filter + " particles", e.colour, LegendEntry::Symbol::kPoint});
+      if (!e.particles.empty())
+        entries.push_back({e.filter + " particles", e.colour, LegendEntry::Symbol::kPoint});
     }
   }
-  entries.push_back({solid ? "true landmark (pillar)" : "true landmark", colours::kLandmark, LegendEntry::Symbol::kSquare});
+  entries.push_back({solid ? "true landmark (pillar)" : "true landmark", colours::kLandmark,
+                     LegendEntry::Symbol::kSquare});
   bool any_map = false;
   for (const SceneEstimate& e : scene.estimates) any_map = any_map || !e.landmarks.empty();
   if (any_map) {
-    entries.push_back({solid ? "estimated landmark (disc)" : "estimated landmark", shared, LegendEntry::Symbol::kCircle});
+    entries.push_back({solid ? "estimated landmark (disc)" : "estimated landmark", shared,
+                       LegendEntry::Symbol::kCircle});
   }
   if (scene.show_sensor && scene.has_truth && scene.sensor_range_m > 0) {
     entries.push_back({"sensor range", colours::kSensor, LegendEntry::Symbol::kCircle});
@@ -36,7 +41,9 @@ std::vector<LegendEntry> scene_legend(const Scene& scene, ViewKind view) {
   if (scene.show_rays) entries.push_back({"observation", colours::kRay, LegendEntry::Symbol::kRay});
   if (solid && any_pose_ellipsoid(scene)) {
     entries.push_back({"pose ellipsoid in (x, y, \u03b8)", shared, LegendEntry::Symbol::kBand});
-    if (scene.has_truth) entries.push_back({"true pose in (x, y, \u03b8)", colours::kTruth, LegendEntry::Symbol::kPoint});
+    if (scene.has_truth)
+      entries.push_back(
+          {"true pose in (x, y, \u03b8)", colours::kTruth, LegendEntry::Symbol::kPoint});
   }
   return entries;
 }

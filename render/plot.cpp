@@ -148,8 +148,8 @@ PlotLayout layout_plot(const PlotSpec& spec, const PixelRect& panel, double font
     if (!spec.y_max) y_hi = std::ceil(y_hi / layout.y_step - 1e-9) * layout.y_step;
     layout.y_ticks = nice_ticks(y_lo, y_hi, 5);
   }
-  const double left = font_px * 4.8;     // room for y tick labels and the y label
-  const double bottom = font_px * 3.2;   // x tick labels and x label
+  const double left = font_px * 4.8;    // room for y tick labels and the y label
+  const double bottom = font_px * 3.2;  // x tick labels and x label
   const double top = spec.title.empty() ? font_px * 0.8 : font_px * 2.2;
   const double right = font_px * 1.2;
   layout.data = {panel.x_px + left, panel.y_px + top, panel.width_px - left - right,
@@ -196,21 +196,30 @@ void draw_series(cairo_t* cr, const Series& s, const PlotLayout& layout) {
         if (j > i) {
           for (std::size_t k = i; k < j; ++k) {
             const double py = ay.to_pixel(ay.log ? std::max(s.y_hi[k], ay.data_lo) : s.y_hi[k]);
-            if (k == i) cairo_move_to(cr, ax.to_pixel(s.x[k]), py);
-            else cairo_line_to(cr, ax.to_pixel(s.x[k]), py);
+            if (k == i)
+              cairo_move_to(cr, ax.to_pixel(s.x[k]), py);
+            else
+              cairo_line_to(cr, ax.to_pixel(s.x[k]), py);
           }
           for (std::size_t k = j; k-- > i;) {
-            cairo_line_to(cr, ax.to_pixel(s.x[k]), ay.to_pixel(ay.log ? std::max(s.y_lo[k], ay.data_lo) : s.y_lo[k]));
+            cairo_line_to(cr, ax.to_pixel(s.x[k]),
+                          ay.to_pixel(ay.log ? std::max(s.y_lo[k], ay.data_lo) : s.y_lo[k]));
           }
           cairo_close_path(cr);
           set_colour(cr, s.colour, 0.16);
           cairo_fill(cr);
           set_colour(cr, s.colour, 0.55);
           cairo_set_line_width(cr, 0.8);
-          path_polyline(cr, ax, ay, std::vector<double>(s.x.begin() + static_cast<long>(i), s.x.begin() + static_cast<long>(j)),
-                        std::vector<double>(s.y_hi.begin() + static_cast<long>(i), s.y_hi.begin() + static_cast<long>(j)));
-          path_polyline(cr, ax, ay, std::vector<double>(s.x.begin() + static_cast<long>(i), s.x.begin() + static_cast<long>(j)),
-                        std::vector<double>(s.y_lo.begin() + static_cast<long>(i), s.y_lo.begin() + static_cast<long>(j)));
+          path_polyline(cr, ax, ay,
+                        std::vector<double>(s.x.begin() + static_cast<long>(i),
+                                            s.x.begin() + static_cast<long>(j)),
+                        std::vector<double>(s.y_hi.begin() + static_cast<long>(i),
+                                            s.y_hi.begin() + static_cast<long>(j)));
+          path_polyline(cr, ax, ay,
+                        std::vector<double>(s.x.begin() + static_cast<long>(i),
+                                            s.x.begin() + static_cast<long>(j)),
+                        std::vector<double>(s.y_lo.begin() + static_cast<long>(i),
+                                            s.y_lo.begin() + static_cast<long>(j)));
           cairo_stroke(cr);
         }
         i = j;

@@ -20,7 +20,8 @@ double wrap_angle(double a) {
 
 std::string names_of(const RunRecord& record, const std::vector<int>& filters) {
   std::string names;
-  for (int i : filters) names += (names.empty() ? "" : ", ") + record.filters[static_cast<std::size_t>(i)].name;
+  for (int i : filters)
+    names += (names.empty() ? "" : ", ") + record.filters[static_cast<std::size_t>(i)].name;
   return names;
 }
 
@@ -41,7 +42,8 @@ PlotPage error_page(const RunRecord& record, const std::vector<int>& filters) {
     for (int index : filters) {
       const FilterTrack& track = record.filters[static_cast<std::size_t>(index)];
       const Rgba colour = filter_colour(track.name, index);
-      const int n = std::min<int>(steps_run(record, track), static_cast<int>(record.true_pose.size()));
+      const int n =
+          std::min<int>(steps_run(record, track), static_cast<int>(record.true_pose.size()));
       Series error, band, upper, lower;
       error.label = track.name + " error";
       error.colour = colour;
@@ -58,7 +60,8 @@ PlotPage error_page(const RunRecord& record, const std::vector<int>& filters) {
         const double t = record.t_s[i];
         double e = track.mean[i](component) - record.true_pose[i](component);
         if (component == 2) e = wrap_angle(e);
-        const double var = i < track.pose_cov.size() ? track.pose_cov[i](component, component) : kNaN;
+        const double var =
+            i < track.pose_cov.size() ? track.pose_cov[i](component, component) : kNaN;
         const double s3 = var >= 0 ? 3 * std::sqrt(var) : kNaN;
         error.x.push_back(t);
         error.y.push_back(e);
@@ -99,7 +102,8 @@ PlotPage nees_page(const RunRecord& record, const std::vector<int>& filters,
   spec.log_y = true;
   const ChiSquareBand band = chi_square_band(3, 1, 0.95);
   char note[96];
-  std::snprintf(note, sizeof note, "95%% \u03c7\u00b2(3) band [%.3f, %.2f], log scale", band.lower, band.upper);
+  std::snprintf(note, sizeof note, "95%% \u03c7\u00b2(3) band [%.3f, %.2f], log scale", band.lower,
+                band.upper);
   spec.note = note;
   if (!record.t_s.empty()) {
     spec.x_min = record.t_s.front();
@@ -153,7 +157,8 @@ PlotPage nees_page(const RunRecord& record, const std::vector<int>& filters,
 PlotPage landmark_page(const RunRecord& record, const std::vector<int>& filters,
                        const std::vector<const FilterMetrics*>& metrics) {
   PlotPage page;
-  page.title = record.scenario_name + " \u2014 final landmark error of " + names_of(record, filters);
+  page.title =
+      record.scenario_name + " \u2014 final landmark error of " + names_of(record, filters);
   PlotSpec spec;
   spec.x_label = "time of first sight [s]";
   spec.y_label = "landmark error [m]";
@@ -172,7 +177,9 @@ PlotPage landmark_page(const RunRecord& record, const std::vector<int>& filters,
     points.label = track.name;
     points.colour = filter_colour(track.name, index);
     for (const LandmarkError& l : m->landmarks) {
-      if (!l.mapped || l.first_seen_step < 0 || static_cast<std::size_t>(l.first_seen_step) >= record.t_s.size()) continue;
+      if (!l.mapped || l.first_seen_step < 0 ||
+          static_cast<std::size_t>(l.first_seen_step) >= record.t_s.size())
+        continue;
       points.x.push_back(record.t_s[static_cast<std::size_t>(l.first_seen_step)]);
       points.y.push_back(l.error_m);
     }
@@ -188,8 +195,10 @@ void draw_page(cairo_t* cr, const PlotPage& page, double width, double height) {
   cairo_paint(cr);
   set_colour(cr, colours::kInk);
   const double title_h = page.title.empty() ? 0.0 : font_px * 2.4;
-  draw_text(cr, page.title, font_px, font_px * 0.8, font_px * 1.2, Align::kLeft, VAlign::kTop, true);
-  const double panel_h = (height - title_h) / static_cast<double>(std::max<std::size_t>(1, page.panels.size()));
+  draw_text(cr, page.title, font_px, font_px * 0.8, font_px * 1.2, Align::kLeft, VAlign::kTop,
+            true);
+  const double panel_h =
+      (height - title_h) / static_cast<double>(std::max<std::size_t>(1, page.panels.size()));
   for (std::size_t i = 0; i < page.panels.size(); ++i) {
     const PixelRect rect{0, title_h + panel_h * static_cast<double>(i), width, panel_h};
     set_colour(cr, colours::kInk);

@@ -47,11 +47,19 @@ std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings&
   out.insert(out.end(), signature, signature + 8);
   unsigned char header[13];
   const std::uint32_t w = static_cast<std::uint32_t>(width), h = static_cast<std::uint32_t>(height);
-  const unsigned char ihdr[13] = {static_cast<unsigned char>(w >> 24), static_cast<unsigned char>(w >> 16),
-                                  static_cast<unsigned char>(w >> 8),  static_cast<unsigned char>(w),
-                                  static_cast<unsigned char>(h >> 24), static_cast<unsigned char>(h >> 16),
-                                  static_cast<unsigned char>(h >> 8),  static_cast<unsigned char>(h),
-                                  8, 2, 0, 0, 0};  // 8 bit, RGB, deflate, adaptive filters, no interlace
+  const unsigned char ihdr[13] = {static_cast<unsigned char>(w >> 24),
+                                  static_cast<unsigned char>(w >> 16),
+                                  static_cast<unsigned char>(w >> 8),
+                                  static_cast<unsigned char>(w),
+                                  static_cast<unsigned char>(h >> 24),
+                                  static_cast<unsigned char>(h >> 16),
+                                  static_cast<unsigned char>(h >> 8),
+                                  static_cast<unsigned char>(h),
+                                  8,
+                                  2,
+                                  0,
+                                  0,
+                                  0};  // 8 bit, RGB, deflate, adaptive filters, no interlace
   std::memcpy(header, ihdr, sizeof header);
   put_chunk(&out, "IHDR", header, sizeof header);
 
@@ -65,7 +73,8 @@ std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings&
   stream.avail_out = static_cast<uInt>(compressed.size());
   for (int y = 0; y < height; ++y) {
     // Cairo stores native-endian 32-bit xRGB: on little-endian the bytes are B, G, R, x.
-    const std::uint32_t* src = reinterpret_cast<const std::uint32_t*>(pixels + static_cast<std::ptrdiff_t>(y) * stride);
+    const std::uint32_t* src =
+        reinterpret_cast<const std::uint32_t*>(pixels + static_cast<std::ptrdiff_t>(y) * stride);
     unsigned char* dst = row.data() + 1;
     for (int x = 0; x < width; ++x) {
       const std::uint32_t p = src[x];
@@ -82,7 +91,8 @@ std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings&
       input = filtered.data();
     } else if (settings.filter == 2) {
       filtered[0] = 2;
-      for (std::size_t i = 1; i < row_bytes; ++i) filtered[i] = static_cast<unsigned char>(row[i] - previous[i]);
+      for (std::size_t i = 1; i < row_bytes; ++i)
+        filtered[i] = static_cast<unsigned char>(row[i] - previous[i]);
       input = filtered.data();
       previous.swap(row);
     } else {

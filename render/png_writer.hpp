@@ -13,9 +13,9 @@
 namespace slamlab::render {
 
 struct PngSettings {
-  int zlib_level = 2;     // 1..9
-  bool rle = false;       // zlib's Z_RLE strategy instead of the default
-  int filter = 2;         // PNG filter for every row: 0 none, 1 sub, 2 up
+  int zlib_level = 2;  // 1..9
+  bool rle = false;    // zlib's Z_RLE strategy instead of the default
+  int filter = 2;      // PNG filter for every row: 0 none, 1 sub, 2 up
 };
 
 // Encodes an RGB24 or ARGB32 image surface as 8-bit RGB (alpha dropped: frames are opaque).

@@ -33,7 +33,8 @@ std::string now_utc() {
 
 // The options render_run refuses, with the reason; empty when they are fine.
 std::string check_options(const RenderOptions& options) {
-  if (options.width_px < 64 || options.height_px < 64) return "image size too small (at least 64x64 px)";
+  if (options.width_px < 64 || options.height_px < 64)
+    return "image size too small (at least 64x64 px)";
   CameraMode camera_mode = CameraMode::kFixed;
   if (options.view3d && !parse_camera_mode(options.camera, &camera_mode)) {
     return "camera must be \"fixed\" or \"follow\", not \"" + options.camera + "\"";
@@ -77,7 +78,8 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
   for (const fs::path& dir : {out, figures}) {
     std::error_code ec;
     fs::create_directories(dir, ec);
-    if (ec || !fs::is_directory(dir)) return fail("cannot create directory " + dir.string() + (ec ? ": " + ec.message() : ""));
+    if (ec || !fs::is_directory(dir))
+      return fail("cannot create directory " + dir.string() + (ec ? ": " + ec.message() : ""));
   }
 
   Progress progress(options);
@@ -87,13 +89,16 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
   // written.
   std::vector<std::unique_ptr<RunView>> views;
   views.push_back(make_map_view(options));
-  if (options.view3d) views.push_back(make_perspective_view(record, options, scene_options, &report.view3d));
+  if (options.view3d)
+    views.push_back(make_perspective_view(record, options, scene_options, &report.view3d));
 
   FrameFiles frames;
-  if (options.frames && !render_frames(record, options, scene_options, out, views, progress, &frames, &report, &error)) {
+  if (options.frames && !render_frames(record, options, scene_options, out, views, progress,
+                                       &frames, &report, &error)) {
     return fail(error);
   }
-  if (!render_figures(record, scene_options, figures, views, progress, &report, &error)) return fail(error);
+  if (!render_figures(record, scene_options, figures, views, progress, &report, &error))
+    return fail(error);
   if (!render_plots(record, metrics, figures, progress, &report, &error)) return fail(error);
   if (options.frames && options.animation && !record.filters.empty()) {
     render_animations(record, options, out, views, frames, progress, &report, &result.notes);
@@ -109,7 +114,8 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
   // The report, written last and atomically.
   report.notes = result.notes;
   progress("report", 0, 1);
-  if (!write_file_atomically((out / "report.html").string(), report_html(report), &error)) return fail(error);
+  if (!write_file_atomically((out / "report.html").string(), report_html(report), &error))
+    return fail(error);
   progress("report", 1, 1);
   if (!view_error.empty()) {
     // Everything else is written; the caller still learns that the 3-D view is missing.

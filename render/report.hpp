@@ -47,7 +47,7 @@ struct ReportView3d {
 struct ReportInput {
   const RunRecord* record = nullptr;
   const std::vector<FilterMetrics>* metrics = nullptr;
-  std::vector<ReportFilter> filters;  // parallel to record->filters
+  std::vector<ReportFilter> filters;    // parallel to record->filters
   std::vector<ReportImage> comparison;  // comparison figure and plots (several filters)
   std::string date_text;
   std::string version;
@@ -61,7 +61,8 @@ struct ReportInput {
 std::string base64(const std::string& bytes);
 std::string html_escape(const std::string& text);
 // The metrics of the filter with this name, or nullptr.
-const FilterMetrics* find_metrics(const std::vector<FilterMetrics>& metrics, const std::string& name);
+const FilterMetrics* find_metrics(const std::vector<FilterMetrics>& metrics,
+                                  const std::string& name);
 
 // The whole report; a 3-D section per estimator after its animation when view3d.requested.
 std::string report_html(const ReportInput& input);

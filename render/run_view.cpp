@@ -50,7 +50,8 @@ class MapPainter : public ViewPainter {
  public:
   explicit MapPainter(const FrameSize& size) : size_(size) {}
 
-  Status frame(const Scene& scene, const std::string& path, std::string* player_png, std::string* error) override {
+  Status frame(const Scene& scene, const std::string& path, std::string* player_png,
+               std::string* error) override {
     {
       SurfacePtr image = render_scene_image(scene, size_.width_px, size_.height_px);
       if (!write_png(image.get(), path, error)) return Status::kWriteFailed;
@@ -64,8 +65,8 @@ class MapPainter : public ViewPainter {
     return Status::kOk;
   }
 
-  Status figure(const Scene& scene, const std::string& figures_dir, const std::string& base, const std::string& what,
-                ReportImage* image, std::string* error) override {
+  Status figure(const Scene& scene, const std::string& figures_dir, const std::string& base,
+                const std::string& what, ReportImage* image, std::string* error) override {
     const DrawFunction draw = [&scene](cairo_t* cr, double w, double h) {
       const FrameLayout layout = frame_layout(w, h);
       draw_scene(cr, scene, layout, frame_view(scene, layout));
@@ -87,9 +88,12 @@ class MapPainter : public ViewPainter {
 
 class MapView : public RunView {
  public:
-  explicit MapView(const FrameSize& size) : RunView(ViewKind::k2d, {"frames", "", "", "video"}), size_(size) {}
+  explicit MapView(const FrameSize& size)
+      : RunView(ViewKind::k2d, {"frames", "", "", "video"}), size_(size) {}
   bool has_comparison_figure() const override { return true; }
-  std::unique_ptr<ViewPainter> make_painter(std::string*) const override { return std::make_unique<MapPainter>(size_); }
+  std::unique_ptr<ViewPainter> make_painter(std::string*) const override {
+    return std::make_unique<MapPainter>(size_);
+  }
 
  private:
   FrameSize size_;

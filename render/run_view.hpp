@@ -84,7 +84,9 @@ std::unique_ptr<RunView> make_map_view(const RenderOptions& options);
 
 // The 3-D perspective (OpenGL) with its run-wide settings; `camera` already checked.
 // Fills the report's heading scale.
-std::unique_ptr<RunView> make_perspective_view(const RunRecord& record, const RenderOptions& options,
-                                               const SceneOptions& scene_options, ReportView3d* report);
+std::unique_ptr<RunView> make_perspective_view(const RunRecord& record,
+                                               const RenderOptions& options,
+                                               const SceneOptions& scene_options,
+                                               ReportView3d* report);
 
 }  // namespace slamlab::render

@@ -34,7 +34,8 @@ std::vector<int> frame_steps(int steps_run_count, int every_steps, int target_fr
   if (steps_run_count <= 0) return steps;
   int every = every_steps;
   if (every <= 0) {
-    every = std::max(1, static_cast<int>(std::lround(static_cast<double>(steps_run_count) / std::max(1, target_frames))));
+    every = std::max(1, static_cast<int>(std::lround(static_cast<double>(steps_run_count) /
+                                                     std::max(1, target_frames))));
   }
   for (int step = 0; step < steps_run_count; step += every) steps.push_back(step);
   if (steps.back() != steps_run_count - 1) steps.push_back(steps_run_count - 1);
@@ -43,7 +44,8 @@ std::vector<int> frame_steps(int steps_run_count, int every_steps, int target_fr
 
 WorldBounds run_workspace(const RunRecord& record, bool include_sensor) {
   WorldBounds bounds;
-  for (const Landmark& landmark : record.true_landmarks) bounds.include({landmark.x_m, landmark.y_m});
+  for (const Landmark& landmark : record.true_landmarks)
+    bounds.include({landmark.x_m, landmark.y_m});
   for (const Eigen::Vector2d& waypoint : record.waypoints_m) bounds.include(waypoint);
   if (record.has_truth) {
     for (const Pose2& pose : record.true_pose) bounds.include(pose.head<2>());
@@ -68,7 +70,8 @@ WorldBounds run_workspace(const RunRecord& record, bool include_sensor) {
   }
   // The sensor circle around the true robot is part of what is shown, but only up to a
   // third of the span: a long-range sensor would otherwise dwarf the workspace.
-  if (include_sensor && record.has_truth && record.sensor_max_range_m > 0 && !record.true_pose.empty()) {
+  if (include_sensor && record.has_truth && record.sensor_max_range_m > 0 &&
+      !record.true_pose.empty()) {
     const double radius_m = std::min(record.sensor_max_range_m, span_m / 3.0);
     WorldBounds grown = bounds;
     for (const Pose2& pose : record.true_pose) grown.include_circle(pose.head<2>(), radius_m);
@@ -94,13 +97,14 @@ SceneEstimate make_estimate(const RunRecord& record, const FilterTrack& track, i
   if (last < 0) return estimate;
   const int k = std::clamp(step, 0, last);
   estimate.trajectory_m.reserve(static_cast<std::size_t>(k) + 1);
-  for (int i = 0; i <= k; ++i) estimate.trajectory_m.push_back(track.mean[static_cast<std::size_t>(i)].head<2>());
+  for (int i = 0; i <= k; ++i)
+    estimate.trajectory_m.push_back(track.mean[static_cast<std::size_t>(i)].head<2>());
   estimate.pose = track.mean[static_cast<std::size_t>(k)];
   if (static_cast<std::size_t>(k) < track.pose_cov.size()) {
     const Eigen::Matrix2d cov = track.pose_cov[static_cast<std::size_t>(k)].topLeftCorner<2, 2>();
     if (cov.allFinite() && cov.trace() > 0) {
-      estimate.pose_ellipse = covariance_ellipse(estimate.pose.head<2>(), cov, options.ellipse_sigma,
-                                                 options.ellipse_magnification);
+      estimate.pose_ellipse = covariance_ellipse(
+          estimate.pose.head<2>(), cov, options.ellipse_sigma, options.ellipse_magnification);
       estimate.has_pose_ellipse = true;
     }
     const Eigen::Matrix3d& full = track.pose_cov[static_cast<std::size_t>(k)];
@@ -119,7 +123,8 @@ SceneEstimate make_estimate(const RunRecord& record, const FilterTrack& track, i
       estimate.landmarks.push_back(drawn);
     }
   }
-  if (const SampleSnapshot* samples = slamlab::samples_at(track, k)) estimate.particles = samples->samples;
+  if (const SampleSnapshot* samples = slamlab::samples_at(track, k))
+    estimate.particles = samples->samples;
   estimate.diverged = track.status == TrackStatus::kDiverged && track.diverged_step >= 0 &&
                       k >= std::min(track.diverged_step, last);
   if (track.status == TrackStatus::kDiverged) {
@@ -142,21 +147,26 @@ void fill_common(const RunRecord& record, const SceneOptions& options, Scene* sc
 void fill_truth(const RunRecord& record, int k, Scene* scene) {
   if (!scene->has_truth) return;
   const int last = std::min<int>(k, static_cast<int>(record.true_pose.size()) - 1);
-  for (int i = 0; i <= last; ++i) scene->true_trajectory_m.push_back(record.true_pose[static_cast<std::size_t>(i)].head<2>());
+  for (int i = 0; i <= last; ++i)
+    scene->true_trajectory_m.push_back(record.true_pose[static_cast<std::size_t>(i)].head<2>());
   scene->true_pose = record.true_pose[static_cast<std::size_t>(last)];
 }
 
 }  // namespace
 
-Scene frame_scene(const RunRecord& record, int filter_index, int step, const SceneOptions& options) {
+Scene frame_scene(const RunRecord& record, int filter_index, int step,
+                  const SceneOptions& options) {
   Scene scene;
   fill_common(record, options, &scene);
   const FilterTrack& track = record.filters.at(static_cast<std::size_t>(filter_index));
   const int last = std::max(0, steps_run(record, track) - 1);
   const int k = std::clamp(step, 0, last);
   scene.step = k;
-  scene.t_s = static_cast<std::size_t>(k) < record.t_s.size() ? record.t_s[static_cast<std::size_t>(k)] : 0.0;
-  scene.title = record.scenario_name + " \u2014 " + track.name + " (" + problem_name(record.problem) + ")";
+  scene.t_s = static_cast<std::size_t>(k) < record.t_s.size()
+                  ? record.t_s[static_cast<std::size_t>(k)]
+                  : 0.0;
+  scene.title =
+      record.scenario_name + " \u2014 " + track.name + " (" + problem_name(record.problem) + ")";
   scene.subtitle = "step " + std::to_string(k) + " of " + std::to_string(record.step_count() - 1) +
                    ",  t = " + format_time(scene.t_s);
   fill_truth(record, k, &scene);
@@ -182,7 +192,8 @@ Scene frame_scene(const RunRecord& record, int filter_index, int step, const Sce
     // more landmarks in view than there are.
     std::size_t clutter = 0;
     if (static_cast<std::size_t>(k) < record.scan_truth.size()) {
-      for (const SightingTruth& t : record.scan_truth[static_cast<std::size_t>(k)]) clutter += t.clutter ? 1 : 0;
+      for (const SightingTruth& t : record.scan_truth[static_cast<std::size_t>(k)])
+        clutter += t.clutter ? 1 : 0;
     }
     const std::size_t sightings = record.scan[static_cast<std::size_t>(k)].size();
     if (clutter > 0) {
@@ -200,7 +211,8 @@ Scene frame_scene(const RunRecord& record, int filter_index, int step, const Sce
     for (const Sighting& z : record.scan[static_cast<std::size_t>(k)]) {
       const double angle = from.z() + z.bearing_rad;
       scene.ray_origin_m.push_back(from.head<2>());
-      scene.ray_end_m.push_back(from.head<2>() + z.range_m * Eigen::Vector2d(std::cos(angle), std::sin(angle)));
+      scene.ray_end_m.push_back(from.head<2>() +
+                                z.range_m * Eigen::Vector2d(std::cos(angle), std::sin(angle)));
     }
   }
   return scene;
@@ -222,8 +234,9 @@ Scene final_scene(const RunRecord& record, const std::vector<int>& filter_indice
     names += (names.empty() ? "" : ", ") + track.name;
     scene.estimates.push_back(make_estimate(record, track, index, k, options));
   }
-  scene.title = record.scenario_name + " \u2014 " + (filter_indices.size() > 1 ? "comparison: " : "") +
-                names + " (" + problem_name(record.problem) + ")";
+  scene.title = record.scenario_name + " \u2014 " +
+                (filter_indices.size() > 1 ? "comparison: " : "") + names + " (" +
+                problem_name(record.problem) + ")";
   scene.subtitle = "final state, step " + std::to_string(k) + ",  t = " + format_time(scene.t_s);
   fill_truth(record, k, &scene);
   return scene;

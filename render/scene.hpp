@@ -54,8 +54,8 @@ struct SceneEstimate {
 };
 
 struct Scene {
-  std::string title;     // scenario, filter
-  std::string subtitle;  // step and time
+  std::string title;      // scenario, filter
+  std::string subtitle;   // step and time
   WorldBounds workspace;  // what the view is fitted to (constant over a run)
 
   std::vector<Landmark> true_landmarks;
@@ -63,8 +63,8 @@ struct Scene {
   bool has_truth = true;
   std::vector<Eigen::Vector2d> true_trajectory_m;
   Pose2 true_pose = Pose2::Zero();
-  double sensor_range_m = 0.0;                 // 0: not drawn
-  std::vector<Eigen::Vector2d> ray_origin_m;   // sighting rays of this step
+  double sensor_range_m = 0.0;                // 0: not drawn
+  std::vector<Eigen::Vector2d> ray_origin_m;  // sighting rays of this step
   std::vector<Eigen::Vector2d> ray_end_m;
 
   std::vector<SceneEstimate> estimates;  // one for a frame, all filters for a comparison

@@ -14,9 +14,12 @@ namespace fs = std::filesystem;
 void render_animations(const RunRecord& record, const RenderOptions& options, const fs::path& out,
                        const std::vector<std::unique_ptr<RunView>>& views, const FrameFiles& frames,
                        Progress& progress, ReportInput* report, std::vector<std::string>* notes) {
-  const std::string ffmpeg = options.ffmpeg_path == "none" ? std::string()
-                             : find_executable(options.ffmpeg_path.empty() ? "ffmpeg" : options.ffmpeg_path);
-  if (ffmpeg.empty()) notes->push_back("ffmpeg not found: no animation (the PNG frames are written)");
+  const std::string ffmpeg =
+      options.ffmpeg_path == "none"
+          ? std::string()
+          : find_executable(options.ffmpeg_path.empty() ? "ffmpeg" : options.ffmpeg_path);
+  if (ffmpeg.empty())
+    notes->push_back("ffmpeg not found: no animation (the PNG frames are written)");
   for (std::size_t v = 0; v < views.size(); ++v) {
     const RunView& view = *views[v];
     if (view.failed()) continue;
@@ -25,14 +28,15 @@ void render_animations(const RunRecord& record, const RenderOptions& options, co
       const std::string& name = record.filters[f].name;
       ReportView& rv = report->filters[f].view(view.kind());
       if (ffmpeg.empty()) {
-        rv.video_note = "No " + names.video_word + ": ffmpeg was not found when this report was made.";
+        rv.video_note =
+            "No " + names.video_word + ": ffmpeg was not found when this report was made.";
         continue;
       }
       const std::vector<fs::path>& files = frames[v][f];
       if (files.empty()) continue;
       // The frames are numbered from 1 without gaps (the frames stage names them so).
-      AnimationJob job{ffmpeg, (files.front().parent_path() / "frame_%06d.png").string(), options.animation_fps,
-                       std::max(1, options.jobs)};
+      AnimationJob job{ffmpeg, (files.front().parent_path() / "frame_%06d.png").string(),
+                       options.animation_fps, std::max(1, options.jobs)};
       const std::string base = "animation_" + name + names.file_suffix;
       const fs::path mp4 = out / (base + ".mp4");
       const fs::path gif = out / (base + ".gif");
@@ -54,7 +58,8 @@ void render_animations(const RunRecord& record, const RenderOptions& options, co
         std::ostringstream bytes;
         bytes << in.rdbuf();
         rv.video_mp4 = bytes.str();
-        rv.video_note = "Video: " + base + ".mp4 (" + std::to_string(size / 1024) + " KiB), also as " + base + ".gif.";
+        rv.video_note = "Video: " + base + ".mp4 (" + std::to_string(size / 1024) +
+                        " KiB), also as " + base + ".gif.";
       } else {
         rv.video_note = "The video " + base + ".mp4 (" + std::to_string(size / 1024) +
                         " KiB) is larger than the report's limit of " +

@@ -17,9 +17,9 @@ void Progress::operator()(const std::string& stage, int done, int total) {
   options_.progress(stage, done, total);
 }
 
-bool render_figures(const RunRecord& record, const SceneOptions& scene_options, const fs::path& figures,
-                    const std::vector<std::unique_ptr<RunView>>& views, Progress& progress, ReportInput* report,
-                    std::string* error) {
+bool render_figures(const RunRecord& record, const SceneOptions& scene_options,
+                    const fs::path& figures, const std::vector<std::unique_ptr<RunView>>& views,
+                    Progress& progress, ReportInput* report, std::string* error) {
   const int estimator_count = static_cast<int>(record.filters.size());
   for (const std::unique_ptr<RunView>& view : views) {
     if (view->failed()) continue;
@@ -28,11 +28,12 @@ bool render_figures(const RunRecord& record, const SceneOptions& scene_options, 
     int done = 0;
     const std::string stage = "figures" + view->names().stage_suffix;
     ViewPainter* painter = view->main_painter();
-    auto figure = [&](const std::vector<int>& estimators, const std::string& base, const std::string& what,
-                      ReportImage* image) {
+    auto figure = [&](const std::vector<int>& estimators, const std::string& base,
+                      const std::string& what, ReportImage* image) {
       const Scene scene = final_scene(record, estimators, scene_options);
       std::string e;
-      const ViewPainter::Status status = painter->figure(scene, figures.string(), base, what, image, &e);
+      const ViewPainter::Status status =
+          painter->figure(scene, figures.string(), base, what, image, &e);
       if (status == ViewPainter::Status::kViewFailed) view->fail(e);
       if (status == ViewPainter::Status::kWriteFailed) *error = e;
       if (status != ViewPainter::Status::kOk) return status;
@@ -67,11 +68,15 @@ std::string read_file(const fs::path& path) {
 
 }  // namespace
 
-bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& metrics, const fs::path& figures,
-                  Progress& progress, ReportInput* report, std::string* error) {
+bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& metrics,
+                  const fs::path& figures, Progress& progress, ReportInput* report,
+                  std::string* error) {
   const int estimator_count = static_cast<int>(record.filters.size());
-  auto write_plot = [&](const PlotPage& page, const std::string& base, int height_px, ReportImage* image) {
-    const DrawFunction draw = [&page](cairo_t* cr, double w, double h) { draw_page(cr, page, w, h); };
+  auto write_plot = [&](const PlotPage& page, const std::string& base, int height_px,
+                        ReportImage* image) {
+    const DrawFunction draw = [&page](cairo_t* cr, double w, double h) {
+      draw_page(cr, page, w, h);
+    };
     const fs::path stem = figures / base;
     const int width_px = 1200;
     if (!save_png(draw, width_px, height_px, stem.string() + ".png", error) ||
@@ -83,35 +88,53 @@ bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& met
   };
   auto metrics_for = [&](const std::vector<int>& filters) {
     std::vector<const FilterMetrics*> m;
-    for (int f : filters) m.push_back(find_metrics(metrics, record.filters[static_cast<std::size_t>(f)].name));
+    for (int f : filters)
+      m.push_back(find_metrics(metrics, record.filters[static_cast<std::size_t>(f)].name));
     return m;
   };
   const bool truth = record.has_truth && !record.true_pose.empty();
   const bool slam = record.problem == Problem::kSlam;
-  const int plot_total = (estimator_count + (estimator_count > 1 ? 1 : 0)) * ((truth ? 1 : 0) + 1 + (slam ? 1 : 0));
+  const int plot_total =
+      (estimator_count + (estimator_count > 1 ? 1 : 0)) * ((truth ? 1 : 0) + 1 + (slam ? 1 : 0));
   int plots_done = 0;
-  auto plot_set = [&](const std::vector<int>& filters, const std::string& suffix, std::vector<ReportImage>* images) {
-    const std::string what = filters.size() > 1 ? "all filters" : record.filters[static_cast<std::size_t>(filters[0])].name;
+  auto plot_set = [&](const std::vector<int>& filters, const std::string& suffix,
+                      std::vector<ReportImage>* images) {
+    const std::string what = filters.size() > 1
+                                 ? "all filters"
+                                 : record.filters[static_cast<std::size_t>(filters[0])].name;
     if (truth) {
-      ReportImage image{"Pose error of " + what + " against time, with the \u00b13\u03c3 envelope (figures/errors_" + suffix + ".png)", "", ""};
+      ReportImage image{"Pose error of " + what +
+                            " against time, with the \u00b13\u03c3 envelope (figures/errors_" +
+                            suffix + ".png)",
+                        "", ""};
       if (!write_plot(error_page(record, filters), "errors_" + suffix, 900, &image)) return false;
       images->push_back(image);
       progress("plots", ++plots_done, plot_total);
     }
-    ReportImage nees{"Pose NEES of " + what + " against time, with the 95% chi-square band for 3 dof (figures/nees_" + suffix + ".png)", "", ""};
-    if (!write_plot(nees_page(record, filters, metrics_for(filters)), "nees_" + suffix, 520, &nees)) return false;
+    ReportImage nees{"Pose NEES of " + what +
+                         " against time, with the 95% chi-square band for 3 dof (figures/nees_" +
+                         suffix + ".png)",
+                     "", ""};
+    if (!write_plot(nees_page(record, filters, metrics_for(filters)), "nees_" + suffix, 520, &nees))
+      return false;
     images->push_back(nees);
     progress("plots", ++plots_done, plot_total);
     if (slam) {
-      ReportImage lm{"Final landmark error of " + what + " against the time the landmark was first seen (figures/landmarks_" + suffix + ".png)", "", ""};
-      if (!write_plot(landmark_page(record, filters, metrics_for(filters)), "landmarks_" + suffix, 520, &lm)) return false;
+      ReportImage lm{"Final landmark error of " + what +
+                         " against the time the landmark was first seen (figures/landmarks_" +
+                         suffix + ".png)",
+                     "", ""};
+      if (!write_plot(landmark_page(record, filters, metrics_for(filters)), "landmarks_" + suffix,
+                      520, &lm))
+        return false;
       images->push_back(lm);
       progress("plots", ++plots_done, plot_total);
     }
     return true;
   };
   for (int f = 0; f < estimator_count; ++f) {
-    if (!plot_set({f}, record.filters[static_cast<std::size_t>(f)].name, &report->filters[static_cast<std::size_t>(f)].plots)) {
+    if (!plot_set({f}, record.filters[static_cast<std::size_t>(f)].name,
+                  &report->filters[static_cast<std::size_t>(f)].plots)) {
       return false;
     }
   }

@@ -25,7 +25,8 @@ std::string frame_name(int number) {
 std::vector<std::size_t> player_indices(std::size_t n, int max_frames) {
   std::vector<std::size_t> picked;
   if (n == 0 || max_frames <= 0) return picked;
-  const std::size_t every = (n + static_cast<std::size_t>(max_frames) - 1) / static_cast<std::size_t>(max_frames);
+  const std::size_t every =
+      (n + static_cast<std::size_t>(max_frames) - 1) / static_cast<std::size_t>(max_frames);
   for (std::size_t i = 0; i < n; i += every) picked.push_back(i);
   if (picked.back() != n - 1) picked.push_back(n - 1);
   return picked;
@@ -37,7 +38,8 @@ void remove_old_frames(const fs::path& dir) {
   std::error_code ec;
   for (const fs::directory_entry& entry : fs::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind("frame_", 0) == 0 && entry.path().extension() == ".png") fs::remove(entry.path(), ec);
+    if (name.rfind("frame_", 0) == 0 && entry.path().extension() == ".png")
+      fs::remove(entry.path(), ec);
   }
 }
 
@@ -66,13 +68,15 @@ FrameSize frame_size(const RenderOptions& options) {
   size.width_px = options.width_px;
   size.height_px = options.height_px;
   size.player_width_px = std::max(64, options.report_player_width_px);
-  size.player_height_px = std::max(36, static_cast<int>(std::lround(static_cast<double>(size.player_width_px) *
-                                                                    options.height_px / options.width_px)));
+  size.player_height_px =
+      std::max(36, static_cast<int>(std::lround(static_cast<double>(size.player_width_px) *
+                                                options.height_px / options.width_px)));
   return size;
 }
 
-bool render_frames(const RunRecord& record, const RenderOptions& options, const SceneOptions& scene_options,
-                   const fs::path& out, const std::vector<std::unique_ptr<RunView>>& views, Progress& progress,
+bool render_frames(const RunRecord& record, const RenderOptions& options,
+                   const SceneOptions& scene_options, const fs::path& out,
+                   const std::vector<std::unique_ptr<RunView>>& views, Progress& progress,
                    FrameFiles* frames, ReportInput* report, std::string* error) {
   const std::size_t estimator_count = record.filters.size();
   frames->assign(views.size(), std::vector<std::vector<fs::path>>(estimator_count));
@@ -80,7 +84,8 @@ bool render_frames(const RunRecord& record, const RenderOptions& options, const 
   for (std::size_t f = 0; f < estimator_count; ++f) {
     const FilterTrack& track = record.filters[f];
     const std::vector<int> steps = frame_steps(steps_run(record, track), options.every_steps);
-    const std::vector<std::size_t> picked = player_indices(steps.size(), options.report_player_max_frames);
+    const std::vector<std::size_t> picked =
+        player_indices(steps.size(), options.report_player_max_frames);
     // Every view draws the same steps, so frame n of each shows the same moment.
     std::vector<int> player_steps;
     std::vector<double> player_times_s;
@@ -99,8 +104,10 @@ bool render_frames(const RunRecord& record, const RenderOptions& options, const 
       rv.player_times_s = player_times_s;
       std::size_t next_pick = 0;
       for (std::size_t i = 0; i < steps.size(); ++i) {
-        FrameWork w{v, static_cast<int>(f), steps[i], -1, dir / frame_name(static_cast<int>(i) + 1)};
-        if (next_pick < picked.size() && picked[next_pick] == i) w.player_slot = static_cast<int>(next_pick++);
+        FrameWork w{v, static_cast<int>(f), steps[i], -1,
+                    dir / frame_name(static_cast<int>(i) + 1)};
+        if (next_pick < picked.size() && picked[next_pick] == i)
+          w.player_slot = static_cast<int>(next_pick++);
         (*frames)[v][f].push_back(w.path);
         work.push_back(w);
       }
@@ -131,9 +138,11 @@ bool render_frames(const RunRecord& record, const RenderOptions& options, const 
         }
         if (painter != nullptr) {
           const Scene scene = frame_scene(record, w.estimator, w.step, scene_options);
-          std::string* player = w.player_slot >= 0
-                                    ? &report->filters[f].view(view.kind()).player_frames_png[static_cast<std::size_t>(w.player_slot)]
-                                    : nullptr;
+          std::string* player =
+              w.player_slot >= 0 ? &report->filters[f]
+                                        .view(view.kind())
+                                        .player_frames_png[static_cast<std::size_t>(w.player_slot)]
+                                 : nullptr;
           const ViewPainter::Status status = painter->frame(scene, w.path.string(), player, &e);
           if (status == ViewPainter::Status::kViewFailed) view.fail(e);
           if (status == ViewPainter::Status::kWriteFailed) {

@@ -40,22 +40,26 @@ using FrameFiles = std::vector<std::vector<std::vector<std::filesystem::path>>>;
 // frames/<estimator>/frame_*.png (and frames3d/ for the 3-D view), spread over options.jobs
 // threads; also the report player's frames and steps into report->filters. A view that
 // fails (OpenGL) turns off and the others go on.
-bool render_frames(const RunRecord& record, const RenderOptions& options, const SceneOptions& scene_options,
-                   const std::filesystem::path& out, const std::vector<std::unique_ptr<RunView>>& views,
-                   Progress& progress, FrameFiles* frames, ReportInput* report, std::string* error);
+bool render_frames(const RunRecord& record, const RenderOptions& options,
+                   const SceneOptions& scene_options, const std::filesystem::path& out,
+                   const std::vector<std::unique_ptr<RunView>>& views, Progress& progress,
+                   FrameFiles* frames, ReportInput* report, std::string* error);
 
 // figures/<estimator>.* of each view, and figures/comparison.* where the view draws one.
-bool render_figures(const RunRecord& record, const SceneOptions& scene_options, const std::filesystem::path& figures,
-                    const std::vector<std::unique_ptr<RunView>>& views, Progress& progress, ReportInput* report,
-                    std::string* error);
+bool render_figures(const RunRecord& record, const SceneOptions& scene_options,
+                    const std::filesystem::path& figures,
+                    const std::vector<std::unique_ptr<RunView>>& views, Progress& progress,
+                    ReportInput* report, std::string* error);
 
 // figures/errors_*, nees_*, landmarks_* (PNG and SVG) per estimator and compared.
 bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& metrics,
-                  const std::filesystem::path& figures, Progress& progress, ReportInput* report, std::string* error);
+                  const std::filesystem::path& figures, Progress& progress, ReportInput* report,
+                  std::string* error);
 
 // animation_<estimator><suffix>.mp4 and .gif of every view that drew frames, by ffmpeg;
 // what went wrong goes to *notes and to the report's video notes, never fails the run.
-void render_animations(const RunRecord& record, const RenderOptions& options, const std::filesystem::path& out,
+void render_animations(const RunRecord& record, const RenderOptions& options,
+                       const std::filesystem::path& out,
                        const std::vector<std::unique_ptr<RunView>>& views, const FrameFiles& frames,
                        Progress& progress, ReportInput* report, std::vector<std::string>* notes);
 

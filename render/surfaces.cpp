@@ -59,7 +59,8 @@ bool save_pdf(const DrawFunction& draw, double width_pt, double height_pt, const
               std::string* error) {
   const std::string temporary = temporary_path_for(path);
   SurfacePtr surface(cairo_pdf_surface_create(temporary.c_str(), width_pt, height_pt));
-  cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATE_DATE, "2000-01-01T00:00:00Z");
+  cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATE_DATE,
+                                 "2000-01-01T00:00:00Z");
   cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATOR, "slamlab");
   {
     ContextPtr cr = make_context(surface.get());
@@ -71,7 +72,8 @@ bool save_pdf(const DrawFunction& draw, double width_pt, double height_pt, const
 std::string svg_string(const DrawFunction& draw, double width_pt, double height_pt) {
   std::string text;
   {
-    SurfacePtr surface(cairo_svg_surface_create_for_stream(append_to_string, &text, width_pt, height_pt));
+    SurfacePtr surface(
+        cairo_svg_surface_create_for_stream(append_to_string, &text, width_pt, height_pt));
     {
       ContextPtr cr = make_context(surface.get());
       draw(cr.get(), width_pt, height_pt);

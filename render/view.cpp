@@ -30,8 +30,7 @@ WorldBounds WorldToPixel::visible(const PixelRect& rect) const {
   return bounds;
 }
 
-WorldToPixel fit_world_to_pixel(WorldBounds bounds, const PixelRect& rect,
-                                double margin_fraction) {
+WorldToPixel fit_world_to_pixel(WorldBounds bounds, const PixelRect& rect, double margin_fraction) {
   if (bounds.empty) bounds.include(Eigen::Vector2d::Zero());
   const double side_m = std::max({bounds.width_m(), bounds.height_m(), 1e-9});
   if (side_m < 1e-6) {  // a single point: show a 1 m box around it

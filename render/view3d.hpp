@@ -39,8 +39,8 @@ struct View3dSettings {
 // Chooses the heading scale (a 1-2-5 number making the typical 3-sigma heading extent about
 // as tall as the position extent is wide, unless heading_scale_m_per_rad > 0 fixes it) and
 // the ellipsoid height from the whole run.
-View3dSettings view3d_settings(const RunRecord& record, const SceneOptions& options, CameraMode camera,
-                               double heading_scale_m_per_rad = 0.0);
+View3dSettings view3d_settings(const RunRecord& record, const SceneOptions& options,
+                               CameraMode camera, double heading_scale_m_per_rad = 0.0);
 
 // Sizes of the solids, in metres, from the span of the scene's workspace.
 struct View3dSizes {
@@ -91,7 +91,8 @@ struct Camera3d {
 // large as the picture allows, beside or under the legend in the top right corner; it
 // depends only on what is constant over a run, so frames do not jump) or following the
 // robot (the same direction, framing the robot's surroundings left of the legend).
-Camera3d view3d_camera(const Scene& scene, const View3dSettings& settings, int width_px, int height_px);
+Camera3d view3d_camera(const Scene& scene, const View3dSettings& settings, int width_px,
+                       int height_px);
 
 // The ellipsoid of estimate `index` as centre + axes * u over unit vectors u: the columns
 // of axes are its semi-axes (right-handed), heading mapped to height at the settings'
@@ -101,7 +102,8 @@ bool pose_ellipsoid(const Scene& scene, const View3dSettings& settings, std::siz
 
 // Points on the surface of the ellipsoid of estimate `index` in world metres (heading
 // mapped to height as the renderer does), empty when there is none; for tests.
-std::vector<Eigen::Vector3d> pose_ellipsoid_points(const Scene& scene, const View3dSettings& settings,
+std::vector<Eigen::Vector3d> pose_ellipsoid_points(const Scene& scene,
+                                                   const View3dSettings& settings,
                                                    std::size_t index, int rings = 48);
 
 // Where the last render's time went (wall clock, seconds), for the benchmark.

@@ -12,7 +12,8 @@ namespace slamlab::render {
 
 namespace {
 
-Eigen::Matrix4d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up) {
+Eigen::Matrix4d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                        const Eigen::Vector3d& up) {
   const Eigen::Vector3d f = (target - eye).normalized();
   const Eigen::Vector3d s = f.cross(up).normalized();
   const Eigen::Vector3d u = s.cross(f);
@@ -50,15 +51,16 @@ struct PixelBox {
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
 };
 
-Camera3d make_camera(const Eigen::Vector3d& target, const Eigen::Vector3d& direction, double distance_m,
-                     double near_m, double far_m, int width_px, int height_px) {
+Camera3d make_camera(const Eigen::Vector3d& target, const Eigen::Vector3d& direction,
+                     double distance_m, double near_m, double far_m, int width_px, int height_px) {
   Camera3d camera;
   camera.width_px = width_px;
   camera.height_px = height_px;
   camera.target_m = target;
   camera.eye_m = target + distance_m * direction;
   camera.view = look_at(camera.eye_m, target, Eigen::Vector3d::UnitZ());
-  camera.projection = perspective(kFovyRad, static_cast<double>(width_px) / height_px, near_m, far_m);
+  camera.projection =
+      perspective(kFovyRad, static_cast<double>(width_px) / height_px, near_m, far_m);
   return camera;
 }
 
@@ -115,9 +117,10 @@ bool overlaps(const std::vector<Eigen::Vector2d>& hull, const PixelBox& r) {
   return true;
 }
 
-Fit fit_camera(const std::vector<FramePoint>& points, const Eigen::Vector3d& direction, int width_px, int height_px,
-               const PixelBox& box) {
-  const Eigen::Matrix3d rotation = look_at(direction, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()).topLeftCorner<3, 3>();
+Fit fit_camera(const std::vector<FramePoint>& points, const Eigen::Vector3d& direction,
+               int width_px, int height_px, const PixelBox& box) {
+  const Eigen::Matrix3d rotation =
+      look_at(direction, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()).topLeftCorner<3, 3>();
   const double w = width_px, h = height_px, aspect = w / h, focal = 1.0 / std::tan(kFovyRad / 2);
   std::vector<Eigen::Vector3d> rotated;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -150,13 +153,15 @@ Fit fit_camera(const std::vector<FramePoint>& points, const Eigen::Vector3d& dir
     for (int i = 0; i < 44; ++i) {
       const double d = 0.5 * (near_d + far_d);
       PixelBox r;
-      const bool fits = bounds(a, b, d, &r) && r.x1 - r.x0 <= box.x1 - box.x0 && r.y1 - r.y0 <= box.y1 - box.y0;
+      const bool fits =
+          bounds(a, b, d, &r) && r.x1 - r.x0 <= box.x1 - box.x0 && r.y1 - r.y0 <= box.y1 - box.y0;
       (fits ? far_d : near_d) = d;
     }
     distance = far_d;
     PixelBox r;
     if (!bounds(a, b, distance, &r)) break;
-    // Shift the picture's centre onto the box's: a pixel is about depth * 2 / (focal * h) metres there.
+    // Shift the picture's centre onto the box's: a pixel is about depth * 2 / (focal * h) metres
+    // there.
     const double metres_per_px = 2 * distance / (focal * h);
     a += (0.5 * (r.x0 + r.x1) - 0.5 * (box.x0 + box.x1)) * metres_per_px;
     b -= (0.5 * (r.y0 + r.y1) - 0.5 * (box.y0 + box.y1)) * metres_per_px;
@@ -165,7 +170,8 @@ Fit fit_camera(const std::vector<FramePoint>& points, const Eigen::Vector3d& dir
   fit.distance_m = distance;
   const Eigen::Vector3d target = rotation.transpose() * Eigen::Vector3d(a, b, mean.z());
   // Depth range: everything framed, and the floor well beyond it.
-  fit.camera = make_camera(target, direction, distance, 0.02 * distance, distance + 60 * radius, width_px, height_px);
+  fit.camera = make_camera(target, direction, distance, 0.02 * distance, distance + 60 * radius,
+                           width_px, height_px);
   std::vector<Eigen::Vector2d> corners;
   for (const FramePoint& p : points) {
     const Eigen::Vector3d q = fit.camera.project(p.p);
@@ -183,7 +189,8 @@ Fit fit_camera(const std::vector<FramePoint>& points, const Eigen::Vector3d& dir
 PixelBox legend_box(const Scene& scene, int width_px, int height_px) {
   const double font = view3d_font_px(height_px), lf = 0.9 * font;
   const double estimates = static_cast<double>(std::max<std::size_t>(1, scene.estimates.size()));
-  const double entries = 7 + estimates;  // planned, truth, estimates, pillar, disc, sensor, ray, ellipsoid, true pose
+  const double entries =
+      7 + estimates;  // planned, truth, estimates, pillar, disc, sensor, ray, ellipsoid, true pose
   const double lines = 4 + static_cast<double>(scene.info_lines.size()) + estimates;
   PixelBox box;
   box.x1 = width_px - 1.0 * font;
@@ -202,13 +209,14 @@ Eigen::Vector3d Camera3d::project(const Eigen::Vector3d& world_m) const {
   return {0.5 * (ndc.x() + 1.0) * width_px, 0.5 * (1.0 - ndc.y()) * height_px, ndc.z()};
 }
 
-Camera3d view3d_camera(const Scene& scene, const View3dSettings& settings, int width_px, int height_px) {
+Camera3d view3d_camera(const Scene& scene, const View3dSettings& settings, int width_px,
+                       int height_px) {
   const View3dSizes sizes = view3d_sizes(scene);
   // From the south-south-west, 40 degrees above the floor: x runs left to right, y away.
   const double elevation = 40.0 * M_PI / 180.0;
   const Eigen::Vector2d horizontal = Eigen::Vector2d(-0.42, -1.0).normalized();
-  const Eigen::Vector3d direction(std::cos(elevation) * horizontal.x(), std::cos(elevation) * horizontal.y(),
-                                  std::sin(elevation));
+  const Eigen::Vector3d direction(std::cos(elevation) * horizontal.x(),
+                                  std::cos(elevation) * horizontal.y(), std::sin(elevation));
   const double font = view3d_font_px(height_px);
   const PixelBox legend = legend_box(scene, width_px, height_px);
   // Below the title line, half a letter from the other edges.
@@ -216,10 +224,13 @@ Camera3d view3d_camera(const Scene& scene, const View3dSettings& settings, int w
   std::vector<FramePoint> points;
   if (settings.camera == CameraMode::kFollow) {
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-    if (scene.has_truth) centre = scene.true_pose.head<2>();
-    else if (!scene.estimates.empty()) centre = scene.estimates.front().pose.head<2>();
-    const double radius = std::clamp(scene.sensor_range_m > 0 ? 1.25 * scene.sensor_range_m : 0.25 * sizes.span_m,
-                                     0.12 * sizes.span_m, 0.5 * sizes.span_m);
+    if (scene.has_truth)
+      centre = scene.true_pose.head<2>();
+    else if (!scene.estimates.empty())
+      centre = scene.estimates.front().pose.head<2>();
+    const double radius =
+        std::clamp(scene.sensor_range_m > 0 ? 1.25 * scene.sensor_range_m : 0.25 * sizes.span_m,
+                   0.12 * sizes.span_m, 0.5 * sizes.span_m);
     for (int i = 0; i < 16; ++i) {
       const double a = 2 * M_PI * i / 16;
       const Eigen::Vector2d p = centre + radius * Eigen::Vector2d(std::cos(a), std::sin(a));
@@ -245,7 +256,8 @@ Camera3d view3d_camera(const Scene& scene, const View3dSettings& settings, int w
   const double x0 = f.min_x_m, x1 = f.max_x_m, y0 = f.min_y_m, y1 = f.max_y_m;
   points.push_back({{x0, y0, 0}, gap + tick_width, 0, 0, gap + tick_height});
   points.push_back({{x1, y0, 0}, 0, 0.5 * digit_px * 5, 0, gap + tick_height});
-  points.push_back({{0.5 * (x0 + x1), y0, 0}, 0, 0, 0, gap + tick_height + 0.4 * font + 1.1 * font});
+  points.push_back(
+      {{0.5 * (x0 + x1), y0, 0}, 0, 0, 0, gap + tick_height + 0.4 * font + 1.1 * font});
   points.push_back({{x0, y1, 0}, gap + tick_width, 0, 0.6 * font, 0});
   points.push_back({{x1, y1, 0}});
   points.push_back({{x0, 0.5 * (y0 + y1), 0}, 2 * gap + tick_width + name_width, 0, 0, 0});
@@ -264,13 +276,15 @@ Camera3d view3d_camera(const Scene& scene, const View3dSettings& settings, int w
   const WorldBounds& area = settings.robot_area_m;
   if (!area.empty && settings.ellipsoid_top_m > 0) {
     for (double x : {area.min_x_m, area.max_x_m}) {
-      for (double y : {area.min_y_m, area.max_y_m}) points.push_back({{x, y, settings.ellipsoid_top_m}});
+      for (double y : {area.min_y_m, area.max_y_m})
+        points.push_back({{x, y, settings.ellipsoid_top_m}});
     }
   }
   // The legend sits in the top right corner. Try the picture left of it, then boxes ever
   // wider (reaching under it) and lower (their top down to its bottom): the largest picture
   // that misses the legend wins.
-  const PixelBox keep_clear{legend.x0 - 0.5 * font, legend.y0 - 0.5 * font, legend.x1 + 0.5 * font, legend.y1 + 0.5 * font};
+  const PixelBox keep_clear{legend.x0 - 0.5 * font, legend.y0 - 0.5 * font, legend.x1 + 0.5 * font,
+                            legend.y1 + 0.5 * font};
   std::vector<PixelBox> boxes;
   for (int i = 0; i <= 6; ++i) {
     for (int j = 0; j <= 4; ++j) {

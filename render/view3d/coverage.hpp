@@ -33,7 +33,8 @@ class Coverage {
   void add(const Mesh& mesh, const Eigen::Matrix4f& view_projection) {
     for (std::size_t o = 0; o < mesh.object_starts.size(); ++o) {
       const std::size_t begin = mesh.object_starts[o];
-      const std::size_t end = o + 1 < mesh.object_starts.size() ? mesh.object_starts[o + 1] : mesh.vertices.size();
+      const std::size_t end =
+          o + 1 < mesh.object_starts.size() ? mesh.object_starts[o + 1] : mesh.vertices.size();
       float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
       bool behind = false;
       for (std::size_t i = begin; i < end; ++i) {
@@ -87,9 +88,12 @@ class Coverage {
 
  private:
   void mark(float x0, float y0, float x1, float y1) {
-    if (x1 < 0 || y1 < 0 || x0 >= static_cast<float>(width_) || y0 >= static_cast<float>(height_)) return;
-    const int c0 = std::max(0, static_cast<int>(x0) / kTile), c1 = std::min(columns_ - 1, static_cast<int>(std::min(x1, 1e8f)) / kTile);
-    const int r0 = std::max(0, static_cast<int>(y0) / kTile), r1 = std::min(rows_ - 1, static_cast<int>(std::min(y1, 1e8f)) / kTile);
+    if (x1 < 0 || y1 < 0 || x0 >= static_cast<float>(width_) || y0 >= static_cast<float>(height_))
+      return;
+    const int c0 = std::max(0, static_cast<int>(x0) / kTile),
+              c1 = std::min(columns_ - 1, static_cast<int>(std::min(x1, 1e8f)) / kTile);
+    const int r0 = std::max(0, static_cast<int>(y0) / kTile),
+              r1 = std::min(rows_ - 1, static_cast<int>(std::min(y1, 1e8f)) / kTile);
     for (int r = r0; r <= r1; ++r) {
       for (int c = c0; c <= c1; ++c) tiles_[static_cast<std::size_t>(r * columns_ + c)] = 1;
     }

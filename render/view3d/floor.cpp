@@ -47,7 +47,8 @@ class FloorPainter {
     screen_.clear();
     for (const Eigen::Vector3d& v : *kept) {
       const Eigen::Vector4d c = projection_ * Eigen::Vector4d(v.x(), v.y(), v.z(), 1.0);
-      screen_.emplace_back(0.5 * (c.x() / c.w() + 1.0) * camera_.width_px, 0.5 * (1.0 - c.y() / c.w()) * camera_.height_px);
+      screen_.emplace_back(0.5 * (c.x() / c.w() + 1.0) * camera_.width_px,
+                           0.5 * (1.0 - c.y() / c.w()) * camera_.height_px);
     }
     double area = 0;
     for (std::size_t i = 0; i < screen_.size(); ++i) {
@@ -57,17 +58,21 @@ class FloorPainter {
     }
     if (area < 0) std::reverse(screen_.begin(), screen_.end());
     cairo_move_to(cr_, screen_[0].x(), screen_[0].y());
-    for (std::size_t i = 1; i < screen_.size(); ++i) cairo_line_to(cr_, screen_[i].x(), screen_[i].y());
+    for (std::size_t i = 1; i < screen_.size(); ++i)
+      cairo_line_to(cr_, screen_[i].x(), screen_[i].y());
     cairo_close_path(cr_);
   }
-  void polygon(const std::vector<Eigen::Vector2d>& points) { polygon(points.data(), points.size()); }
+  void polygon(const std::vector<Eigen::Vector2d>& points) {
+    polygon(points.data(), points.size());
+  }
 
   // A floor point to pixels; false if it is not in front of the near plane.
   bool project(const Eigen::Vector2d& p, Eigen::Vector2d* px) const {
     const Eigen::Vector4d v = view_ * Eigen::Vector4d(p.x(), p.y(), 0.0, 1.0);
     if (-v.z() < near_m_) return false;
     const Eigen::Vector4d c = projection_ * v;
-    *px = {0.5 * (c.x() / c.w() + 1.0) * camera_.width_px, 0.5 * (1.0 - c.y() / c.w()) * camera_.height_px};
+    *px = {0.5 * (c.x() / c.w() + 1.0) * camera_.width_px,
+           0.5 * (1.0 - c.y() / c.w()) * camera_.height_px};
     return true;
   }
 
@@ -94,7 +99,9 @@ class FloorPainter {
     const std::size_t n = p.size();
     if (n < 2) return;
     const double h = 0.5 * width_m;
-    auto normal_of = [](const Eigen::Vector2d& d) { return Eigen::Vector2d(-d.y(), d.x()).normalized(); };
+    auto normal_of = [](const Eigen::Vector2d& d) {
+      return Eigen::Vector2d(-d.y(), d.x()).normalized();
+    };
     left_.resize(n);
     right_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -129,18 +136,22 @@ class FloorPainter {
         continue;
       }
       const Eigen::Vector2d q[4] = {left_px_[i], right_px_[i], right_px_[j], left_px_[j]};
-      const double area = (q[2] - q[0]).x() * (q[3] - q[1]).y() - (q[2] - q[0]).y() * (q[3] - q[1]).x();
+      const double area =
+          (q[2] - q[0]).x() * (q[3] - q[1]).y() - (q[2] - q[0]).y() * (q[3] - q[1]).x();
       cairo_move_to(cr_, q[0].x(), q[0].y());
-      for (int k : area >= 0 ? std::array<int, 3>{1, 2, 3} : std::array<int, 3>{3, 2, 1}) cairo_line_to(cr_, q[k].x(), q[k].y());
+      for (int k : area >= 0 ? std::array<int, 3>{1, 2, 3} : std::array<int, 3>{3, 2, 1})
+        cairo_line_to(cr_, q[k].x(), q[k].y());
       cairo_close_path(cr_);
     }
   }
-  void ribbon(const std::vector<Eigen::Vector2d>& points, double width_m, const Rgba& colour, bool closed = false) {
+  void ribbon(const std::vector<Eigen::Vector2d>& points, double width_m, const Rgba& colour,
+              bool closed = false) {
     ribbon(points, width_m, closed);
     fill(colour);
   }
 
-  void dashed(const std::vector<Eigen::Vector2d>& points, double width_m, double dash_m, double gap_m, const Rgba& colour) {
+  void dashed(const std::vector<Eigen::Vector2d>& points, double width_m, double dash_m,
+              double gap_m, const Rgba& colour) {
     double phase = 0.0;  // distance into the current dash+gap period
     for (std::size_t i = 0; i + 1 < points.size(); ++i) {
       const Eigen::Vector2d a = points[i], b = points[i + 1];
@@ -196,7 +207,9 @@ void draw_floor_labels(cairo_t* cr, const Scene& scene, const Camera3d& camera) 
   const View3dTicks ticks = view3d_ticks(floor);
   const double w = camera.width_px;
   const double font = view3d_font_px(camera.height_px);
-  auto visible = [&](const Eigen::Vector3d& p) { return p.z() > -1 && p.z() < 1 && p.x() > -50 && p.x() < w + 50; };
+  auto visible = [&](const Eigen::Vector3d& p) {
+    return p.z() > -1 && p.z() < 1 && p.x() > -50 && p.x() < w + 50;
+  };
   auto screen = [&](double x, double y) { return camera.project({x, y, 0}).head<2>().eval(); };
   // Tick labels outside the near (south) and left (west) edges, a gap away from them on
   // screen, as view3d_camera leaves room for.
@@ -215,25 +228,29 @@ void draw_floor_labels(cairo_t* cr, const Scene& scene, const Camera3d& camera) 
     const Eigen::Vector3d p = camera.project({x, y0, 0});
     if (!visible(p)) continue;
     const Eigen::Vector2d q = p.head<2>() + gap * near_out;
-    draw_text(cr, format_tick(x, ticks.step_m), q.x(), q.y(), 0.8 * font, Align::kCenter, VAlign::kTop);
+    draw_text(cr, format_tick(x, ticks.step_m), q.x(), q.y(), 0.8 * font, Align::kCenter,
+              VAlign::kTop);
   }
   double widest = 0;
-  for (double y : ticks.y_m) widest = std::max(widest, text_width(cr, format_tick(y, ticks.step_m), 0.8 * font));
+  for (double y : ticks.y_m)
+    widest = std::max(widest, text_width(cr, format_tick(y, ticks.step_m), 0.8 * font));
   for (double y : ticks.y_m) {
     const Eigen::Vector3d p = camera.project({x0, y, 0});
     if (!visible(p)) continue;
     const Eigen::Vector2d q = p.head<2>() + gap * left_out;
-    draw_text(cr, format_tick(y, ticks.step_m), q.x(), q.y(), 0.8 * font, Align::kRight, VAlign::kMiddle);
+    draw_text(cr, format_tick(y, ticks.step_m), q.x(), q.y(), 0.8 * font, Align::kRight,
+              VAlign::kMiddle);
   }
   {
     const Eigen::Vector3d px = camera.project({0.5 * (x0 + x1), y0, 0});
     const Eigen::Vector2d qx = px.head<2>() + (gap + 1.0 * font + 0.4 * font) * near_out;
-    if (visible(px)) draw_text(cr, "x [m]", qx.x(), qx.y(), 0.9 * font, Align::kCenter, VAlign::kTop);
+    if (visible(px))
+      draw_text(cr, "x [m]", qx.x(), qx.y(), 0.9 * font, Align::kCenter, VAlign::kTop);
     const Eigen::Vector3d py = camera.project({x0, 0.5 * (y0 + y1), 0});
     const Eigen::Vector2d qy = py.head<2>() + (2 * gap + widest) * left_out;
-    if (visible(py)) draw_text(cr, "y [m]", qy.x(), qy.y(), 0.9 * font, Align::kRight, VAlign::kMiddle);
+    if (visible(py))
+      draw_text(cr, "y [m]", qy.x(), qy.y(), 0.9 * font, Align::kRight, VAlign::kMiddle);
   }
-
 }
 
 // What does not change over a run with a fixed camera: sky, floor, grid, axes, planned
@@ -248,10 +265,13 @@ void draw_floor_static(cairo_t* cr, const Scene& scene, const Camera3d& camera) 
   const Eigen::Vector2d floor[4] = {{f.x0, f.y0}, {f.x1, f.y0}, {f.x1, f.y1}, {f.x0, f.y1}};
   paint.polygon(floor, 4);
   paint.fill(colours::kBackground);
-  for (double x = f.x0 + f.step; x < f.x1 - 1e-9; x += f.step) paint.ribbon({{x, f.y0}, {x, f.y1}}, 0.6 * lw);
-  for (double y = f.y0 + f.step; y < f.y1 - 1e-9; y += f.step) paint.ribbon({{f.x0, y}, {f.x1, y}}, 0.6 * lw);
+  for (double x = f.x0 + f.step; x < f.x1 - 1e-9; x += f.step)
+    paint.ribbon({{x, f.y0}, {x, f.y1}}, 0.6 * lw);
+  for (double y = f.y0 + f.step; y < f.y1 - 1e-9; y += f.step)
+    paint.ribbon({{f.x0, y}, {f.x1, y}}, 0.6 * lw);
   paint.fill(colours::kGrid);
-  paint.ribbon({{f.x0, f.y0}, {f.x1, f.y0}, {f.x1, f.y1}, {f.x0, f.y1}}, 0.9 * lw, over_floor(colours::kInk, 0.55), true);
+  paint.ribbon({{f.x0, f.y0}, {f.x1, f.y0}, {f.x1, f.y1}, {f.x0, f.y1}}, 0.9 * lw,
+               over_floor(colours::kInk, 0.55), true);
   // Axes through the origin, where the floor has it.
   if (f.x0 < 0 && f.x1 > 0 && f.y0 < 0 && f.y1 > 0) {
     paint.ribbon({{f.x0, 0}, {f.x1, 0}}, 1.1 * lw);
@@ -262,9 +282,11 @@ void draw_floor_static(cairo_t* cr, const Scene& scene, const Camera3d& camera) 
   if (!scene.waypoints_m.empty()) {
     paint.dashed(scene.waypoints_m, lw, 0.022 * s.span_m, 0.015 * s.span_m, colours::kPlanned);
     const double r = 0.45 * s.robot_radius_m;
-    for (const Eigen::Vector2d& w : scene.waypoints_m) paint.polygon(ellipse_outline(w, r, r, 0, 24));
+    for (const Eigen::Vector2d& w : scene.waypoints_m)
+      paint.polygon(ellipse_outline(w, r, r, 0, 24));
     paint.fill(colours::kBackground);
-    for (const Eigen::Vector2d& w : scene.waypoints_m) paint.ribbon(ellipse_outline(w, r, r, 0, 24), 0.8 * lw, true);
+    for (const Eigen::Vector2d& w : scene.waypoints_m)
+      paint.ribbon(ellipse_outline(w, r, r, 0, 24), 0.8 * lw, true);
     paint.fill(colours::kPlanned);
   }
   draw_floor_labels(cr, scene, camera);
@@ -276,8 +298,8 @@ void draw_floor_dynamic(cairo_t* cr, const Scene& scene, const Camera3d& camera)
   const double lw = s.line_width_m;
   FloorPainter paint(cr, camera);
   if (scene.show_sensor && scene.has_truth && scene.sensor_range_m > 0) {
-    const std::vector<Eigen::Vector2d> outline =
-        ellipse_outline(scene.true_pose.head<2>(), scene.sensor_range_m, scene.sensor_range_m, 0, 96);
+    const std::vector<Eigen::Vector2d> outline = ellipse_outline(
+        scene.true_pose.head<2>(), scene.sensor_range_m, scene.sensor_range_m, 0, 96);
     paint.polygon(outline);
     paint.fill(with_alpha(colours::kSensor, 0.10));
     paint.ribbon(outline, 0.9 * lw, over_floor(colours::kSensor, 0.75), true);
@@ -290,10 +312,13 @@ void draw_floor_dynamic(cairo_t* cr, const Scene& scene, const Camera3d& camera)
   }
   // Landmark ellipses under the trajectories, the pose ellipse (the ellipsoid's shadow) on top.
   for (const SceneEstimate& e : scene.estimates) {
-    for (const SceneLandmarkEstimate& l : e.landmarks) paint.ellipse(l.ellipse, e.colour, 0.10, 0.8 * lw);
+    for (const SceneLandmarkEstimate& l : e.landmarks)
+      paint.ellipse(l.ellipse, e.colour, 0.10, 0.8 * lw);
   }
-  if (scene.has_truth) paint.ribbon(scene.true_trajectory_m, 1.3 * lw, over_floor(colours::kTruth, 0.85));
-  for (const SceneEstimate& e : scene.estimates) paint.ribbon(e.trajectory_m, 1.3 * lw, over_floor(e.colour, 0.95));
+  if (scene.has_truth)
+    paint.ribbon(scene.true_trajectory_m, 1.3 * lw, over_floor(colours::kTruth, 0.85));
+  for (const SceneEstimate& e : scene.estimates)
+    paint.ribbon(e.trajectory_m, 1.3 * lw, over_floor(e.colour, 0.95));
   for (const SceneEstimate& e : scene.estimates) {
     if (e.has_pose_ellipse) paint.ellipse(e.pose_ellipse, e.colour, 0.14, 0.9 * lw);
   }

@@ -28,9 +28,9 @@ struct StaticKey {
   double x0 = 0, x1 = 0, y0 = 0, y1 = 0, span_m = 0, robot_radius_m = 0;
   std::vector<Eigen::Vector2d> waypoints_m;
   bool operator==(const StaticKey& o) const {
-    return width_px == o.width_px && height_px == o.height_px && view == o.view && projection == o.projection &&
-           x0 == o.x0 && x1 == o.x1 && y0 == o.y0 && y1 == o.y1 && span_m == o.span_m &&
-           robot_radius_m == o.robot_radius_m && waypoints_m == o.waypoints_m;
+    return width_px == o.width_px && height_px == o.height_px && view == o.view &&
+           projection == o.projection && x0 == o.x0 && x1 == o.x1 && y0 == o.y0 && y1 == o.y1 &&
+           span_m == o.span_m && robot_radius_m == o.robot_radius_m && waypoints_m == o.waypoints_m;
   }
 };
 StaticKey static_key(const Scene& scene, const Camera3d& camera);

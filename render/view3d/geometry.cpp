@@ -31,9 +31,12 @@ double median(std::vector<double> v) {
 double view3d_font_px(int height_px) { return std::max(8.0, 14.0 * height_px / 720.0); }
 
 bool parse_camera_mode(const std::string& text, CameraMode* mode) {
-  if (text == "fixed") *mode = CameraMode::kFixed;
-  else if (text == "follow") *mode = CameraMode::kFollow;
-  else return false;
+  if (text == "fixed")
+    *mode = CameraMode::kFixed;
+  else if (text == "follow")
+    *mode = CameraMode::kFollow;
+  else
+    return false;
   return true;
 }
 
@@ -71,7 +74,8 @@ View3dTicks view3d_ticks(const View3dFloor& f) {
   const double cells = std::max(f.max_x_m - f.min_x_m, f.max_y_m - f.min_y_m) / f.grid_step_m;
   t.step_m = f.grid_step_m * std::max(1.0, std::ceil(cells / 12.0 - 1e-9));
   auto ticks = [&](double lo, double hi, std::vector<double>* out) {
-    for (double i = std::floor(lo / t.step_m + 1e-9) + 1; i * t.step_m <= hi + 1e-9 * t.step_m; i += 1.0) {
+    for (double i = std::floor(lo / t.step_m + 1e-9) + 1; i * t.step_m <= hi + 1e-9 * t.step_m;
+         i += 1.0) {
       const double v = i * t.step_m;
       out->push_back(std::abs(v) < 1e-9 * t.step_m ? 0.0 : v);
     }
@@ -85,16 +89,18 @@ Eigen::Vector3d pillar_top_m(const Scene& scene, const Landmark& landmark) {
   return {landmark.x_m, landmark.y_m, view3d_sizes(scene).pillar_height_m};
 }
 
-View3dSettings view3d_settings(const RunRecord& record, const SceneOptions& options, CameraMode camera,
-                               double heading_scale_m_per_rad) {
+View3dSettings view3d_settings(const RunRecord& record, const SceneOptions& options,
+                               CameraMode camera, double heading_scale_m_per_rad) {
   View3dSettings settings;
   settings.camera = camera;
   std::vector<double> ratios, heading_sigmas;
   for (const FilterTrack& track : record.filters) {
     for (const Eigen::Matrix3d& p : track.pose_cov) {
       if (!p.allFinite() || p(2, 2) <= 0) continue;
-      const Eigen::Matrix2d xy = 0.5 * (p.topLeftCorner<2, 2>() + p.topLeftCorner<2, 2>().transpose());
-      const double major = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(xy).eigenvalues()(1)));
+      const Eigen::Matrix2d xy =
+          0.5 * (p.topLeftCorner<2, 2>() + p.topLeftCorner<2, 2>().transpose());
+      const double major = std::sqrt(
+          std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(xy).eigenvalues()(1)));
       ratios.push_back(major / std::sqrt(p(2, 2)));
       heading_sigmas.push_back(std::sqrt(p(2, 2)));
     }
@@ -103,7 +109,8 @@ View3dSettings view3d_settings(const RunRecord& record, const SceneOptions& opti
     settings.heading_scale_m_per_rad = heading_scale_m_per_rad;
   } else {
     const double ratio = median(ratios);
-    settings.heading_scale_m_per_rad = ratio > 0 ? std::clamp(nice_number(ratio, true), 1e-3, 1e4) : 1.0;
+    settings.heading_scale_m_per_rad =
+        ratio > 0 ? std::clamp(nice_number(ratio, true), 1e-3, 1e4) : 1.0;
   }
   Scene probe;
   probe.workspace = run_workspace(record);
@@ -116,10 +123,14 @@ View3dSettings view3d_settings(const RunRecord& record, const SceneOptions& opti
   // The fixed camera frames the top of all but the largest tenth of the ellipsoids.
   std::vector<double> sorted = heading_sigmas;
   std::sort(sorted.begin(), sorted.end());
-  const double high_sigma = sorted.empty() ? 0.0 : sorted[static_cast<std::size_t>(0.9 * static_cast<double>(sorted.size() - 1))];
-  const double high_half_height_m =
-      options.ellipse_sigma * options.ellipse_magnification * settings.heading_scale_m_per_rad * high_sigma;
-  settings.ellipsoid_top_m = settings.ellipsoid_center_height_m + std::min(high_half_height_m, 0.3 * sizes.span_m);
+  const double high_sigma =
+      sorted.empty()
+          ? 0.0
+          : sorted[static_cast<std::size_t>(0.9 * static_cast<double>(sorted.size() - 1))];
+  const double high_half_height_m = options.ellipse_sigma * options.ellipse_magnification *
+                                    settings.heading_scale_m_per_rad * high_sigma;
+  settings.ellipsoid_top_m =
+      settings.ellipsoid_center_height_m + std::min(high_half_height_m, 0.3 * sizes.span_m);
   if (record.has_truth) {
     for (const Pose2& pose : record.true_pose) settings.robot_area_m.include(pose.head<2>());
   }
@@ -127,7 +138,8 @@ View3dSettings view3d_settings(const RunRecord& record, const SceneOptions& opti
     const WorldBounds& w = probe.workspace;
     for (const FilterTrack& track : record.filters) {
       for (const Pose2& mean : track.mean) {
-        if (!w.empty && mean.x() >= w.min_x_m && mean.x() <= w.max_x_m && mean.y() >= w.min_y_m && mean.y() <= w.max_y_m) {
+        if (!w.empty && mean.x() >= w.min_x_m && mean.x() <= w.max_x_m && mean.y() >= w.min_y_m &&
+            mean.y() <= w.max_y_m) {
           settings.robot_area_m.include(mean.head<2>());
         }
       }
@@ -139,13 +151,15 @@ View3dSettings view3d_settings(const RunRecord& record, const SceneOptions& opti
 bool pose_ellipsoid(const Scene& scene, const View3dSettings& settings, std::size_t index,
                     Eigen::Vector3d* centre_m, Eigen::Matrix3d* axes_m) {
   if (index >= scene.estimates.size() || !scene.estimates[index].has_pose_cov) return false;
-  const Eigen::Matrix3d c = drawn_covariance(scene.estimates[index].pose_cov, settings.heading_scale_m_per_rad);
+  const Eigen::Matrix3d c =
+      drawn_covariance(scene.estimates[index].pose_cov, settings.heading_scale_m_per_rad);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(c);
   if (solver.info() != Eigen::Success) return false;
   Eigen::Matrix3d v = solver.eigenvectors();
   if (v.determinant() < 0) v.col(0) = -v.col(0);  // right-handed: the mesh keeps its winding
   // A flat direction (zero variance) still gets a sliver of thickness, so normals exist.
-  const Eigen::Vector3d values = solver.eigenvalues().cwiseMax(1e-12 * std::max(1e-300, solver.eigenvalues().maxCoeff()));
+  const Eigen::Vector3d values =
+      solver.eigenvalues().cwiseMax(1e-12 * std::max(1e-300, solver.eigenvalues().maxCoeff()));
   const double k = scene.ellipse_sigma * scene.ellipse_magnification;
   *axes_m = k * v * values.cwiseSqrt().asDiagonal();
   *centre_m = Eigen::Vector3d(scene.estimates[index].pose.x(), scene.estimates[index].pose.y(),
@@ -153,7 +167,8 @@ bool pose_ellipsoid(const Scene& scene, const View3dSettings& settings, std::siz
   return axes_m->allFinite();
 }
 
-std::vector<Eigen::Vector3d> pose_ellipsoid_points(const Scene& scene, const View3dSettings& settings,
+std::vector<Eigen::Vector3d> pose_ellipsoid_points(const Scene& scene,
+                                                   const View3dSettings& settings,
                                                    std::size_t index, int rings) {
   std::vector<Eigen::Vector3d> points;
   Eigen::Vector3d centre;
@@ -163,7 +178,8 @@ std::vector<Eigen::Vector3d> pose_ellipsoid_points(const Scene& scene, const Vie
     const double polar = M_PI * i / rings;
     for (int j = 0; j < 2 * rings; ++j) {
       const double azimuth = M_PI * j / rings;
-      const Eigen::Vector3d u(std::sin(polar) * std::cos(azimuth), std::sin(polar) * std::sin(azimuth), std::cos(polar));
+      const Eigen::Vector3d u(std::sin(polar) * std::cos(azimuth),
+                              std::sin(polar) * std::sin(azimuth), std::cos(polar));
       points.push_back(centre + a * u);
     }
   }

@@ -24,10 +24,13 @@ EGLDisplay shared_display = EGL_NO_DISPLAY;
 EGLDisplay acquire_display(std::string* error) {
   std::lock_guard<std::mutex> lock(display_mutex);
   if (display_users == 0) {
-    EGLDisplay display = eglGetPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    EGLDisplay display =
+        eglGetPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     EGLint major = 0, minor = 0;
     if (display == EGL_NO_DISPLAY || !eglInitialize(display, &major, &minor)) {
-      *error = "EGL: no surfaceless Mesa display (EGL_PLATFORM_SURFACELESS_MESA; is libegl-mesa0 installed?)";
+      *error =
+          "EGL: no surfaceless Mesa display (EGL_PLATFORM_SURFACELESS_MESA; is libegl-mesa0 "
+          "installed?)";
       return EGL_NO_DISPLAY;
     }
     shared_display = display;
@@ -73,15 +76,20 @@ std::unique_ptr<Context> Context::create(std::string* error) {
     return nullptr;
   }
   // EGL_SURFACE_TYPE defaults to windows, which a surfaceless display has none of.
-  const EGLint config_attributes[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+  const EGLint config_attributes[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE,
+                                      EGL_OPENGL_BIT, EGL_NONE};
   EGLConfig config = nullptr;
   EGLint configs = 0;
   if (!eglChooseConfig(impl->display, config_attributes, &config, 1, &configs) || configs < 1) {
     *error = "EGL: no OpenGL-renderable config on the surfaceless display";
     return nullptr;
   }
-  const EGLint context_attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
-                                       EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+  const EGLint context_attributes[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                       3,
+                                       EGL_CONTEXT_MINOR_VERSION,
+                                       3,
+                                       EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                       EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
                                        EGL_NONE};
   impl->context = eglCreateContext(impl->display, config, EGL_NO_CONTEXT, context_attributes);
   if (impl->context == EGL_NO_CONTEXT) {
@@ -106,7 +114,8 @@ bool Context::is_current() const { return eglGetCurrentContext() == impl_->conte
 std::string Context::description() const {
   const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
   const auto* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
-  return std::string("EGL surfaceless, ") + (renderer ? renderer : "?") + ", OpenGL " + (version ? version : "?");
+  return std::string("EGL surfaceless, ") + (renderer ? renderer : "?") + ", OpenGL " +
+         (version ? version : "?");
 }
 
 }  // namespace slamlab::render::gl

@@ -22,11 +22,21 @@ Context::~Context() = default;
 std::unique_ptr<Context> Context::create(std::string* error) {
   auto impl = std::make_unique<Impl>();
   // No depth or stencil in framebuffer 0: we draw into a multisampled FBO that has them.
-  const int attributes[] = {OSMESA_FORMAT,        OSMESA_BGRA,          OSMESA_DEPTH_BITS,
-                            0,                    OSMESA_STENCIL_BITS,  0,
-                            OSMESA_ACCUM_BITS,    0,                    OSMESA_PROFILE,
-                            OSMESA_CORE_PROFILE,  OSMESA_CONTEXT_MAJOR_VERSION, 3,
-                            OSMESA_CONTEXT_MINOR_VERSION, 3,            0};
+  const int attributes[] = {OSMESA_FORMAT,
+                            OSMESA_BGRA,
+                            OSMESA_DEPTH_BITS,
+                            0,
+                            OSMESA_STENCIL_BITS,
+                            0,
+                            OSMESA_ACCUM_BITS,
+                            0,
+                            OSMESA_PROFILE,
+                            OSMESA_CORE_PROFILE,
+                            OSMESA_CONTEXT_MAJOR_VERSION,
+                            3,
+                            OSMESA_CONTEXT_MINOR_VERSION,
+                            3,
+                            0};
   impl->context = OSMesaCreateContextAttribs(attributes, nullptr);
   if (!impl->context) {
     *error = "OSMesa cannot create an OpenGL 3.3 core context (OSMesaCreateContextAttribs failed)";
@@ -48,7 +58,8 @@ bool Context::is_current() const { return OSMesaGetCurrentContext() == impl_->co
 std::string Context::description() const {
   const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
   const auto* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
-  return std::string("OSMesa, ") + (renderer ? renderer : "?") + ", OpenGL " + (version ? version : "?");
+  return std::string("OSMesa, ") + (renderer ? renderer : "?") + ", OpenGL " +
+         (version ? version : "?");
 }
 
 }  // namespace slamlab::render::gl

@@ -53,7 +53,8 @@ Shader compile(GLenum kind, const char* source, std::string* error) {
     glGetShaderiv(shader.get(), GL_INFO_LOG_LENGTH, &length);
     std::vector<char> log(static_cast<std::size_t>(length > 0 ? length : 1), '\0');
     glGetShaderInfoLog(shader.get(), static_cast<GLsizei>(log.size()), nullptr, log.data());
-    *error = std::string(kind == GL_VERTEX_SHADER ? "vertex" : "fragment") + " shader does not compile: " + log.data();
+    *error = std::string(kind == GL_VERTEX_SHADER ? "vertex" : "fragment") +
+             " shader does not compile: " + log.data();
     return {};
   }
   return shader;
@@ -114,22 +115,25 @@ bool complete(const char* what, int width_px, int height_px, std::string* error)
   if (status == GL_FRAMEBUFFER_COMPLETE && errors.empty()) return true;
   char code[32];
   std::snprintf(code, sizeof code, "0x%04x", static_cast<unsigned>(status));
-  *error = std::string(what) + " framebuffer " + std::to_string(width_px) + "x" + std::to_string(height_px) +
-           " is incomplete (status " + code + (errors.empty() ? "" : ", " + errors) + ")";
+  *error = std::string(what) + " framebuffer " + std::to_string(width_px) + "x" +
+           std::to_string(height_px) + " is incomplete (status " + code +
+           (errors.empty() ? "" : ", " + errors) + ")";
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   return false;
 }
 
 }  // namespace
 
-bool make_frame_targets(int width_px, int height_px, int samples, FrameTargets* targets, std::string* error) {
+bool make_frame_targets(int width_px, int height_px, int samples, FrameTargets* targets,
+                        std::string* error) {
   GLint max_samples = 0, max_texture_samples = 0;
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   glGetIntegerv(GL_MAX_COLOR_TEXTURE_SAMPLES, &max_texture_samples);
   const GLint available = std::min(max_samples, max_texture_samples);
   if (samples > available) {
-    *error = std::to_string(samples) + "x multisampling is not available (GL_MAX_SAMPLES " + std::to_string(max_samples) +
-             ", GL_MAX_COLOR_TEXTURE_SAMPLES " + std::to_string(max_texture_samples) + ")";
+    *error = std::to_string(samples) + "x multisampling is not available (GL_MAX_SAMPLES " +
+             std::to_string(max_samples) + ", GL_MAX_COLOR_TEXTURE_SAMPLES " +
+             std::to_string(max_texture_samples) + ")";
     return false;
   }
   FrameTargets t;
@@ -138,14 +142,17 @@ bool make_frame_targets(int width_px, int height_px, int samples, FrameTargets* 
   t.samples = samples;
   t.colour = make_texture();
   glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, t.colour.get());
-  glTexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, samples, GL_RGBA8, width_px, height_px, GL_TRUE);
+  glTexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, samples, GL_RGBA8, width_px, height_px,
+                          GL_TRUE);
   glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
   t.depth = make_renderbuffer();
   glBindRenderbuffer(GL_RENDERBUFFER, t.depth.get());
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, width_px, height_px);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, width_px,
+                                   height_px);
   t.framebuffer = make_framebuffer();
   glBindFramebuffer(GL_FRAMEBUFFER, t.framebuffer.get());
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE, t.colour.get(), 0);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE,
+                         t.colour.get(), 0);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t.depth.get());
   if (!complete("multisampled", width_px, height_px, error)) return false;
   t.resolved = make_renderbuffer();
@@ -153,7 +160,8 @@ bool make_frame_targets(int width_px, int height_px, int samples, FrameTargets* 
   glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width_px, height_px);
   t.resolved_framebuffer = make_framebuffer();
   glBindFramebuffer(GL_FRAMEBUFFER, t.resolved_framebuffer.get());
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t.resolved.get());
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                            t.resolved.get());
   if (!complete("resolve", width_px, height_px, error)) return false;
   *targets = std::move(t);
   return true;

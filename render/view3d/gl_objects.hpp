@@ -81,6 +81,7 @@ struct FrameTargets {
   int width_px = 0, height_px = 0, samples = 0;
 };
 // False with the reason (samples above GL_MAX_SAMPLES, incomplete framebuffer, ...).
-bool make_frame_targets(int width_px, int height_px, int samples, FrameTargets* targets, std::string* error);
+bool make_frame_targets(int width_px, int height_px, int samples, FrameTargets* targets,
+                        std::string* error);
 
 }  // namespace slamlab::render::gl

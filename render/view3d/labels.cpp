@@ -19,9 +19,10 @@ namespace {
 // Text with a light halo, so that it reads over pillars and sky alike: the glyphs drawn at
 // eight offsets in the background colour, then on top. (Stroking the glyph outlines looks
 // the same and cost 0.1 ms a label, too much for 64 landmark ids a frame.)
-void halo_text(cairo_t* cr, const std::string& text, double x, double y, double size_px, const Rgba& colour,
-               bool bold = false) {
-  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+void halo_text(cairo_t* cr, const std::string& text, double x, double y, double size_px,
+               const Rgba& colour, bool bold = false) {
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL,
+                         bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, size_px);
   const double r = std::max(1.0, 0.11 * size_px);
   set_colour(cr, colours::kBackground);
@@ -38,24 +39,30 @@ void halo_text(cairo_t* cr, const std::string& text, double x, double y, double 
 
 std::string sigma_label(double sigma) {
   char text[64];
-  if (std::abs(sigma - std::round(sigma)) < 1e-9) std::snprintf(text, sizeof text, "%d\u03c3", static_cast<int>(std::lround(sigma)));
-  else std::snprintf(text, sizeof text, "%g\u03c3", sigma);
+  if (std::abs(sigma - std::round(sigma)) < 1e-9)
+    std::snprintf(text, sizeof text, "%d\u03c3", static_cast<int>(std::lround(sigma)));
+  else
+    std::snprintf(text, sizeof text, "%g\u03c3", sigma);
   return text;
 }
 
 }  // namespace
 
-void draw_labels(cairo_t* cr, const Scene& scene, const View3dSettings& settings, const Camera3d& camera) {
+void draw_labels(cairo_t* cr, const Scene& scene, const View3dSettings& settings,
+                 const Camera3d& camera) {
   const View3dFloor floor = view3d_floor(scene);
   const double w = camera.width_px;
   const double font = view3d_font_px(camera.height_px);
-  auto visible = [&](const Eigen::Vector3d& p) { return p.z() > -1 && p.z() < 1 && p.x() > -50 && p.x() < w + 50; };
+  auto visible = [&](const Eigen::Vector3d& p) {
+    return p.z() > -1 && p.z() < 1 && p.x() > -50 && p.x() < w + 50;
+  };
 
   // Landmark ids beside the pillar tops (not over them: the top keeps the pillar's colour).
   for (const Landmark& l : scene.true_landmarks) {
     const Eigen::Vector3d p = camera.project(pillar_top_m(scene, l));
     if (!visible(p)) continue;
-    halo_text(cr, std::to_string(l.id), p.x() + 0.45 * font, p.y() - 0.35 * font, 0.9 * font, Rgba::hex(0x1b5e20), true);
+    halo_text(cr, std::to_string(l.id), p.x() + 0.45 * font, p.y() - 0.35 * font, 0.9 * font,
+              Rgba::hex(0x1b5e20), true);
   }
 
   // Title and time.
@@ -63,7 +70,8 @@ void draw_labels(cairo_t* cr, const Scene& scene, const View3dSettings& settings
   {
     cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
     const double width = text_width(cr, scene.subtitle, 1.05 * font);
-    halo_text(cr, scene.subtitle, w - 1.0 * font - width, 1.0 * font + 1.05 * font, 1.05 * font, Rgba::hex(0x444444));
+    halo_text(cr, scene.subtitle, w - 1.0 * font - width, 1.0 * font + 1.05 * font, 1.05 * font,
+              Rgba::hex(0x444444));
   }
 
   // Legend on the right, with the heading scale.
@@ -78,11 +86,13 @@ void draw_labels(cairo_t* cr, const Scene& scene, const View3dSettings& settings
   if (any_ellipsoid) {
     char text[128];
     const double k = settings.heading_scale_m_per_rad;
-    std::snprintf(text, sizeof text, "height = heading at %s m/rad", format_tick(k, k / 10).c_str());
+    std::snprintf(text, sizeof text, "height = heading at %s m/rad",
+                  format_tick(k, k / 10).c_str());
     lines.push_back({text, colours::kInk});
     // One grid cell of height in radians and degrees, to read the ellipsoid off.
     const double rad = floor.grid_step_m / k;
-    std::snprintf(text, sizeof text, "(%g m = %.3g rad = %.3g\u00b0)", floor.grid_step_m, rad, rad * 180 / M_PI);
+    std::snprintf(text, sizeof text, "(%g m = %.3g rad = %.3g\u00b0)", floor.grid_step_m, rad,
+                  rad * 180 / M_PI);
     lines.push_back({text, Rgba::hex(0x555555)});
   }
   if (std::abs(scene.ellipse_magnification - 1.0) > 1e-12) {
@@ -92,18 +102,21 @@ void draw_labels(cairo_t* cr, const Scene& scene, const View3dSettings& settings
   }
   for (const std::string& l : scene.info_lines) lines.push_back({l, colours::kInk});
   for (const SceneEstimate& e : scene.estimates) {
-    if (!e.status_text.empty()) lines.push_back({e.filter + " " + e.status_text.substr(0, 40), colours::kDiverged});
+    if (!e.status_text.empty())
+      lines.push_back({e.filter + " " + e.status_text.substr(0, 40), colours::kDiverged});
   }
   double widest = 0;
   for (const auto& [text, colour] : lines) widest = std::max(widest, text_width(cr, text, lf));
   double y = top + 1.2 * lf + 1.45 * lf * static_cast<double>(entries.size()) + 1.6 * font;
   const double x = right - widest;
-  cairo_rectangle(cr, x - 0.6 * lf, y - 1.3 * lf, widest + 1.2 * lf, 1.5 * lf * static_cast<double>(lines.size()) + 0.6 * lf);
+  cairo_rectangle(cr, x - 0.6 * lf, y - 1.3 * lf, widest + 1.2 * lf,
+                  1.5 * lf * static_cast<double>(lines.size()) + 0.6 * lf);
   set_colour(cr, colours::kBackground, 0.85);
   cairo_fill(cr);
   for (const auto& [text, colour] : lines) {
     set_colour(cr, colour);
-    draw_text(cr, text, x, y, lf, Align::kLeft, VAlign::kBaseline, colour.r > 0.7 && colour.g < 0.3);
+    draw_text(cr, text, x, y, lf, Align::kLeft, VAlign::kBaseline,
+              colour.r > 0.7 && colour.g < 0.3);
     y += 1.5 * lf;
   }
 }

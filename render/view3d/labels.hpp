@@ -10,6 +10,7 @@
 
 namespace slamlab::render::v3d {
 
-void draw_labels(cairo_t* cr, const Scene& scene, const View3dSettings& settings, const Camera3d& camera);
+void draw_labels(cairo_t* cr, const Scene& scene, const View3dSettings& settings,
+                 const Camera3d& camera);
 
 }  // namespace slamlab::render::v3d

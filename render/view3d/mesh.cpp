@@ -12,12 +12,14 @@ Eigen::Vector3d at(const Eigen::Vector2d& p, double z) { return {p.x(), p.y(), z
 // (a trajectory over itself, the grid under a path) keep one colour.
 Rgba over_floor(const Rgba& c, double alpha) {
   const Rgba& f = colours::kBackground;
-  return {c.r * alpha + f.r * (1 - alpha), c.g * alpha + f.g * (1 - alpha), c.b * alpha + f.b * (1 - alpha), 1.0};
+  return {c.r * alpha + f.r * (1 - alpha), c.g * alpha + f.g * (1 - alpha),
+          c.b * alpha + f.b * (1 - alpha), 1.0};
 }
 Rgba with_alpha(const Rgba& c, double alpha) { return {c.r, c.g, c.b, alpha}; }
 Rgba darker(const Rgba& c, double f) { return {c.r * f, c.g * f, c.b * f, c.a}; }
 
-std::vector<Eigen::Vector2d> ellipse_outline(const Eigen::Vector2d& c, double a, double b, double angle, int segments) {
+std::vector<Eigen::Vector2d> ellipse_outline(const Eigen::Vector2d& c, double a, double b,
+                                             double angle, int segments) {
   std::vector<Eigen::Vector2d> out;
   const Eigen::Rotation2Dd r(angle);
   for (int i = 0; i < segments; ++i) {
@@ -28,8 +30,8 @@ std::vector<Eigen::Vector2d> ellipse_outline(const Eigen::Vector2d& c, double a,
 }
 
 // A vertical cylinder from z0 to z1 with its top cap (the bottom stands on something).
-void cylinder(Mesh& m, const Eigen::Vector2d& c, double radius, double z0, double z1, const Rgba& colour,
-              int segments, bool bottom) {
+void cylinder(Mesh& m, const Eigen::Vector2d& c, double radius, double z0, double z1,
+              const Rgba& colour, int segments, bool bottom) {
   m.begin_object();
   for (int i = 0; i < segments; ++i) {
     const double t0 = 2 * M_PI * i / segments, t1 = 2 * M_PI * (i + 1) / segments;
@@ -45,7 +47,8 @@ void cylinder(Mesh& m, const Eigen::Vector2d& c, double radius, double z0, doubl
 }
 
 // A box centred at c with half sizes (along heading, across, up), turned by yaw.
-void box(Mesh& m, const Eigen::Vector3d& c, const Eigen::Vector3d& half, double yaw, const Rgba& colour) {
+void box(Mesh& m, const Eigen::Vector3d& c, const Eigen::Vector3d& half, double yaw,
+         const Rgba& colour) {
   const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   m.begin_object();
   for (int axis = 0; axis < 3; ++axis) {
@@ -69,12 +72,14 @@ void box(Mesh& m, const Eigen::Vector3d& c, const Eigen::Vector3d& half, double 
 }
 
 // centre + a * u over the unit sphere; normals by the inverse transpose of a.
-void ellipsoid(Mesh& m, const Eigen::Vector3d& centre, const Eigen::Matrix3d& a, const Rgba& colour, int rings) {
+void ellipsoid(Mesh& m, const Eigen::Vector3d& centre, const Eigen::Matrix3d& a, const Rgba& colour,
+               int rings) {
   const Eigen::Matrix3d normal_map = a.inverse().transpose();
   m.begin_object();
   auto point = [&](int i, int j, Eigen::Vector3d* p, Eigen::Vector3d* n) {
     const double polar = M_PI * i / rings, azimuth = M_PI * j / rings;
-    const Eigen::Vector3d u(std::sin(polar) * std::cos(azimuth), std::sin(polar) * std::sin(azimuth), std::cos(polar));
+    const Eigen::Vector3d u(std::sin(polar) * std::cos(azimuth),
+                            std::sin(polar) * std::sin(azimuth), std::cos(polar));
     *p = centre + a * u;
     *n = (normal_map * u).normalized();
   };

@@ -56,12 +56,14 @@ gl::FrameTargets* framebuffers_for(Target& target, const Crop& crop, std::string
   std::vector<gl::FrameTargets>& list = target.framebuffers;
   for (std::size_t i = 0; i < list.size(); ++i) {
     if (list[i].width_px == crop.width_px && list[i].height_px == crop.height_px) {
-      std::rotate(list.begin(), list.begin() + static_cast<std::ptrdiff_t>(i), list.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+      std::rotate(list.begin(), list.begin() + static_cast<std::ptrdiff_t>(i),
+                  list.begin() + static_cast<std::ptrdiff_t>(i) + 1);
       return &list.front();
     }
   }
   gl::FrameTargets made;
-  if (!gl::make_frame_targets(crop.width_px, crop.height_px, target.samples, &made, error)) return nullptr;
+  if (!gl::make_frame_targets(crop.width_px, crop.height_px, target.samples, &made, error))
+    return nullptr;
   if (list.size() >= 2) list.pop_back();  // two are plenty: a run's box grows slowly
   list.insert(list.begin(), std::move(made));
   return &list.front();
@@ -132,11 +134,14 @@ std::unique_ptr<View3dRenderer> View3dRenderer::create(std::string* error) {
   glBindBuffer(GL_ARRAY_BUFFER, impl->vertex_buffer.get());
   const auto stride = static_cast<GLsizei>(sizeof(Vertex));
   glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offsetof(Vertex, position)));
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<const void*>(offsetof(Vertex, position)));
   glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offsetof(Vertex, normal)));
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<const void*>(offsetof(Vertex, normal)));
   glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offsetof(Vertex, colour)));
+  glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<const void*>(offsetof(Vertex, colour)));
 
   impl->resolve_array = gl::make_vertex_array();
   impl->resolve_buffer = gl::make_buffer();
@@ -155,7 +160,9 @@ std::unique_ptr<View3dRenderer> View3dRenderer::create(std::string* error) {
 
 std::string View3dRenderer::description() const { return impl_->context->description(); }
 
-cairo_surface_t* View3dRenderer::image() const { return impl_->current ? impl_->current->surface.get() : nullptr; }
+cairo_surface_t* View3dRenderer::image() const {
+  return impl_->current ? impl_->current->surface.get() : nullptr;
+}
 
 const View3dTimings& View3dRenderer::timings() const { return impl_->timings; }
 
@@ -164,7 +171,8 @@ namespace {
 // Draws the solids into the multisampled framebuffer, resolves the covered rectangles and
 // reads those rows back into the layer. Rows come back top first: the projection is
 // flipped upside down (and the front faces with it), so GL's bottom row is the picture's top.
-bool draw_solids(View3dRenderer::Impl& s, Target& target, const Camera3d& camera, std::string* error) {
+bool draw_solids(View3dRenderer::Impl& s, Target& target, const Camera3d& camera,
+                 std::string* error) {
   const Geometry& g = s.geometry;
   s.upload.clear();
   s.upload.insert(s.upload.end(), g.solids.vertices.begin(), g.solids.vertices.end());
@@ -206,9 +214,11 @@ bool draw_solids(View3dRenderer::Impl& s, Target& target, const Camera3d& camera
   // Storage is reallocated only when the frame outgrows it.
   if (s.upload.size() > s.buffer_capacity) {
     s.buffer_capacity = s.upload.size() + s.upload.size() / 2;
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(s.buffer_capacity * sizeof(Vertex)), nullptr, GL_DYNAMIC_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(s.buffer_capacity * sizeof(Vertex)),
+                 nullptr, GL_DYNAMIC_DRAW);
   }
-  glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(s.upload.size() * sizeof(Vertex)), s.upload.data());
+  glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(s.upload.size() * sizeof(Vertex)),
+                  s.upload.data());
 
   // 1. Opaque solids, their back faces culled: every solid is closed, or open only at a
   // bottom that stands on the floor or inside another solid, and the camera is above.
@@ -254,7 +264,8 @@ bool draw_solids(View3dRenderer::Impl& s, Target& target, const Camera3d& camera
   }
   glBindFramebuffer(GL_FRAMEBUFFER, fb->resolved_framebuffer.get());
   if (s.resolve_samples != fb->samples) {
-    const std::string source = "#version 330 core\n#define SAMPLES " + std::to_string(fb->samples) + v3d::kResolveFragmentShader;
+    const std::string source = "#version 330 core\n#define SAMPLES " + std::to_string(fb->samples) +
+                               v3d::kResolveFragmentShader;
     s.resolve_program = gl::build_program(v3d::kResolveVertexShader, source.c_str(), error);
     if (!s.resolve_program) return false;
     s.resolve_samples = fb->samples;
@@ -262,7 +273,8 @@ bool draw_solids(View3dRenderer::Impl& s, Target& target, const Camera3d& camera
     s.resolve_colour_location = glGetUniformLocation(s.resolve_program.get(), "u_colour");
   }
   glUseProgram(s.resolve_program.get());
-  glUniform2f(s.resolve_size_location, static_cast<float>(crop.width_px), static_cast<float>(crop.height_px));
+  glUniform2f(s.resolve_size_location, static_cast<float>(crop.width_px),
+              static_cast<float>(crop.height_px));
   glUniform1i(s.resolve_colour_location, 0);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, fb->colour.get());
@@ -270,9 +282,12 @@ bool draw_solids(View3dRenderer::Impl& s, Target& target, const Camera3d& camera
   glBindBuffer(GL_ARRAY_BUFFER, s.resolve_buffer.get());
   if (s.rect_vertices.size() > s.resolve_capacity) {
     s.resolve_capacity = s.rect_vertices.size() + s.rect_vertices.size() / 2;
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(s.resolve_capacity * sizeof(float)), nullptr, GL_DYNAMIC_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(s.resolve_capacity * sizeof(float)),
+                 nullptr, GL_DYNAMIC_DRAW);
   }
-  glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(s.rect_vertices.size() * sizeof(float)), s.rect_vertices.data());
+  glBufferSubData(GL_ARRAY_BUFFER, 0,
+                  static_cast<GLsizeiptr>(s.rect_vertices.size() * sizeof(float)),
+                  s.rect_vertices.data());
   glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(s.rect_vertices.size() / 2));
   glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
   glBindVertexArray(0);
@@ -282,9 +297,12 @@ bool draw_solids(View3dRenderer::Impl& s, Target& target, const Camera3d& camera
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
   glPixelStorei(GL_PACK_ROW_LENGTH, target.width_px);  // into the picture-wide layer
   if (row1 > row0) {
-    const std::size_t at = (static_cast<std::size_t>(row0) * static_cast<std::size_t>(target.width_px) +
-                            static_cast<std::size_t>(crop.x0)) * 4;
-    glReadPixels(0, row0 - crop.y0, crop.width_px, row1 - row0, GL_BGRA, GL_UNSIGNED_BYTE, target.layer_pixels.data() + at);
+    const std::size_t at =
+        (static_cast<std::size_t>(row0) * static_cast<std::size_t>(target.width_px) +
+         static_cast<std::size_t>(crop.x0)) *
+        4;
+    glReadPixels(0, row0 - crop.y0, crop.width_px, row1 - row0, GL_BGRA, GL_UNSIGNED_BYTE,
+                 target.layer_pixels.data() + at);
   }
   glPixelStorei(GL_PACK_ROW_LENGTH, 0);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -298,20 +316,22 @@ bool draw_solids(View3dRenderer::Impl& s, Target& target, const Camera3d& camera
 
 }  // namespace
 
-bool View3dRenderer::render(const Scene& scene, const View3dSettings& settings, int width_px, int height_px,
-                            std::string* error) {
+bool View3dRenderer::render(const Scene& scene, const View3dSettings& settings, int width_px,
+                            int height_px, std::string* error) {
   Impl& s = *impl_;
   s.current = nullptr;
   s.timings = View3dTimings{};
   auto clock = std::chrono::steady_clock::now();
   if (width_px < 16 || height_px < 16 || width_px > 8192 || height_px > 8192) {
-    *error = "3-D view: image size " + std::to_string(width_px) + "x" + std::to_string(height_px) + " out of range";
+    *error = "3-D view: image size " + std::to_string(width_px) + "x" + std::to_string(height_px) +
+             " out of range";
     return false;
   }
   if (!s.context->is_current() && !s.context->make_current(error)) return false;
   Target* target = nullptr;
   for (const auto& t : s.targets) {
-    if (t->width_px == width_px && t->height_px == height_px && t->samples == settings.samples) target = t.get();
+    if (t->width_px == width_px && t->height_px == height_px && t->samples == settings.samples)
+      target = t.get();
   }
   if (target == nullptr) {
     auto t = std::make_unique<Target>();
@@ -323,15 +343,19 @@ bool View3dRenderer::render(const Scene& scene, const View3dSettings& settings, 
       *error = "3-D view: Cairo stride differs from the GL row length";
       return false;
     }
-    const std::size_t bytes = static_cast<std::size_t>(stride) * static_cast<std::size_t>(height_px);
+    const std::size_t bytes =
+        static_cast<std::size_t>(stride) * static_cast<std::size_t>(height_px);
     t->pixels.assign(bytes, 0);
     t->layer_pixels.assign(bytes, 0);
-    t->surface.reset(cairo_image_surface_create_for_data(t->pixels.data(), CAIRO_FORMAT_RGB24, width_px, height_px, stride));
-    t->layer.reset(cairo_image_surface_create_for_data(t->layer_pixels.data(), CAIRO_FORMAT_ARGB32, width_px, height_px, stride));
+    t->surface.reset(cairo_image_surface_create_for_data(t->pixels.data(), CAIRO_FORMAT_RGB24,
+                                                         width_px, height_px, stride));
+    t->layer.reset(cairo_image_surface_create_for_data(t->layer_pixels.data(), CAIRO_FORMAT_ARGB32,
+                                                       width_px, height_px, stride));
     if (!surface_ok(t->surface.get(), error) || !surface_ok(t->layer.get(), error)) return false;
     // The whole picture's framebuffers first: a sample count the driver lacks fails here.
     t->framebuffers.emplace_back();
-    if (!gl::make_frame_targets(width_px, height_px, settings.samples, &t->framebuffers.back(), error)) {
+    if (!gl::make_frame_targets(width_px, height_px, settings.samples, &t->framebuffers.back(),
+                                error)) {
       *error = "3-D view: " + *error;
       return false;
     }
@@ -378,7 +402,8 @@ bool View3dRenderer::render(const Scene& scene, const View3dSettings& settings, 
     s.timings.solids_s = seconds_since(&clock);
     cairo_surface_mark_dirty(target->layer.get());
     ContextPtr cr = make_context(frame);
-    for (const TileRect& r : s.rects) cairo_rectangle(cr.get(), r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0);
+    for (const TileRect& r : s.rects)
+      cairo_rectangle(cr.get(), r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0);
     cairo_set_source_surface(cr.get(), target->layer.get(), 0, 0);
     cairo_fill(cr.get());
     s.timings.composite_s = seconds_since(&clock);

@@ -21,11 +21,14 @@ const PngSettings k3dPlayerPng{4, false, 0};
 
 class PerspectivePainter : public ViewPainter {
  public:
-  PerspectivePainter(std::unique_ptr<View3dRenderer> renderer, const View3dSettings& settings, const FrameSize& size)
+  PerspectivePainter(std::unique_ptr<View3dRenderer> renderer, const View3dSettings& settings,
+                     const FrameSize& size)
       : renderer_(std::move(renderer)), settings_(settings), size_(size) {}
 
-  Status frame(const Scene& scene, const std::string& path, std::string* player_png, std::string* error) override {
-    if (!renderer_->render(scene, settings_, size_.width_px, size_.height_px, error)) return Status::kViewFailed;
+  Status frame(const Scene& scene, const std::string& path, std::string* player_png,
+               std::string* error) override {
+    if (!renderer_->render(scene, settings_, size_.width_px, size_.height_px, error))
+      return Status::kViewFailed;
     if (!write_png(renderer_->image(), path, error, k3dFramePng)) return Status::kWriteFailed;
     if (player_png != nullptr) {
       // The player's frame is the full frame scaled down by Cairo: a second GL render at
@@ -46,14 +49,16 @@ class PerspectivePainter : public ViewPainter {
     return Status::kOk;
   }
 
-  Status figure(const Scene& scene, const std::string& figures_dir, const std::string& base, const std::string& what,
-                ReportImage* image, std::string* error) override {
-    if (!renderer_->render(scene, settings_, size_.width_px, size_.height_px, error)) return Status::kViewFailed;
+  Status figure(const Scene& scene, const std::string& figures_dir, const std::string& base,
+                const std::string& what, ReportImage* image, std::string* error) override {
+    if (!renderer_->render(scene, settings_, size_.width_px, size_.height_px, error))
+      return Status::kViewFailed;
     const std::vector<unsigned char> png = encode_png(renderer_->image(), k3dFramePng);
     const std::string file = base + "_3d.png";
-    if (!write_file_atomically(figures_dir + "/" + file,
-                               std::string_view(reinterpret_cast<const char*>(png.data()), png.size()),
-                               error)) return Status::kWriteFailed;
+    if (!write_file_atomically(
+            figures_dir + "/" + file,
+            std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), error))
+      return Status::kWriteFailed;
     image->caption = "Final state of " + what + " in 3-D (figures/" + file + ")";
     image->png.assign(png.begin(), png.end());
     return Status::kOk;
@@ -68,7 +73,9 @@ class PerspectivePainter : public ViewPainter {
 class PerspectiveView : public RunView {
  public:
   PerspectiveView(const View3dSettings& settings, const FrameSize& size)
-      : RunView(ViewKind::k3d, {"frames3d", "_3d", "3d", "3-D video"}), settings_(settings), size_(size) {}
+      : RunView(ViewKind::k3d, {"frames3d", "_3d", "3d", "3-D video"}),
+        settings_(settings),
+        size_(size) {}
   bool has_comparison_figure() const override { return false; }
   std::unique_ptr<ViewPainter> make_painter(std::string* error) const override {
     std::unique_ptr<View3dRenderer> renderer = View3dRenderer::create(error);
@@ -83,11 +90,14 @@ class PerspectiveView : public RunView {
 
 }  // namespace
 
-std::unique_ptr<RunView> make_perspective_view(const RunRecord& record, const RenderOptions& options,
-                                               const SceneOptions& scene_options, ReportView3d* report) {
+std::unique_ptr<RunView> make_perspective_view(const RunRecord& record,
+                                               const RenderOptions& options,
+                                               const SceneOptions& scene_options,
+                                               ReportView3d* report) {
   CameraMode camera = CameraMode::kFixed;
   parse_camera_mode(options.camera, &camera);  // checked by render_run
-  View3dSettings settings = view3d_settings(record, scene_options, camera, options.view3d_heading_scale_m_per_rad);
+  View3dSettings settings =
+      view3d_settings(record, scene_options, camera, options.view3d_heading_scale_m_per_rad);
   settings.samples = options.view3d_samples;
   report->heading_scale_m_per_rad = settings.heading_scale_m_per_rad;
   return std::make_unique<PerspectiveView>(settings, frame_size(options));

@@ -28,9 +28,10 @@ int bench_command(const BenchArgs& args) {
   std::unique_ptr<GaussianFilter> filter = workload.make_mapped_filter(args.filter);
   if (args.dense) filter->set_compression({1 << 30, 1.5, 40, 100});
   const int global_before = filter->state().global_update_count();
-  const int steps = args.steps > 0 ? args.steps
+  const int steps = args.steps > 0          ? args.steps
                     : args.landmarks <= 100 ? 2000
-                    : args.landmarks <= 500 ? 1000 : 500;
+                    : args.landmarks <= 500 ? 1000
+                                            : 500;
 
   using Clock = std::chrono::steady_clock;
   std::vector<double> predict_us, update_us, step_us;
@@ -59,7 +60,8 @@ int bench_command(const BenchArgs& args) {
   for (double t : step_us) sum_us += t;
   j["us_per_step_mean"] = sum_us / static_cast<double>(step_us.size());
   std::sort(step_us.begin(), step_us.end());
-  j["us_per_step_p90"] = step_us[static_cast<std::size_t>(0.9 * static_cast<double>(step_us.size() - 1))];
+  j["us_per_step_p90"] =
+      step_us[static_cast<std::size_t>(0.9 * static_cast<double>(step_us.size() - 1))];
   j["us_per_step_max"] = step_us.back();
   // The compressed filter's global updates (the slow steps), and whether it ran at all.
   j["compressed"] = !args.dense && filter->state().compression().min_dim <= 3 + 2 * args.landmarks;

@@ -18,16 +18,16 @@ class UsageError : public std::runtime_error {
 
 struct RunArgs {
   std::string scenario_path;
-  std::string out_dir;                  // empty: out/<scenario name>
-  std::vector<std::string> filters;     // empty: the scenario's
+  std::string out_dir;               // empty: out/<scenario name>
+  std::vector<std::string> filters;  // empty: the scenario's
   std::optional<std::uint64_t> seed;
   bool no_frames = false;
-  int every = 0;                        // 0: the scenario's render.every, or automatic
+  int every = 0;  // 0: the scenario's render.every, or automatic
   int jobs = 2;
   ProgressMode progress = ProgressMode::kAuto;
   std::string command_line;
   std::string save_log;  // also write the run as a slamlab log (replay with `replay log`)
-  bool view3d = false;    // or the scenario's render.view3d
+  bool view3d = false;   // or the scenario's render.view3d
   std::string camera = "fixed";
 };
 
@@ -45,7 +45,7 @@ struct MonteCarloArgs {
 struct RenderArgs {
   std::string out_dir;  // a finished run's folder, holding run.json
   bool no_frames = false;
-  int every = 0;        // 0: the interval the run was recorded with
+  int every = 0;  // 0: the interval the run was recorded with
   int jobs = 2;
   ProgressMode progress = ProgressMode::kAuto;
 };
@@ -54,7 +54,7 @@ struct BenchArgs {
   std::string filter = "ekf";
   int landmarks = 100;
   int visible = 10;
-  int steps = 0;  // 0: chosen from the map size
+  int steps = 0;       // 0: chosen from the map size
   bool dense = false;  // turn the compressed filter off (for comparison)
 };
 

@@ -36,27 +36,34 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(SLAMLAB_VERSION));
   std::string filter_names;
-  for (const std::string& n : estimator_names()) filter_names += (filter_names.empty() ? "" : ",") + n;
+  for (const std::string& n : estimator_names())
+    filter_names += (filter_names.empty() ? "" : ",") + n;
   // The estimators, one line each, under every command's --help.
   std::string estimators_help = "Estimators:";
   for (const EstimatorInfo& info : estimator_registry()) {
     std::string problems;
-    for (const Problem p : info.problems) problems += (problems.empty() ? "" : ", ") + std::string(problem_name(p));
-    estimators_help += "\n  " + info.name + std::string(info.name.size() < 10 ? 10 - info.name.size() : 1, ' ') +
+    for (const Problem p : info.problems)
+      problems += (problems.empty() ? "" : ", ") + std::string(problem_name(p));
+    estimators_help += "\n  " + info.name +
+                       std::string(info.name.size() < 10 ? 10 - info.name.size() : 1, ' ') +
                        info.description + " (" + problems + ")";
   }
   app.footer(estimators_help);
 
   RunArgs run;
-  auto* run_cmd = app.add_subcommand("run", "Simulate a scenario once, run every estimator on the "
-                                            "same noise draws, write results, figures and report");
+  auto* run_cmd = app.add_subcommand("run",
+                                     "Simulate a scenario once, run every estimator on the "
+                                     "same noise draws, write results, figures and report");
   run_cmd->add_option("scenario", run.scenario_path, "Scenario file (JSON)")->required();
   run_cmd->add_option("--out", run.out_dir, "Output folder (default out/<scenario name>)");
-  run_cmd->add_option("--filters", run.filters, "Estimators to run, comma separated (" + filter_names + ")")
+  run_cmd
+      ->add_option("--filters", run.filters,
+                   "Estimators to run, comma separated (" + filter_names + ")")
       ->delimiter(',');
   run_cmd->add_option("--seed", run.seed, "Seed of every random draw (overrides the scenario)");
   run_cmd->add_flag("--no-frames", run.no_frames, "Do not draw the PNG frame sequence");
-  run_cmd->add_option("--every", run.every, "Draw a frame every K steps (default: about 200 frames)")
+  run_cmd
+      ->add_option("--every", run.every, "Draw a frame every K steps (default: about 200 frames)")
       ->check(CLI::PositiveNumber);
   run_cmd->add_option("--save-log", run.save_log,
                       "Also write the run's commands, sightings and true poses as a slamlab log "
@@ -74,10 +81,13 @@ int main(int argc, char** argv) {
   validate_cmd->add_option("scenario", validate_path, "Scenario file (JSON)")->required();
 
   MonteCarloArgs mc;
-  auto* mc_cmd = app.add_subcommand("montecarlo", "Repeat a run with seeds seed, seed+1, ... and "
-                                                  "report statistics across runs");
+  auto* mc_cmd = app.add_subcommand("montecarlo",
+                                    "Repeat a run with seeds seed, seed+1, ... and "
+                                    "report statistics across runs");
   mc_cmd->add_option("scenario", mc.scenario_path, "Scenario file (JSON)")->required();
-  mc_cmd->add_option("--runs", mc.runs, "Number of runs")->required()->check(CLI::Range(1, 1000000));
+  mc_cmd->add_option("--runs", mc.runs, "Number of runs")
+      ->required()
+      ->check(CLI::Range(1, 1000000));
   mc_cmd->add_option("--jobs", mc.jobs, "Runs in parallel")->check(CLI::Range(1, 256));
   mc_cmd->add_option("--out", mc.out_dir, "Output folder (default out/<scenario name>)");
   mc_cmd->add_option("--filters", mc.filters, "Estimators to run, comma separated")->delimiter(',');
@@ -87,21 +97,25 @@ int main(int argc, char** argv) {
 
   RenderArgs render;
   auto* render_cmd = app.add_subcommand(
-      "render", "Draw frames, figures, plots and the report again from a finished run's folder "
-                "(its run.json), without simulating");
+      "render",
+      "Draw frames, figures, plots and the report again from a finished run's folder "
+      "(its run.json), without simulating");
   render_cmd->add_option("out", render.out_dir, "Output folder of a finished run")->required();
   render_cmd->add_flag("--no-frames", render.no_frames, "Do not draw the PNG frame sequence");
-  render_cmd->add_option("--every", render.every,
-                         "Frame every K steps (default: the interval the run recorded)")
+  render_cmd
+      ->add_option("--every", render.every,
+                   "Frame every K steps (default: the interval the run recorded)")
       ->check(CLI::PositiveNumber);
-  render_cmd->add_option("--jobs", render.jobs, "Threads for encoding frames")->check(CLI::Range(1, 256));
+  render_cmd->add_option("--jobs", render.jobs, "Threads for encoding frames")
+      ->check(CLI::Range(1, 256));
   render_cmd->add_option("--progress", render.progress, "Progress on stderr: auto, always or never")
       ->transform(CLI::CheckedTransformer(kProgressModes, CLI::ignore_case));
 
   BenchArgs bench;
   auto* bench_cmd = app.add_subcommand(
-      "bench", "Time one SLAM step (predict plus an update with K sightings) with N landmarks "
-               "mapped; prints one JSON object");
+      "bench",
+      "Time one SLAM step (predict plus an update with K sightings) with N landmarks "
+      "mapped; prints one JSON object");
   bench_cmd->add_option("--filter", bench.filter, "Estimator (" + filter_names + ")");
   bench_cmd->add_option("--landmarks", bench.landmarks, "Landmarks already mapped (N)")
       ->check(CLI::Range(1, 20000));

@@ -87,8 +87,8 @@ int montecarlo_command(const MonteCarloArgs& args) {
     for (std::size_t k = 0; k < s.nees_by_step.size(); ++k) {
       if (s.runs_by_step[k] == 0) continue;
       const ChiSquareBand band = chi_square_band(3, s.runs_by_step[k]);
-      nees_csv += s.name + "," + std::to_string(k) + "," + std::to_string(s.runs_by_step[k]) +
-                  "," + format_double(s.nees_by_step[k]) + "," + format_double(band.lower) + "," +
+      nees_csv += s.name + "," + std::to_string(k) + "," + std::to_string(s.runs_by_step[k]) + "," +
+                  format_double(s.nees_by_step[k]) + "," + format_double(band.lower) + "," +
                   format_double(band.upper) + "\n";
     }
   }
@@ -100,8 +100,8 @@ int montecarlo_command(const MonteCarloArgs& args) {
     for (const FilterMetrics& m : runs[i]) {
       r[m.name] = {{"status", track_status_name(m.status)},
                    {"position_rmse_m", m.position_rmse_m},
-                   {"landmark_rmse_m", m.landmark_rmse_m ? nlohmann::ordered_json(*m.landmark_rmse_m)
-                                                         : nullptr},
+                   {"landmark_rmse_m",
+                    m.landmark_rmse_m ? nlohmann::ordered_json(*m.landmark_rmse_m) : nullptr},
                    {"anees", m.anees ? nlohmann::ordered_json(*m.anees) : nullptr}};
     }
     per_run.push_back(r);

@@ -54,7 +54,8 @@ void render_outputs(const RunRecord& record, const std::vector<FilterMetrics>& m
   };
   const render::RenderResult result = render::render_run(record, metrics, r, out_dir);
   if (bar) bar->finish();
-  for (const std::string& note : result.notes) std::fprintf(stderr, "slamlab: note: %s\n", note.c_str());
+  for (const std::string& note : result.notes)
+    std::fprintf(stderr, "slamlab: note: %s\n", note.c_str());
   if (!result.ok) throw std::runtime_error(result.error);
 }
 

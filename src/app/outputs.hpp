@@ -18,8 +18,8 @@ struct OutputOptions {
   double ellipse_sigma = 3.0;
   double ellipse_magnification = 1.0;
   ProgressMode progress = ProgressMode::kAuto;
-  bool view3d = false;             // also the OSMesa 3-D frames and figure
-  std::string camera = "fixed";    // 3-D camera: fixed or follow
+  bool view3d = false;           // also the OSMesa 3-D frames and figure
+  std::string camera = "fixed";  // 3-D camera: fixed or follow
 };
 
 // Everything a finished run writes into out_dir: metrics.json, landmarks.csv,

@@ -1,7 +1,7 @@
 #include "app/progress.hpp"
 
-#include <cstdio>
 #include <unistd.h>
+#include <cstdio>
 
 namespace slamlab {
 

@@ -26,8 +26,9 @@ namespace {
 
 constexpr int kAutomaticFrames = 200;  // as `run`
 
-const std::map<std::string, ProgressMode> kProgressModes{
-    {"auto", ProgressMode::kAuto}, {"always", ProgressMode::kAlways}, {"never", ProgressMode::kNever}};
+const std::map<std::string, ProgressMode> kProgressModes{{"auto", ProgressMode::kAuto},
+                                                         {"always", ProgressMode::kAlways},
+                                                         {"never", ProgressMode::kNever}};
 
 void add_common_options(CLI::App* cmd, ReplayArgs& args) {
   cmd->add_option("--mode", args.mode, "localization (known map) or slam")
@@ -78,9 +79,11 @@ void apply_overrides(const ReplayArgs& args, ReplayOptions* o) {
   }
   o->dead_reckoning = !args.no_dead_reckoning;
   if (args.range_std_m) o->noise.sensor_cov(0, 0) = *args.range_std_m * *args.range_std_m;
-  if (args.bearing_std_rad) o->noise.sensor_cov(1, 1) = *args.bearing_std_rad * *args.bearing_std_rad;
+  if (args.bearing_std_rad)
+    o->noise.sensor_cov(1, 1) = *args.bearing_std_rad * *args.bearing_std_rad;
   if (args.v_std_mps) o->noise.control_cov(0, 0) = *args.v_std_mps * *args.v_std_mps;
-  if (args.omega_std_radps) o->noise.control_cov(1, 1) = *args.omega_std_radps * *args.omega_std_radps;
+  if (args.omega_std_radps)
+    o->noise.control_cov(1, 1) = *args.omega_std_radps * *args.omega_std_radps;
   if (args.gate_probability) o->gate_probability = *args.gate_probability;
   if (args.gate_reopen_after) o->gate_reopen_after = *args.gate_reopen_after;
 }
@@ -96,14 +99,17 @@ Replayed replay_and_score(const ReplayInput& input, const ReplayOptions& options
   RunLoopOptions loop;
   loop.estimators = options.estimators();
   loop.snapshot_every =
-      args.every > 0 ? args.every : static_cast<int>(std::max(1L, (events + kAutomaticFrames - 1) / kAutomaticFrames));
+      args.every > 0
+          ? args.every
+          : static_cast<int>(std::max(1L, (events + kAutomaticFrames - 1) / kAutomaticFrames));
   Progress progress(args.progress, label);
   loop.progress = [&](int done, int total) { progress.update(done, total); };
   Replayed r;
   r.record = run_estimators(replay_inputs(input, options), loop);
   progress.finish();
   r.record.command_line = args.command_line;
-  for (const FilterTrack& track : r.record.filters) r.scores.push_back(score_replay(r.record, track));
+  for (const FilterTrack& track : r.record.filters)
+    r.scores.push_back(score_replay(r.record, track));
   return r;
 }
 
@@ -137,11 +143,13 @@ std::string fmt(const std::optional<double>& v) {
 void print_fit(const std::string& label, const NoiseFit& f) {
   std::printf(
       "%s: %d sightings (%d range outliers > 1 m); range bias %.4f std %.4f (MAD %.4f) m; "
-      "bearing bias %.5f std %.5f (MAD %.5f) rad; %d windows of %.2f s, median step %.4f s: distance error std %.4f m, "
+      "bearing bias %.5f std %.5f (MAD %.5f) rad; %d windows of %.2f s, median step %.4f s: "
+      "distance error std %.4f m, "
       "heading error std %.4f rad -> v std %.4f m/s, omega std %.4f rad/s per step\n",
       label.c_str(), f.sightings, f.range_outliers, f.range_bias_m, f.range_std_m,
-      f.range_mad_std_m, f.bearing_bias_rad, f.bearing_std_rad, f.bearing_mad_std_rad, f.windows, f.window_s, f.median_step_s,
-      f.distance_error_std_m, f.heading_error_std_rad, f.v_std_mps, f.omega_std_radps);
+      f.range_mad_std_m, f.bearing_bias_rad, f.bearing_std_rad, f.bearing_mad_std_rad, f.windows,
+      f.window_s, f.median_step_s, f.distance_error_std_m, f.heading_error_std_rad, f.v_std_mps,
+      f.omega_std_radps);
 }
 
 int replay_mrclam(const ReplayArgs& args) {
@@ -185,8 +193,12 @@ int replay_mrclam(const ReplayArgs& args) {
     for (const ReplayScores& s : r.scores) {
       std::printf("  %-4s position RMSE %s m, heading RMSE %s rad%s%s\n", s.metrics.name.c_str(),
                   fmt(s.metrics.position_rmse_m).c_str(), fmt(s.metrics.heading_rmse_rad).c_str(),
-                  s.landmark_rmse_aligned_m ? (", landmark RMSE aligned " + fmt(s.landmark_rmse_aligned_m) + " m").c_str() : "",
-                  s.landmark_rmse_aligned_m ? (" (unaligned " + fmt(s.metrics.landmark_rmse_m) + " m)").c_str() : "");
+                  s.landmark_rmse_aligned_m
+                      ? (", landmark RMSE aligned " + fmt(s.landmark_rmse_aligned_m) + " m").c_str()
+                      : "",
+                  s.landmark_rmse_aligned_m
+                      ? (" (unaligned " + fmt(s.metrics.landmark_rmse_m) + " m)").c_str()
+                      : "");
     }
     return 0;
   }
@@ -195,8 +207,9 @@ int replay_mrclam(const ReplayArgs& args) {
   nlohmann::ordered_json summary;
   summary["dataset"] = args.path;
   summary["mode"] = problem == Problem::kSlam ? "slam" : "localization";
-  std::string csv = "robot,filter,status,position_rmse_m,heading_rmse_rad,landmark_rmse_m,"
-                    "landmark_rmse_aligned_m,position_rmse_aligned_m,anees,steps\n";
+  std::string csv =
+      "robot,filter,status,position_rmse_m,heading_rmse_rad,landmark_rmse_m,"
+      "landmark_rmse_aligned_m,position_rmse_aligned_m,anees,steps\n";
   std::printf("%-6s %-5s %10s %10s %10s %10s\n", "robot", "filter", "pos_rmse", "head_rmse",
               "lm_rmse", "lm_aligned");
   for (std::size_t i = 0; i < inputs.size(); ++i) {
@@ -205,27 +218,32 @@ int replay_mrclam(const ReplayArgs& args) {
     write_outputs(r, args, (std::filesystem::path(base) / robot).string());
     for (const ReplayScores& s : r.scores) {
       const FilterMetrics& m = s.metrics;
-      auto opt = [](const std::optional<double>& v) { return v ? format_double(*v) : std::string(); };
-      csv += robot + "," + m.name + "," + track_status_name(m.status) + "," + format_double(m.position_rmse_m) + "," +
-             format_double(m.heading_rmse_rad) + "," + opt(m.landmark_rmse_m) + "," +
-             opt(s.landmark_rmse_aligned_m) + "," + opt(s.position_rmse_aligned_m) + "," +
-             opt(m.anees) + "," + std::to_string(r.record.step_count()) + "\n";
+      auto opt = [](const std::optional<double>& v) {
+        return v ? format_double(*v) : std::string();
+      };
+      csv += robot + "," + m.name + "," + track_status_name(m.status) + "," +
+             format_double(m.position_rmse_m) + "," + format_double(m.heading_rmse_rad) + "," +
+             opt(m.landmark_rmse_m) + "," + opt(s.landmark_rmse_aligned_m) + "," +
+             opt(s.position_rmse_aligned_m) + "," + opt(m.anees) + "," +
+             std::to_string(r.record.step_count()) + "\n";
       auto num = [](const std::optional<double>& v) {
         return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
       };
-      summary["robots"][robot][m.name] = {{"status", track_status_name(m.status)},
-                                          {"position_rmse_m", m.position_rmse_m},
-                                          {"heading_rmse_rad", m.heading_rmse_rad},
-                                          {"landmark_rmse_m", num(m.landmark_rmse_m)},
-                                          {"landmark_rmse_aligned_m", num(s.landmark_rmse_aligned_m)},
-                                          {"position_rmse_aligned_m", num(s.position_rmse_aligned_m)},
-                                          {"anees", num(m.anees)}};
+      summary["robots"][robot][m.name] = {
+          {"status", track_status_name(m.status)},
+          {"position_rmse_m", m.position_rmse_m},
+          {"heading_rmse_rad", m.heading_rmse_rad},
+          {"landmark_rmse_m", num(m.landmark_rmse_m)},
+          {"landmark_rmse_aligned_m", num(s.landmark_rmse_aligned_m)},
+          {"position_rmse_aligned_m", num(s.position_rmse_aligned_m)},
+          {"anees", num(m.anees)}};
       std::printf("%-6s %-5s %10s %10s %10s %10s\n", robot.c_str(), m.name.c_str(),
                   fmt(m.position_rmse_m).c_str(), fmt(m.heading_rmse_rad).c_str(),
                   fmt(m.landmark_rmse_m).c_str(), fmt(s.landmark_rmse_aligned_m).c_str());
     }
   }
-  write_file_atomically((std::filesystem::path(base) / "summary.json").string(), summary.dump(2) + "\n");
+  write_file_atomically((std::filesystem::path(base) / "summary.json").string(),
+                        summary.dump(2) + "\n");
   write_file_atomically((std::filesystem::path(base) / "summary.csv").string(), csv);
   std::printf("results in %s\n", base.c_str());
   return 0;
@@ -260,16 +278,18 @@ int replay_log(const ReplayArgs& args) {
 
 CLI::App* add_replay_subcommand(CLI::App& app, ReplayArgs& args) {
   auto* replay = app.add_subcommand(
-      "replay", "Run the estimators on recorded data (MRCLAM dataset or a slamlab log), scored "
-                "against its ground truth");
+      "replay",
+      "Run the estimators on recorded data (MRCLAM dataset or a slamlab log), scored "
+      "against its ground truth");
   replay->require_subcommand(1);
   auto* mrclam = replay->add_subcommand(
       "mrclam", "Replay one robot (or all five) of a UTIAS MRCLAM dataset folder");
   mrclam->add_option("dataset", args.path, "Dataset folder (MRCLAM_DatasetN)")->required();
   mrclam->add_option("--robot", args.robot, "Robot 1-5, or all for a summary over the five")
       ->check(CLI::IsMember({"1", "2", "3", "4", "5", "all"}));
-  mrclam->add_flag("--fit-noise", args.fit_noise,
-                   "Print the sensor and odometry noise fitted against the ground truth, then stop");
+  mrclam->add_flag(
+      "--fit-noise", args.fit_noise,
+      "Print the sensor and odometry noise fitted against the ground truth, then stop");
   add_common_options(mrclam, args);
   mrclam->callback([&args] { args.format = "mrclam"; });
 

@@ -25,9 +25,9 @@ struct ReplayArgs {
   std::vector<std::string> filters;  // empty: ekf,ukf (localization) or ekf (slam)
   bool no_dead_reckoning = false;    // dr runs beside the filters unless this is set
   bool no_frames = false;
-  int every = 0;                     // frame / landmark snapshot interval; 0: automatic
+  int every = 0;  // frame / landmark snapshot interval; 0: automatic
   int jobs = 2;
-  std::string out_dir;               // empty: out/<name>
+  std::string out_dir;  // empty: out/<name>
   ProgressMode progress = ProgressMode::kAuto;
   // Overrides of the noise defaults (mrclam) or of the log's own noise model.
   std::optional<double> range_std_m, bearing_std_rad, v_std_mps, omega_std_radps;

@@ -28,7 +28,8 @@ int validate_command(const std::string& scenario_path) {
 int render_command(const RenderArgs& args) {
   const std::filesystem::path path = std::filesystem::path(args.out_dir) / "run.json";
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw UsageError(path.string() + ": cannot read (is this the folder of a finished run?)");
+  if (!in)
+    throw UsageError(path.string() + ": cannot read (is this the folder of a finished run?)");
   std::ostringstream text;
   text << in.rdbuf();
   RunRecord record;
@@ -91,8 +92,8 @@ int run_command(const RunArgs& args) {
 
   for (const FilterMetrics& m : metrics) {
     if (m.status != TrackStatus::kOk) {
-      std::fprintf(stderr, "slamlab: %s diverged at step %d: %s\n", m.name.c_str(),
-                   m.diverged_step, m.reason.c_str());
+      std::fprintf(stderr, "slamlab: %s diverged at step %d: %s\n", m.name.c_str(), m.diverged_step,
+                   m.reason.c_str());
     }
   }
   std::printf("%s: %d steps, results in %s\n", scenario.name.c_str(), record.step_count(),

@@ -49,8 +49,8 @@ Scenario load_with_overrides(const std::string& path, const std::vector<std::str
         throw UsageError("--filters: expected one of " + list + ", found '" + f + "'");
       }
       if (!estimator_solves(f, s.problem)) {
-        throw UsageError("--filters: '" + f + "' does not solve " + problem_name(s.problem) +
-                         " (" + path + " has mode " + problem_name(s.problem) + "; " +
+        throw UsageError("--filters: '" + f + "' does not solve " + problem_name(s.problem) + " (" +
+                         path + " has mode " + problem_name(s.problem) + "; " +
                          single_problem_estimators() + ")");
       }
       if (std::find(seen.begin(), seen.end(), f) != seen.end()) {
@@ -82,8 +82,8 @@ std::string matrix_text(const Eigen::MatrixXd& m) {
 std::vector<std::pair<std::string, std::string>> scenario_parameters(const Scenario& s) {
   const SimulationOptions& sim = s.sim;
   std::vector<std::pair<std::string, std::string>> rows;
-  rows.emplace_back("problem", s.problem == Problem::kSlam ? "SLAM (unknown map)"
-                                                          : "localization (known map)");
+  rows.emplace_back(
+      "problem", s.problem == Problem::kSlam ? "SLAM (unknown map)" : "localization (known map)");
   std::string filters;
   for (const std::string& f : s.filters) filters += (filters.empty() ? "" : ", ") + f;
   rows.emplace_back("estimators", filters);

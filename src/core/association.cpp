@@ -61,7 +61,8 @@ double joint_threshold(int pairings, double probability) {
     cached.assign(1, 0.0);
   }
   while (static_cast<int>(cached.size()) <= pairings) {
-    cached.push_back(chi_square_quantile_even_dof(2 * static_cast<int>(cached.size()), probability));
+    cached.push_back(
+        chi_square_quantile_even_dof(2 * static_cast<int>(cached.size()), probability));
   }
   return cached[static_cast<std::size_t>(pairings)];
 }
@@ -163,7 +164,8 @@ void nearest_neighbour(const std::vector<std::vector<Compatible>>& compatible, i
   };
   std::vector<Pairing> all;
   for (std::size_t i = 0; i < compatible.size(); ++i) {
-    for (const Compatible& c : compatible[i]) all.push_back({c.d2, static_cast<int>(i), c.candidate});
+    for (const Compatible& c : compatible[i])
+      all.push_back({c.d2, static_cast<int>(i), c.candidate});
   }
   std::sort(all.begin(), all.end(), [](const Pairing& a, const Pairing& b) {
     if (a.d2 != b.d2) return a.d2 < b.d2;
@@ -248,7 +250,8 @@ class Jcbb {
       paired_.pop_back();
     }
     // The star branch: sighting i left unpaired.
-    if (nodes_ < params_.jcbb_max_nodes && can_improve(k + remaining, nis_[static_cast<std::size_t>(k)])) {
+    if (nodes_ < params_.jcbb_max_nodes &&
+        can_improve(k + remaining, nis_[static_cast<std::size_t>(k)])) {
       search(level + 1);
     }
   }
@@ -288,11 +291,11 @@ class Jcbb {
   const Problem& problem_;
   const AssociationParams& params_;
   std::vector<std::vector<Compatible>> compatible_;
-  std::vector<int> order_;    // sightings in search order
-  Eigen::MatrixXd L_;         // rows 2a, 2a+1: pairing a of the current path
+  std::vector<int> order_;  // sightings in search order
+  Eigen::MatrixXd L_;       // rows 2a, 2a+1: pairing a of the current path
   Eigen::VectorXd y_;
-  std::vector<double> nis_;   // joint NIS after a pairings
-  std::vector<int> paired_;   // candidates of the current path's pairings
+  std::vector<double> nis_;  // joint NIS after a pairings
+  std::vector<int> paired_;  // candidates of the current path's pairings
   std::vector<bool> used_;
   std::vector<int> current_;  // candidate per sighting on the current path
   std::vector<int> best_;

@@ -54,7 +54,8 @@ struct AssociationParams {
     }
     if (!probability(new_landmark_probability) ||
         new_landmark_probability < pairing_gate_probability) {
-      return refuse("association new_landmark_probability must be in [pairing_gate_probability, 1)");
+      return refuse(
+          "association new_landmark_probability must be in [pairing_gate_probability, 1)");
     }
     if (!(std::isfinite(candidate_range_m) && candidate_range_m >= 0.0)) {
       return refuse("association candidate_range_m must be >= 0 (0: every landmark)");
@@ -75,9 +76,12 @@ inline constexpr double kPruneViewSigmas = 2.0;
 // "known", "nearest", "jcbb".
 inline const char* association_method_name(AssociationMethod method) {
   switch (method) {
-    case AssociationMethod::kNearest: return "nearest";
-    case AssociationMethod::kJcbb: return "jcbb";
-    case AssociationMethod::kKnown: break;
+    case AssociationMethod::kNearest:
+      return "nearest";
+    case AssociationMethod::kJcbb:
+      return "jcbb";
+    case AssociationMethod::kKnown:
+      break;
   }
   return "known";
 }

@@ -53,13 +53,12 @@ Status ExtendedKalmanFilter::correct(const std::vector<PairedSighting>& sighting
 Status ExtendedKalmanFilter::add_landmark(int landmark_id, const Eigen::Vector2d& z) {
   Eigen::Matrix<double, 2, 3> J_m_pose;
   Eigen::Matrix2d J_m_z;
-  const Eigen::Vector2d mean =
-      landmark_from_sighting(state_.pose(), z, &J_m_pose, &J_m_z);
+  const Eigen::Vector2d mean = landmark_from_sighting(state_.pose(), z, &J_m_pose, &J_m_z);
   // The full linearized initialization: P_mm = J_m_pose P_rr J_m_pose^T + J_m_z Q J_m_z^T and
   // P_mx = J_m_pose P_rx, so the new landmark is correlated with the robot and the whole map.
   const Eigen::Matrix3d P_rr = state_.pose_cov();
-  const Eigen::Matrix2d cov = J_m_pose * P_rr * J_m_pose.transpose() +
-                              J_m_z * setup_.noise.sensor_cov * J_m_z.transpose();
+  const Eigen::Matrix2d cov =
+      J_m_pose * P_rr * J_m_pose.transpose() + J_m_z * setup_.noise.sensor_cov * J_m_z.transpose();
   if (!mean.allFinite() || !cov.allFinite()) {
     return Status::failure("landmark " + std::to_string(landmark_id) +
                            " initialization is not finite");
@@ -68,4 +67,3 @@ Status ExtendedKalmanFilter::add_landmark(int landmark_id, const Eigen::Vector2d
 }
 
 }  // namespace slamlab
-

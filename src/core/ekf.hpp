@@ -6,8 +6,8 @@ namespace slamlab {
 
 // Extended Kalman filter for localization and SLAM with known correspondences
 // (Thrun, Burgard, Fox, "Probabilistic Robotics", 2005: Table 7.2 for localization,
-// Table 10.1 for SLAM), with the motion and sensor models of docs/models.md, all sightings of a scan
-// in one batch update and the update restricted to the robot and the sighted landmarks.
+// Table 10.1 for SLAM), with the motion and sensor models of docs/models.md, all sightings of a
+// scan in one batch update and the update restricted to the robot and the sighted landmarks.
 class ExtendedKalmanFilter final : public GaussianFilter {
  public:
   explicit ExtendedKalmanFilter(const EstimatorSetup& setup) : GaussianFilter(setup) {}

@@ -30,15 +30,16 @@ struct EstimatorSetup {
   Pose2 initial_pose = Pose2::Zero();
   Eigen::Matrix3d initial_cov = Eigen::Matrix3d::Zero();  // Sigma_0
   NoiseModel noise;
-  std::vector<Landmark> known_map;  // localization: the map; SLAM: ignored
-  UnscentedParams unscented;        // UKF only
+  std::vector<Landmark> known_map;       // localization: the map; SLAM: ignored
+  UnscentedParams unscented;             // UKF only
   InnovationGateParams innovation_gate;  // Gaussian filters (ekf, ukf) only
   // Data association when identities are not trusted; known identities by default.
   AssociationParams association;
   // Sample-based estimators (pf, fastslam1, fastslam2) only.
   ParticleParams particles;
   // Seed of the estimator's own random numbers (particle filters); the run derives it from
-  // the scenario seed and the filter's name (not its place in the list), so runs repeat bit for bit.
+  // the scenario seed and the filter's name (not its place in the list), so runs repeat bit for
+  // bit.
   std::uint64_t random_seed = 1;
 };
 

@@ -26,7 +26,7 @@ struct EstimatorInfo {
   bool sample_based = false;      // particles: its covariance is a sample statistic
   // One joint Gaussian over pose and map (a GaussianFilter): what the SLAM step bench times.
   bool joint_gaussian = false;
-  std::string description;        // one line, for --help
+  std::string description;  // one line, for --help
   // A fixed display colour 0xRRGGBB, the same whatever the list; none: the pictures give
   // the next free colour by position.
   std::optional<std::uint32_t> colour_rgb;

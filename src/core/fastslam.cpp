@@ -107,7 +107,8 @@ Status FastSlam::predict(const Control& u, double dt_s) {
       Eigen::Matrix3d J_f_pose;
       Eigen::Matrix<double, 3, 2> J_f_u;
       p.predicted = motion_step(p.pose, u, dt_s, &J_f_pose, &J_f_u);
-      p.motion_cov = J_f_u * setup_.noise.control_cov * J_f_u.transpose() + setup_.noise.process_cov;
+      p.motion_cov =
+          J_f_u * setup_.noise.control_cov * J_f_u.transpose() + setup_.noise.process_cov;
       p.pose = p.predicted + rng_.gaussian<3>(sampling_sqrt(p.motion_cov));
       p.pending = true;
     }
@@ -127,8 +128,7 @@ bool finite_sighting(const Sighting& o) {
 
 }  // namespace
 
-std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p,
-                                                 const Scan& scan) const {
+std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p, const Scan& scan) const {
   std::vector<Decision> decisions(scan.size());
   if (setup_.association.method == AssociationMethod::kKnown) {
     // Known identities: the same decisions for every particle.
@@ -302,7 +302,9 @@ void FastSlam::prune(Particle* p, const std::vector<Decision>& decisions) const 
     Eigen::Matrix<double, 2, 3> J_z_pose;
     Eigen::Matrix2d J_z_landmark;
     const Eigen::Vector2d z_hat = observe_landmark(p->pose, l.mean_m, &J_z_pose, &J_z_landmark);
-    const double var = (J_z_pose * cov_ * J_z_pose.transpose() + J_z_landmark * l.cov_m2 * J_z_landmark.transpose())(0, 0) + Q(0, 0);
+    const double var = (J_z_pose * cov_ * J_z_pose.transpose() +
+                        J_z_landmark * l.cov_m2 * J_z_landmark.transpose())(0, 0) +
+                       Q(0, 0);
     if (!(z_hat(0) + kPruneViewSigmas * std::sqrt(std::max(0.0, var)) <= reach_m)) continue;
     ParticleLandmark counted = l;
     ++counted.unseen_in_view;

@@ -105,7 +105,7 @@ class FastSlam final : public Estimator {
     Eigen::Matrix3d motion_cov = Eigen::Matrix3d::Zero();
     bool pending = false;
     LandmarkTree map;
-    int removed = 0;  // tombstones in map (pruning)
+    int removed = 0;    // tombstones in map (pruning)
     LandmarkGrid grid;  // map slots by the cell of their mean; off with known identities
   };
   // What one particle makes of one sighting: a mapped slot, a new landmark, or nothing.

@@ -87,7 +87,7 @@ void GaussianFilter::associate_scan(const Scan& scan, std::vector<PairedSighting
   const double reach_m = setup_.association.candidate_range_m;
   AssociationInput in;
   in.sensor_cov = setup_.noise.sensor_cov;
-  std::vector<int> idx{0, 1, 2};  // P over the robot and the candidates in the state
+  std::vector<int> idx{0, 1, 2};            // P over the robot and the candidates in the state
   std::vector<PairedSighting> as_sighting;  // per candidate: what a pairing with it corrects
   auto offer = [&](int id, int signature, const Eigen::Vector2d& position_m, int slot) {
     const double range_m = (position_m - pose.head<2>()).norm();
@@ -167,7 +167,8 @@ Status GaussianFilter::remove_landmarks(const std::vector<int>& ids) {
   if (ids.empty()) return Status::ok();
   // The gate's per-landmark counters are by slot, and slots shift down.
   std::unordered_map<int, int> rejected_by_id;
-  for (const auto& [slot, count] : rejected_in_row_by_slot_) rejected_by_id[state_.id_at(slot)] = count;
+  for (const auto& [slot, count] : rejected_in_row_by_slot_)
+    rejected_by_id[state_.id_at(slot)] = count;
   if (Status st = state_.remove_landmarks(ids); !st) return st;
   rejected_in_row_by_slot_.clear();
   for (const auto& [id, count] : rejected_by_id) {
@@ -223,22 +224,21 @@ Eigen::MatrixXd GaussianFilter::stacked_sensor_cov(std::size_t sightings) const 
 }
 
 Status GaussianFilter::gated_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
-                                    const Eigen::MatrixXd& S,
-                                    const Eigen::VectorXd& nu,
+                                    const Eigen::MatrixXd& S, const Eigen::VectorXd& nu,
                                     const std::vector<PairedSighting>& sightings_in) {
   if (!(setup_.innovation_gate.probability > 0.0)) return state_.update(idx, H, S, nu);
   // Chi-square gate per sighting (Bar-Shalom, Li, Kirubarajan 2001, section 5.3.4 on
   // validation regions); for 2 degrees of freedom the quantile is closed form,
   // -2 ln(1 - p).
-  const double threshold = -2.0 * std::log1p(-std::min(setup_.innovation_gate.probability, 1.0 - 1e-16));
+  const double threshold =
+      -2.0 * std::log1p(-std::min(setup_.innovation_gate.probability, 1.0 - 1e-16));
   // Lock-out protection: the robot's (every sighting rejected since the last accepted one)
   // and, in SLAM, each landmark's (a landmark started from a bad first sighting would
   // otherwise reject all its later, good, sightings while the others keep the robot's
   // counter at zero).
   const int reopen_after = setup_.innovation_gate.reopen_after;
   // Without an inflation to apply (none found), the reopened scan is taken whole.
-  const bool reopen =
-      reopen_after > 0 && rejected_in_row_ >= reopen_after && !inflated_for_reopen_;
+  const bool reopen = reopen_after > 0 && rejected_in_row_ >= reopen_after && !inflated_for_reopen_;
   inflated_for_reopen_ = false;
   if (reopen) ++reopens_in_row_;
   const Eigen::Index sightings = nu.size() / 2;

@@ -63,8 +63,8 @@ class GaussianFilter : public Estimator {
   // the sightings that fail it are dropped by taking the row/column subset of H,
   // S and nu. With the gate off this is exactly state_.update(idx, H, S, nu).
   Status gated_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
-                      const Eigen::MatrixXd& S,
-                      const Eigen::VectorXd& nu, const std::vector<PairedSighting>& sightings);
+                      const Eigen::MatrixXd& S, const Eigen::VectorXd& nu,
+                      const std::vector<PairedSighting>& sightings);
 
   EstimatorSetup setup_;
   GaussianState state_;

@@ -280,7 +280,8 @@ void GaussianState::activate(const std::vector<int>& idx) {
   psi_ = Eigen::MatrixXd::Zero(na, na);
   theta_ = Eigen::VectorXd::Zero(na);
   active_pos_.assign(static_cast<std::size_t>(dim_), -1);
-  for (Eigen::Index k = 0; k < na; ++k) active_pos_[a[static_cast<std::size_t>(k)]] = static_cast<int>(k);
+  for (Eigen::Index k = 0; k < na; ++k)
+    active_pos_[a[static_cast<std::size_t>(k)]] = static_cast<int>(k);
   active_ = std::move(a);
 }
 
@@ -293,7 +294,8 @@ Status GaussianState::global_update() {
     // since activation: a global update soon after one costs no more than a dense update.
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(psi_);
     if (eigen.info() != Eigen::Success) {
-      return Status::failure("global update: eigendecomposition of the postponed information failed");
+      return Status::failure(
+          "global update: eigendecomposition of the postponed information failed");
     }
     const Eigen::VectorXd lambda = eigen.eigenvalues();
     const double floor = 1e-14 * std::max(0.0, lambda.maxCoeff());
@@ -303,7 +305,8 @@ Status GaussianState::global_update() {
     }
     Eigen::MatrixXd V(na, static_cast<Eigen::Index>(kept.size()));
     for (std::size_t c = 0; c < kept.size(); ++c) {
-      V.col(static_cast<Eigen::Index>(c)) = eigen.eigenvectors().col(kept[c]) * std::sqrt(lambda(kept[c]));
+      V.col(static_cast<Eigen::Index>(c)) =
+          eigen.eigenvectors().col(kept[c]) * std::sqrt(lambda(kept[c]));
     }
     const Eigen::MatrixXd W = P_BA0 * V;
     lower_subtract(W, W);
@@ -317,7 +320,8 @@ Status GaussianState::global_update() {
   }
   for (Eigen::Index a = 0; a < na; ++a)
     for (Eigen::Index b = 0; b <= a; ++b)
-      set_stored(active_[static_cast<std::size_t>(a)], active_[static_cast<std::size_t>(b)], P_AA_(a, b));
+      set_stored(active_[static_cast<std::size_t>(a)], active_[static_cast<std::size_t>(b)],
+                 P_AA_(a, b));
   active_.clear();
   active_pos_.clear();
   P_AA_.resize(0, 0);
@@ -407,14 +411,15 @@ Status GaussianState::remove_landmarks(const std::vector<int>& landmark_ids) {
   // keep is ascending, so entry (r, c) moves to (r', c') with r' <= r and c' <= c: copying in
   // column order, then row order, never reads an entry already overwritten.
   for (Eigen::Index c = 0; c < n; ++c) {
-    for (Eigen::Index r = c; r < n; ++r) cov_(r, c) = cov_(keep[static_cast<std::size_t>(r)],
-                                                            keep[static_cast<std::size_t>(c)]);
+    for (Eigen::Index r = c; r < n; ++r)
+      cov_(r, c) = cov_(keep[static_cast<std::size_t>(r)], keep[static_cast<std::size_t>(c)]);
     mean_(c) = mean_(keep[static_cast<std::size_t>(c)]);
   }
   dim_ = static_cast<int>(n);
   ids_ = std::move(kept_ids);
   slot_by_id_.clear();
-  for (std::size_t slot = 0; slot < ids_.size(); ++slot) slot_by_id_[ids_[slot]] = static_cast<int>(slot);
+  for (std::size_t slot = 0; slot < ids_.size(); ++slot)
+    slot_by_id_[ids_[slot]] = static_cast<int>(slot);
   return Status::ok();
 }
 
@@ -429,8 +434,7 @@ void GaussianState::grow_to(int capacity) {
   Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(capacity, capacity);
   if (mean_.size() > 0) {
     mean.head(dim_) = mean_.head(dim_);
-    cov.topLeftCorner(dim_, dim_).triangularView<Eigen::Lower>() =
-        cov_.topLeftCorner(dim_, dim_);
+    cov.topLeftCorner(dim_, dim_).triangularView<Eigen::Lower>() = cov_.topLeftCorner(dim_, dim_);
   }
   mean_.swap(mean);
   cov_.swap(cov);

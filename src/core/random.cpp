@@ -15,9 +15,7 @@ std::uint64_t splitmix64(std::uint64_t x) {
 RandomStream::RandomStream(std::uint64_t seed, std::uint64_t stream)
     : engine_(splitmix64(splitmix64(seed) ^ splitmix64(stream + 0x5EED))) {}
 
-double RandomStream::uniform() {
-  return static_cast<double>(engine_() >> 11) * 0x1.0p-53;
-}
+double RandomStream::uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
 
 double RandomStream::normal() {
   if (has_spare_) {

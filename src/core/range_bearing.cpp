@@ -27,8 +27,8 @@ Eigen::Vector2d observe_landmark(const Pose2& pose, const Eigen::Vector2d& landm
 }
 
 Eigen::Vector2d landmark_from_sighting(const Pose2& pose, const Eigen::Vector2d& z,
-                                          Eigen::Matrix<double, 2, 3>* J_m_pose,
-                                          Eigen::Matrix2d* J_m_z) {
+                                       Eigen::Matrix<double, 2, 3>* J_m_pose,
+                                       Eigen::Matrix2d* J_m_z) {
   const double range_m = z(0);
   const double direction_rad = pose(2) + z(1);
   const double c = std::cos(direction_rad);

@@ -17,7 +17,7 @@ Eigen::Vector2d observe_landmark(const Pose2& pose, const Eigen::Vector2d& landm
 // Inverse sensor model: the landmark position that z = (r, phi) seen from pose implies.
 // J_m_pose is 2x3, J_m_z 2x2; used to add a landmark to the SLAM state.
 Eigen::Vector2d landmark_from_sighting(const Pose2& pose, const Eigen::Vector2d& z,
-                                          Eigen::Matrix<double, 2, 3>* J_m_pose = nullptr,
-                                          Eigen::Matrix2d* J_m_z = nullptr);
+                                       Eigen::Matrix<double, 2, 3>* J_m_pose = nullptr,
+                                       Eigen::Matrix2d* J_m_z = nullptr);
 
 }  // namespace slamlab

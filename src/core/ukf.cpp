@@ -89,8 +89,7 @@ Status UnscentedKalmanFilter::correct(const std::vector<PairedSighting>& sightin
     for (std::size_t i = 0; i < sightings.size(); ++i) {
       const PairedSighting& s = sightings[i];
       const Eigen::Vector2d landmark =
-          s.slot >= 0 ? Eigen::Vector2d(points.col(c).segment<2>(local[i]))
-                      : s.known_position_m;
+          s.slot >= 0 ? Eigen::Vector2d(points.col(c).segment<2>(local[i])) : s.known_position_m;
       z_points.col(c).segment<2>(static_cast<Eigen::Index>(2 * i)) =
           observe_landmark(pose, landmark);
     }

@@ -31,8 +31,9 @@ struct UnscentedParams {
       return false;
     }
     if (!(std::isfinite(kappa) && min_state_dim + kappa > 0.0)) {
-      if (why) *why = "unscented kappa must be > -" + std::to_string(min_state_dim) +
-                      " (so that alpha^2 (n + kappa) > 0)";
+      if (why)
+        *why = "unscented kappa must be > -" + std::to_string(min_state_dim) +
+               " (so that alpha^2 (n + kappa) > 0)";
       return false;
     }
     return true;
@@ -48,7 +49,8 @@ struct SigmaWeights {
 SigmaWeights sigma_weights(int dim, const UnscentedParams& params);
 
 // A square root S with S S^T = cov for a symmetric positive semi-definite cov (Cholesky,
-// falling back to the symmetric eigendecomposition for singular matrices). Fails for an indefinite or non-finite cov.
+// falling back to the symmetric eigendecomposition for singular matrices). Fails for an indefinite
+// or non-finite cov.
 Status psd_sqrt(const Eigen::MatrixXd& cov, Eigen::MatrixXd* sqrt_cov);
 
 // Columns: mean, mean + scale * S_i, mean - scale * S_i (i = 1..n). Angles in is_angle

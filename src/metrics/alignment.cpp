@@ -30,7 +30,8 @@ std::optional<RigidTransform2> align_rigid_2d(const std::vector<Eigen::Vector2d>
   }
   RigidTransform2 t;
   t.rotation_rad = std::atan2(cross, dot);
-  t.translation_m = mean_to - RigidTransform2{t.rotation_rad, Eigen::Vector2d::Zero()}.apply(mean_from);
+  t.translation_m =
+      mean_to - RigidTransform2{t.rotation_rad, Eigen::Vector2d::Zero()}.apply(mean_from);
   return t;
 }
 
@@ -50,13 +51,16 @@ ReplayScores score_replay(const RunRecord& record, const FilterTrack& track) {
   s.alignment = align_rigid_2d(est, ref);
   if (!s.alignment) return s;
   double sq = 0.0;
-  for (std::size_t i = 0; i < est.size(); ++i) sq += (s.alignment->apply(est[i]) - ref[i]).squaredNorm();
+  for (std::size_t i = 0; i < est.size(); ++i)
+    sq += (s.alignment->apply(est[i]) - ref[i]).squaredNorm();
   s.landmark_rmse_aligned_m = std::sqrt(sq / static_cast<double>(est.size()));
   double pos_sq = 0.0;
   for (std::size_t k = 0; k < track.mean.size(); ++k) {
-    pos_sq += (s.alignment->apply(track.mean[k].head<2>()) - record.true_pose[k].head<2>()).squaredNorm();
+    pos_sq +=
+        (s.alignment->apply(track.mean[k].head<2>()) - record.true_pose[k].head<2>()).squaredNorm();
   }
-  if (!track.mean.empty()) s.position_rmse_aligned_m = std::sqrt(pos_sq / static_cast<double>(track.mean.size()));
+  if (!track.mean.empty())
+    s.position_rmse_aligned_m = std::sqrt(pos_sq / static_cast<double>(track.mean.size()));
   return s;
 }
 

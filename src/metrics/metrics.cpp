@@ -82,7 +82,8 @@ std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
         bool same = a.landmark_id == t.landmark_id;
         if (slam) {
           const auto f = founders.find(a.landmark_id);
-          same = f != founders.end() && !f->second.clutter && f->second.landmark_id == t.landmark_id;
+          same =
+              f != founders.end() && !f->second.clutter && f->second.landmark_id == t.landmark_id;
         }
         ++(same ? out.correct : out.wrong);
       }

@@ -23,8 +23,8 @@ struct LandmarkError {
   double est_x_m = 0.0, est_y_m = 0.0;
   double error_m = 0.0;
   double std_x_m = 0.0, std_y_m = 0.0;
-  int observations = 0;       // sightings of this landmark fed to the filter
-  int first_seen_step = -1;   // -1: never seen
+  int observations = 0;      // sightings of this landmark fed to the filter
+  int first_seen_step = -1;  // -1: never seen
 };
 
 // What a filter made of the sightings of a simulated run, against their truth.
@@ -68,7 +68,7 @@ struct FilterMetrics {
   std::optional<double> nees_in_95_band;  // fraction of those inside the 3-dof 95% band
   double runtime_us_per_step = 0.0;
 
-  std::string association_method;                 // "known", "nearest", "jcbb"; "" unknown
+  std::string association_method;                  // "known", "nearest", "jcbb"; "" unknown
   std::optional<AssociationOutcomes> association;  // see association_outcomes
 
   std::vector<double> nees;  // per step; NaN where undefined

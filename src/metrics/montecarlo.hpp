@@ -27,7 +27,7 @@ struct MonteCarloFilterSummary {
   std::optional<Spread> landmark_rmse_m;
   // Average pose NEES over runs and steps, and per step over the runs that defined it.
   std::optional<double> anees;
-  ChiSquareBand band;  // 95% interval of the N-run average of a 3-dof NEES
+  ChiSquareBand band;                   // 95% interval of the N-run average of a 3-dof NEES
   std::optional<double> steps_in_band;  // fraction of steps whose N-run average lies in it
   std::vector<double> nees_by_step;     // NaN where no run defined it
   std::vector<int> runs_by_step;

@@ -19,7 +19,8 @@ EstimatorSetup estimator_setup_for(const std::string& estimator_name, const RunI
       break;
     }
   }
-  EstimatorSetup own = setup_for_estimator(estimator_name, inputs.setup, method, inputs.record.seed);
+  EstimatorSetup own =
+      setup_for_estimator(estimator_name, inputs.setup, method, inputs.record.seed);
   const double reach_m = inputs.record.sensor_max_range_m;
   if (own.association.candidate_range_m <= 0.0) own.association.candidate_range_m = 1.5 * reach_m;
   if (own.association.sensor_range_m <= 0.0) own.association.sensor_range_m = reach_m;
@@ -54,8 +55,8 @@ RunRecord run_estimators(RunInputs inputs, const RunLoopOptions& options) {
   return std::move(inputs.record);
 }
 
-void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam,
-                    int snapshot_every, FilterTrack* track) {
+void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam, int snapshot_every,
+                    FilterTrack* track) {
   using Clock = std::chrono::steady_clock;
   const int steps = record.step_count();
   track->mean.reserve(static_cast<std::size_t>(steps));

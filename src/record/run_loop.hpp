@@ -36,11 +36,11 @@ struct RunLoopOptions {
 };
 
 // The one place an estimator's setup is derived: the common setup with the estimator's
-// association method, its random seed (estimator_random_seed of record.seed and its name, core/estimator_registry.hpp),
-// and, where the common setup leaves them at 0, the association's candidate range (1.5
-// times the sensor's reach: a landmark predicted a little beyond it is still offered, as
-// the predicted range is off by the pose error) and the sensor range the pruning's in-view
-// test uses (the reach itself).
+// association method, its random seed (estimator_random_seed of record.seed and its name,
+// core/estimator_registry.hpp), and, where the common setup leaves them at 0, the association's
+// candidate range (1.5 times the sensor's reach: a landmark predicted a little beyond it is still
+// offered, as the predicted range is off by the pose error) and the sensor range the pruning's
+// in-view test uses (the reach itself).
 EstimatorSetup estimator_setup_for(const std::string& estimator_name, const RunInputs& inputs);
 
 // Runs every listed estimator over the same steps (the same commands and scans) and returns
@@ -56,7 +56,7 @@ RunRecord run_estimators(RunInputs inputs, const RunLoopOptions& options);
 // (SLAM), the step each landmark entered the map, the estimator's own time per step. A
 // failed operation marks the track "diverged" at that step and stops it, keeping the map as
 // it was before the failure.
-void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam,
-                    int snapshot_every, FilterTrack* track);
+void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam, int snapshot_every,
+                    FilterTrack* track);
 
 }  // namespace slamlab

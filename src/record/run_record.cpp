@@ -5,9 +5,9 @@
 namespace slamlab {
 
 const LandmarkSnapshot* snapshot_at(const FilterTrack& track, int step) {
-  auto after = std::upper_bound(
-      track.snapshots.begin(), track.snapshots.end(), step,
-      [](int s, const LandmarkSnapshot& snapshot) { return s < snapshot.step; });
+  auto after =
+      std::upper_bound(track.snapshots.begin(), track.snapshots.end(), step,
+                       [](int s, const LandmarkSnapshot& snapshot) { return s < snapshot.step; });
   if (after == track.snapshots.begin()) return nullptr;
   return &*std::prev(after);
 }

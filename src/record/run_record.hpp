@@ -49,15 +49,15 @@ inline constexpr int kMaxRecordedSamples = 1000;
 
 // What one estimator produced over a run.
 struct FilterTrack {
-  std::string name;                        // "ekf", "ukf", ...
-  std::vector<Pose2> mean;                 // one per step that ran, from step 0
-  std::vector<Eigen::Matrix3d> pose_cov;   // same length as mean
-  std::vector<LandmarkSnapshot> snapshots; // ascending step; the last is the final map
-  std::vector<int> first_seen_step;        // parallel to the final snapshot's landmarks
+  std::string name;                         // "ekf", "ukf", ...
+  std::vector<Pose2> mean;                  // one per step that ran, from step 0
+  std::vector<Eigen::Matrix3d> pose_cov;    // same length as mean
+  std::vector<LandmarkSnapshot> snapshots;  // ascending step; the last is the final map
+  std::vector<int> first_seen_step;         // parallel to the final snapshot's landmarks
   TrackStatus status = TrackStatus::kOk;
-  std::string reason;                      // why it diverged
+  std::string reason;  // why it diverged
   int diverged_step = -1;
-  double runtime_us_per_step = 0.0;        // estimator work only
+  double runtime_us_per_step = 0.0;  // estimator work only
   // Particle filters: their particles every snapshot_every steps and at the last step run
   // (ascending step; empty for the Gaussian filters).
   std::vector<SampleSnapshot> samples;

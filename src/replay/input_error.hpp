@@ -11,8 +11,8 @@ namespace slamlab {
 class ReplayInputError : public std::runtime_error {
  public:
   ReplayInputError(const std::string& path, int line, const std::string& what)
-      : std::runtime_error(path + (line > 0 ? ":" + std::to_string(line) : std::string()) +
-                           ": " + what),
+      : std::runtime_error(path + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
+                           what),
         path_(path),
         line_(line) {}
 

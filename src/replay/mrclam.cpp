@@ -104,8 +104,8 @@ ReplayInput read_mrclam(const std::string& dataset_dir, int robot, MrclamReadSta
     const Lines f = load(dir, prefix + "Odometry.dat");
     for (const TextLine& l : f.lines) {
       expect_columns(f.path, l, 3);
-      in.controls.push_back(
-          {parse_double(f.path, l, 0), Control{parse_double(f.path, l, 1), parse_double(f.path, l, 2)}});
+      in.controls.push_back({parse_double(f.path, l, 0),
+                             Control{parse_double(f.path, l, 1), parse_double(f.path, l, 2)}});
     }
     if (in.controls.empty()) throw ReplayInputError(f.path, 0, "no odometry");
     stats.odometry_lines = static_cast<int>(in.controls.size());
@@ -142,9 +142,9 @@ ReplayInput read_mrclam(const std::string& dataset_dir, int robot, MrclamReadSta
     const Lines f = load(dir, prefix + "Groundtruth.dat");
     for (const TextLine& l : f.lines) {
       expect_columns(f.path, l, 4);
-      in.truth.push_back({parse_double(f.path, l, 0),
-                          Pose2(parse_double(f.path, l, 1), parse_double(f.path, l, 2),
-                                wrap_angle(parse_double(f.path, l, 3)))});
+      in.truth.push_back(
+          {parse_double(f.path, l, 0), Pose2(parse_double(f.path, l, 1), parse_double(f.path, l, 2),
+                                             wrap_angle(parse_double(f.path, l, 3)))});
     }
     if (in.truth.empty()) throw ReplayInputError(f.path, 0, "no ground truth");
     stats.truth_lines = static_cast<int>(in.truth.size());
@@ -164,7 +164,8 @@ ReplayInput read_mrclam(const std::string& dataset_dir, int robot, MrclamReadSta
       {"robot", std::to_string(robot)},
       {"time origin (Unix s)", std::to_string(in.time_origin_s)},
       {"odometry lines", std::to_string(stats.odometry_lines)},
-      {"odometry repeated timestamps (last command held)", std::to_string(stats.odometry_repeated_times)},
+      {"odometry repeated timestamps (last command held)",
+       std::to_string(stats.odometry_repeated_times)},
       {"measurement lines", std::to_string(stats.measurement_lines)},
       {"sightings of other robots (dropped)", std::to_string(stats.robot_sightings)},
       {"unknown barcodes (dropped)", std::to_string(stats.unknown_barcodes)},

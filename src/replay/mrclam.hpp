@@ -11,11 +11,11 @@ struct MrclamReadStats {
   int odometry_lines = 0;
   int odometry_repeated_times = 0;  // commands sharing a timestamp: the last one is held
   int measurement_lines = 0;
-  int robot_sightings = 0;          // barcode of another robot (subjects 1-5): dropped
-  int unknown_barcodes = 0;         // barcode of no subject (misread): dropped
+  int robot_sightings = 0;   // barcode of another robot (subjects 1-5): dropped
+  int unknown_barcodes = 0;  // barcode of no subject (misread): dropped
   int truth_lines = 0;
-  int truth_repeated_times = 0;     // Vicon samples sharing a timestamp: the last one kept
-  int out_of_order_lines = 0;       // lines earlier than the line before, over all files
+  int truth_repeated_times = 0;  // Vicon samples sharing a timestamp: the last one kept
+  int out_of_order_lines = 0;    // lines earlier than the line before, over all files
 };
 
 // Reads robot `robot` (1-5) of an MRCLAM dataset folder (Leung, Halpern, Barfoot, Liu,
@@ -31,6 +31,7 @@ struct MrclamReadStats {
 //    with a known command and a true pose to start from.
 // Throws ReplayInputError naming the file and line of the first malformed line, or the
 // missing file.
-ReplayInput read_mrclam(const std::string& dataset_dir, int robot, MrclamReadStats* stats = nullptr);
+ReplayInput read_mrclam(const std::string& dataset_dir, int robot,
+                        MrclamReadStats* stats = nullptr);
 
 }  // namespace slamlab

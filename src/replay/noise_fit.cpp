@@ -107,7 +107,8 @@ NoiseFit fit_noise(const ReplayInput& input, double window_s) {
     double t = t0;
     std::size_t j = c;
     while (t < t1) {
-      const double next = j + 1 < input.controls.size() ? std::min(t1, input.controls[j + 1].t_s) : t1;
+      const double next =
+          j + 1 < input.controls.size() ? std::min(t1, input.controls[j + 1].t_s) : t1;
       if (next > t) pose = motion_step(pose, input.controls[j].u, next - t);
       t = next;
       if (j + 1 < input.controls.size() && input.controls[j + 1].t_s <= t) ++j;

@@ -8,16 +8,16 @@ namespace slamlab {
 // this folder, "Noise defaults"): what `replay ... --fit-noise` prints.
 struct NoiseFit {
   int sightings = 0;
-  int range_outliers = 0;          // |range residual| > 1 m, left out of the fit
+  int range_outliers = 0;  // |range residual| > 1 m, left out of the fit
   double range_bias_m = 0.0, range_std_m = 0.0;
   double bearing_bias_rad = 0.0, bearing_std_rad = 0.0;
   double range_mad_std_m = 0.0, bearing_mad_std_rad = 0.0;  // 1.4826 MAD: robust to outliers
   int windows = 0;
   double window_s = 0.0;
-  double median_step_s = 0.0;      // of the replay's event grid
-  double distance_error_std_m = 0.0;  // per window, along the heading
-  double heading_error_std_rad = 0.0; // per window
-  double v_std_mps = 0.0;          // white per-step noise giving that spread over a window
+  double median_step_s = 0.0;          // of the replay's event grid
+  double distance_error_std_m = 0.0;   // per window, along the heading
+  double heading_error_std_rad = 0.0;  // per window
+  double v_std_mps = 0.0;              // white per-step noise giving that spread over a window
   double omega_std_radps = 0.0;
 };
 

@@ -42,20 +42,20 @@ ReplayOptions mrclam_replay_options(Problem problem, const MrclamNoiseDefaults& 
   o.problem = problem;
   o.filters = problem == Problem::kSlam ? std::vector<std::string>{"ekf"}
                                         : std::vector<std::string>{"ekf", "ukf"};
-  o.noise.control_cov = Eigen::Vector2d(n.v_std_mps * n.v_std_mps,
-                                        n.omega_std_radps * n.omega_std_radps)
-                            .asDiagonal();
+  o.noise.control_cov =
+      Eigen::Vector2d(n.v_std_mps * n.v_std_mps, n.omega_std_radps * n.omega_std_radps)
+          .asDiagonal();
   o.noise.process_cov =
       Eigen::Vector3d(n.process_std_m * n.process_std_m, n.process_std_m * n.process_std_m,
                       n.process_std_rad * n.process_std_rad)
           .asDiagonal();
-  o.noise.sensor_cov = Eigen::Vector2d(n.range_std_m * n.range_std_m,
-                                       n.bearing_std_rad * n.bearing_std_rad)
-                           .asDiagonal();
-  o.initial_cov = Eigen::Vector3d(n.initial_std_m * n.initial_std_m,
-                                  n.initial_std_m * n.initial_std_m,
-                                  n.initial_std_rad * n.initial_std_rad)
-                      .asDiagonal();
+  o.noise.sensor_cov =
+      Eigen::Vector2d(n.range_std_m * n.range_std_m, n.bearing_std_rad * n.bearing_std_rad)
+          .asDiagonal();
+  o.initial_cov =
+      Eigen::Vector3d(n.initial_std_m * n.initial_std_m, n.initial_std_m * n.initial_std_m,
+                      n.initial_std_rad * n.initial_std_rad)
+          .asDiagonal();
   o.gate_probability = n.gate_probability;
   return o;
 }
@@ -169,8 +169,8 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
       ++dropped;
       continue;
     }
-    const auto k = static_cast<std::size_t>(
-        std::lower_bound(times.begin(), times.end(), e.t_s) - times.begin());
+    const auto k = static_cast<std::size_t>(std::lower_bound(times.begin(), times.end(), e.t_s) -
+                                            times.begin());
     record.scan[k].push_back(e.z);
     ranges.push_back(e.z.range_m);
   }
@@ -178,12 +178,14 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
   // of the sighted ranges, since a few outliers are off by metres (dataset README) and would
   // draw a circle over the whole hall.
   if (!ranges.empty()) {
-    const auto at = ranges.begin() + static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(ranges.size() - 1));
+    const auto at =
+        ranges.begin() + static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(ranges.size() - 1));
     std::nth_element(ranges.begin(), at, ranges.end());
     max_range = *at;
   }
   if (has_truth) {
-    for (std::size_t k = 0; k < n; ++k) record.true_pose[k] = *interpolate_truth(input.truth, times[k]);
+    for (std::size_t k = 0; k < n; ++k)
+      record.true_pose[k] = *interpolate_truth(input.truth, times[k]);
   }
   record.sensor_max_range_m = max_range;
   if (n > 1) {
@@ -216,13 +218,17 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
   param("sightings outside the span (dropped)", std::to_string(dropped));
   const NoiseModel& m = options.noise;
   param("control noise std v (m/s), omega (rad/s)",
-        number_text(std::sqrt(m.control_cov(0, 0))) + ", " + number_text(std::sqrt(m.control_cov(1, 1))));
+        number_text(std::sqrt(m.control_cov(0, 0))) + ", " +
+            number_text(std::sqrt(m.control_cov(1, 1))));
   param("process noise std x, y (m), theta (rad)",
-        number_text(std::sqrt(m.process_cov(0, 0))) + ", " + number_text(std::sqrt(m.process_cov(1, 1))) +
-            ", " + number_text(std::sqrt(m.process_cov(2, 2))));
+        number_text(std::sqrt(m.process_cov(0, 0))) + ", " +
+            number_text(std::sqrt(m.process_cov(1, 1))) + ", " +
+            number_text(std::sqrt(m.process_cov(2, 2))));
   param("sensor noise std range (m), bearing (rad)",
-        number_text(std::sqrt(m.sensor_cov(0, 0))) + ", " + number_text(std::sqrt(m.sensor_cov(1, 1))));
-  param("gate probability", options.gate_probability > 0.0 ? number_text(options.gate_probability) : "off");
+        number_text(std::sqrt(m.sensor_cov(0, 0))) + ", " +
+            number_text(std::sqrt(m.sensor_cov(1, 1))));
+  param("gate probability",
+        options.gate_probability > 0.0 ? number_text(options.gate_probability) : "off");
   return inputs;
 }
 

@@ -34,14 +34,14 @@ struct TruthSample {
 // replay loop needs. Every event list is sorted by time; events with equal times keep the
 // order of the file. Times are in seconds from time_origin_s.
 struct ReplayInput {
-  std::string name;               // e.g. "mrclam6-robot3"; for the report and metrics.json
-  std::string source_path;        // folder or file it was read from
-  double time_origin_s = 0.0;     // what t = 0 is (MRCLAM: Unix time of the start)
+  std::string name;            // e.g. "mrclam6-robot3"; for the report and metrics.json
+  std::string source_path;     // folder or file it was read from
+  double time_origin_s = 0.0;  // what t = 0 is (MRCLAM: Unix time of the start)
   std::vector<ControlEvent> controls;
-  std::vector<SightingEvent> sightings;     // landmark sightings only
-  std::vector<TruthSample> truth;              // may be empty
-  std::vector<Landmark> landmarks;             // the map (known map / map truth); may be empty
-  std::optional<double> end_s;    // the end of the last command's hold, when the file says
+  std::vector<SightingEvent> sightings;  // landmark sightings only
+  std::vector<TruthSample> truth;        // may be empty
+  std::vector<Landmark> landmarks;       // the map (known map / map truth); may be empty
+  std::optional<double> end_s;           // the end of the last command's hold, when the file says
 
   // What a slamlab log may carry so that its replay reproduces the run it came from.
   std::optional<Problem> problem;

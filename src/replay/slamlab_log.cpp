@@ -6,9 +6,9 @@
 #include <limits>
 
 #include "core/angles.hpp"
+#include "record/number_text.hpp"
 #include "replay/input_error.hpp"
 #include "replay/text_lines.hpp"
-#include "record/number_text.hpp"
 
 namespace slamlab {
 
@@ -37,9 +37,9 @@ std::uint64_t parse_seed(const std::string& path, const TextLine& l, std::size_t
   std::uint64_t value = 0;
   auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), value);
   if (ec != std::errc() || end != f.data() + f.size()) {
-    throw ReplayInputError(path, l.number,
-                           "column " + std::to_string(column + 1) + ": '" + f +
-                               "' is not an integer >= 0");
+    throw ReplayInputError(
+        path, l.number,
+        "column " + std::to_string(column + 1) + ": '" + f + "' is not an integer >= 0");
   }
   return value;
 }
@@ -62,9 +62,9 @@ ReplayInput read_slamlab_log(const std::string& path) {
   }
   expect_columns(path, lines.front(), 2);
   if (parse_int(path, lines.front(), 1) != kVersion) {
-    throw ReplayInputError(path, lines.front().number,
-                           "unsupported log version (this program reads version " +
-                               std::to_string(kVersion) + ")");
+    throw ReplayInputError(
+        path, lines.front().number,
+        "unsupported log version (this program reads version " + std::to_string(kVersion) + ")");
   }
 
   ReplayInput log;
@@ -77,8 +77,8 @@ ReplayInput read_slamlab_log(const std::string& path) {
     const std::string_view key = l.fields.front();
     if (key == "u") {
       expect_columns(path, l, 4);
-      log.controls.push_back({parse_double(path, l, 1),
-                              Control{parse_double(path, l, 2), parse_double(path, l, 3)}});
+      log.controls.push_back(
+          {parse_double(path, l, 1), Control{parse_double(path, l, 2), parse_double(path, l, 3)}});
     } else if (key == "z") {
       expect_columns(path, l, 5);
       SightingEvent e;
@@ -89,9 +89,9 @@ ReplayInput read_slamlab_log(const std::string& path) {
       log.sightings.push_back(e);
     } else if (key == "x") {
       expect_columns(path, l, 5);
-      log.truth.push_back({parse_double(path, l, 1),
-                           Pose2(parse_double(path, l, 2), parse_double(path, l, 3),
-                                 parse_double(path, l, 4))});
+      log.truth.push_back(
+          {parse_double(path, l, 1),
+           Pose2(parse_double(path, l, 2), parse_double(path, l, 3), parse_double(path, l, 4))});
     } else if (key == "landmark") {
       expect_columns(path, l, 4);
       Landmark m;
@@ -158,11 +158,13 @@ std::string slamlab_log_text(const ReplayInput& log) {
     out += "\n";
   };
   out += std::string(kMagic) + " " + std::to_string(kVersion) + "\n";
-  out += "# slamlab log (src/replay/README.md): u T V OMEGA = command held from T; "
-         "z T ID RANGE BEARING = sighting at T; x T X Y THETA = true pose at T\n";
+  out +=
+      "# slamlab log (src/replay/README.md): u T V OMEGA = command held from T; "
+      "z T ID RANGE BEARING = sighting at T; x T X Y THETA = true pose at T\n";
   if (!log.name.empty()) out += "name " + log.name + "\n";
   if (log.seed) out += "seed " + std::to_string(*log.seed) + "\n";
-  if (log.problem) out += std::string("mode ") + (*log.problem == Problem::kSlam ? "slam" : "localization") + "\n";
+  if (log.problem)
+    out += std::string("mode ") + (*log.problem == Problem::kSlam ? "slam" : "localization") + "\n";
   if (log.initial_pose) line("initial_pose", *log.initial_pose);
   if (log.initial_cov) line("initial_cov", *log.initial_cov);
   if (log.noise) {
@@ -171,7 +173,8 @@ std::string slamlab_log_text(const ReplayInput& log) {
     line("sensor_cov", log.noise->sensor_cov);
   }
   if (log.unscented) {
-    line("unscented", Eigen::Vector3d(log.unscented->alpha, log.unscented->beta, log.unscented->kappa));
+    line("unscented",
+         Eigen::Vector3d(log.unscented->alpha, log.unscented->beta, log.unscented->kappa));
   }
   for (const Landmark& l : log.landmarks) {
     out += "landmark " + std::to_string(l.id) + " " + num(l.x_m) + " " + num(l.y_m) + "\n";
@@ -185,7 +188,8 @@ std::string slamlab_log_text(const ReplayInput& log) {
     const double tx = x < log.truth.size() ? log.truth[x].t_s : inf;
     if (tx <= tc && tx <= tz) {
       const TruthSample& s = log.truth[x++];
-      out += "x " + num(s.t_s) + " " + num(s.pose(0)) + " " + num(s.pose(1)) + " " + num(s.pose(2)) + "\n";
+      out += "x " + num(s.t_s) + " " + num(s.pose(0)) + " " + num(s.pose(1)) + " " +
+             num(s.pose(2)) + "\n";
     } else if (tc <= tz) {
       const ControlEvent& e = log.controls[c++];
       out += "u " + num(e.t_s) + " " + num(e.u.v_mps) + " " + num(e.u.omega_radps) + "\n";

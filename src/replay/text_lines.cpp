@@ -73,9 +73,9 @@ int parse_int(const std::string& path, const TextLine& line, std::size_t column)
   int value = 0;
   auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), value);
   if (ec != std::errc() || end != f.data() + f.size()) {
-    throw ReplayInputError(path, line.number,
-                           "column " + std::to_string(column + 1) + ": '" + std::string(f) +
-                               "' is not an integer");
+    throw ReplayInputError(
+        path, line.number,
+        "column " + std::to_string(column + 1) + ": '" + std::string(f) + "' is not an integer");
   }
   return value;
 }

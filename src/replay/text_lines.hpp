@@ -10,7 +10,7 @@ namespace slamlab::replay_detail {
 
 // One non-empty, non-comment line of a text file, split on blanks and tabs.
 struct TextLine {
-  int number = 0;  // 1-based, counting every line of the file
+  int number = 0;                   // 1-based, counting every line of the file
   std::vector<std::string> fields;  // owned: short, so kept in place (SSO)
 };
 

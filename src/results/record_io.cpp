@@ -65,7 +65,8 @@ class Reader {
   }
   Pose2 pose(const Json& j, const std::string& path) const {
     array(j, path, 3);
-    return Pose2(number(j[0], path + "[0]"), number(j[1], path + "[1]"), number(j[2], path + "[2]"));
+    return Pose2(number(j[0], path + "[0]"), number(j[1], path + "[1]"),
+                 number(j[2], path + "[2]"));
   }
   Eigen::MatrixXd matrix(const Json& j, int n, const std::string& path) const {
     array(j, path, static_cast<std::size_t>(n));
@@ -73,7 +74,8 @@ class Reader {
     for (int r = 0; r < n; ++r) {
       const std::string row_path = path + "[" + std::to_string(r) + "]";
       array(j[r], row_path, static_cast<std::size_t>(n));
-      for (int c = 0; c < n; ++c) m(r, c) = number(j[r][c], row_path + "[" + std::to_string(c) + "]");
+      for (int c = 0; c < n; ++c)
+        m(r, c) = number(j[r][c], row_path + "[" + std::to_string(c) + "]");
     }
     return m;
   }
@@ -84,7 +86,7 @@ class Reader {
       const std::string p = path + "[" + std::to_string(i) + "]";
       array(j[i], p, 4);
       out.push_back(Sighting{integer(j[i][0], p + "[0]"), number(j[i][1], p + "[1]"),
-                                number(j[i][2], p + "[2]"), integer(j[i][3], p + "[3]")});
+                             number(j[i][2], p + "[2]"), integer(j[i][3], p + "[3]")});
     }
     return out;
   }
@@ -233,10 +235,9 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
   for (std::size_t i = 0; i < landmarks.size(); ++i) {
     const std::string p = "true_landmarks[" + std::to_string(i) + "]";
     in.array(landmarks[i], p, 4);
-    r.true_landmarks.push_back(Landmark{in.integer(landmarks[i][0], p + "[0]"),
-                                        in.number(landmarks[i][1], p + "[1]"),
-                                        in.number(landmarks[i][2], p + "[2]"),
-                                        in.integer(landmarks[i][3], p + "[3]")});
+    r.true_landmarks.push_back(
+        Landmark{in.integer(landmarks[i][0], p + "[0]"), in.number(landmarks[i][1], p + "[1]"),
+                 in.number(landmarks[i][2], p + "[2]"), in.integer(landmarks[i][3], p + "[3]")});
   }
   const Json& waypoints = in.array(in.at(j, "waypoints_m", ""), "waypoints_m");
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
@@ -254,7 +255,8 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
     r.t_s.push_back(in.number(in.at(steps[k], "t", p), p + "t"));
     r.true_pose.push_back(in.pose(in.at(steps[k], "true_pose", p), p + "true_pose"));
     const Json& u = in.array(in.at(steps[k], "command", p), p + "command", 2);
-    r.command.push_back(Control{in.number(u[0], p + "command[0]"), in.number(u[1], p + "command[1]")});
+    r.command.push_back(
+        Control{in.number(u[0], p + "command[0]"), in.number(u[1], p + "command[1]")});
     r.scan.push_back(in.scan(in.at(steps[k], "scan", p), p + "scan"));
     if (steps[k].contains("truth")) {  // simulated runs
       const Json& truth = in.array(steps[k].at("truth"), p + "truth");
@@ -282,7 +284,8 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
     t.status = *status;
     t.reason = in.string(in.at(fj, "reason", p), p + "reason");
     t.diverged_step = in.integer(in.at(fj, "diverged_step", p), p + "diverged_step");
-    t.runtime_us_per_step = in.number(in.at(fj, "runtime_us_per_step", p), p + "runtime_us_per_step");
+    t.runtime_us_per_step =
+        in.number(in.at(fj, "runtime_us_per_step", p), p + "runtime_us_per_step");
     const Json& mean = in.array(in.at(fj, "mean", p), p + "mean");
     const Json& cov = in.array(in.at(fj, "pose_cov", p), p + "pose_cov", mean.size());
     if (mean.size() > steps.size()) in.fail(p + "mean", "longer than the steps");
@@ -302,7 +305,8 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
         LandmarkEstimate e;
         e.id = in.integer(in.at(marks[m], "id", mp), mp + "id");
         const Json& mm = in.array(in.at(marks[m], "mean", mp), mp + "mean", 2);
-        e.mean_m = Eigen::Vector2d(in.number(mm[0], mp + "mean[0]"), in.number(mm[1], mp + "mean[1]"));
+        e.mean_m =
+            Eigen::Vector2d(in.number(mm[0], mp + "mean[0]"), in.number(mm[1], mp + "mean[1]"));
         e.cov_m2 = in.matrix(in.at(marks[m], "cov", mp), 2, mp + "cov");
         e.observations = in.integer(in.at(marks[m], "observations", mp), mp + "observations");
         snapshot.landmarks.push_back(e);
@@ -311,7 +315,8 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
     }
     const Json& first = in.array(in.at(fj, "first_seen_step", p), p + "first_seen_step");
     for (std::size_t i = 0; i < first.size(); ++i) {
-      t.first_seen_step.push_back(in.integer(first[i], p + "first_seen_step[" + std::to_string(i) + "]"));
+      t.first_seen_step.push_back(
+          in.integer(first[i], p + "first_seen_step[" + std::to_string(i) + "]"));
     }
     if (fj.contains("association_method")) {
       t.association_method = in.string(fj.at("association_method"), p + "association_method");

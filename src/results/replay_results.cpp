@@ -22,8 +22,9 @@ std::string replay_metrics_json(const RunRecord& record, const std::vector<Repla
     f["landmark_rmse_aligned_m"] = number(s.landmark_rmse_aligned_m);
     f["position_rmse_aligned_m"] = number(s.position_rmse_aligned_m);
     if (s.alignment) {
-      f["alignment"] = {{"rotation_rad", s.alignment->rotation_rad},
-                        {"translation_m", {s.alignment->translation_m.x(), s.alignment->translation_m.y()}}};
+      f["alignment"] = {
+          {"rotation_rad", s.alignment->rotation_rad},
+          {"translation_m", {s.alignment->translation_m.x(), s.alignment->translation_m.y()}}};
     }
   }
   return j.dump(2) + "\n";

@@ -1,17 +1,16 @@
 #include "results/results.hpp"
 #include "core/estimator_registry.hpp"
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace slamlab {
 
 namespace fs = std::filesystem;
-
 
 namespace {
 

@@ -72,8 +72,8 @@ void read_particles(const JsonReader& reader, const json& particles, ParticlePar
   }
   reader.check_object(particles, "particles", kParticleKeys, "an object with " + keys);
   if (const json* count = find(particles, "count")) {
-    out->count = reader.integer(*count, "particles.count", "an integer from 1 to 1000000", 1,
-                                1000000);
+    out->count =
+        reader.integer(*count, "particles.count", "an integer from 1 to 1000000", 1, 1000000);
   }
   if (const json* threshold = find(particles, "resample_threshold")) {
     out->resample_threshold =

@@ -136,7 +136,6 @@ std::string describe(const json& value) {
   }
 }
 
-
 std::string join(const std::string& parent, const std::string& key) {
   return parent.empty() ? printable_key(key) : parent + "." + printable_key(key);
 }
@@ -189,7 +188,6 @@ std::pair<std::size_t, std::size_t> line_column(const std::string& text, std::si
   return {line, column};
 }
 
-
 bool positive(double x) { return x > 0.0; }
 bool non_negative(double x) { return x >= 0.0; }
 bool any_value(double) { return true; }
@@ -201,7 +199,8 @@ const json* find(const json& object, const std::string& key) {
 
 // The object at path, with every key checked against the known ones.
 void JsonReader::check_object(const json& value, const std::string& path,
-                  const std::vector<std::string>& known, const std::string& expected) const {
+                              const std::vector<std::string>& known,
+                              const std::string& expected) const {
   if (!value.is_object()) fail(path, expected, value);
   for (const auto& item : value.items()) {
     const std::string& key = item.key();

@@ -18,8 +18,8 @@ using namespace scenario_input;
 
 // The top-level keys, in the order messages list them; each section's own keys are beside
 // its reader (scenario_sections.hpp).
-const std::vector<std::string> kTopKeys = {"name", "description", "mode",      "filters", "seed",
-                                           "dt",   "duration",    "landmarks", "robot",   "sensor",
+const std::vector<std::string> kTopKeys = {"name", "description", "mode",      "filters",  "seed",
+                                           "dt",   "duration",    "landmarks", "robot",    "sensor",
                                            "path", "ukf",         "render",    "particles"};
 
 std::string default_name(const std::string& file_label) {

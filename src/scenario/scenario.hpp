@@ -15,19 +15,19 @@ namespace slamlab {
 struct RenderSettings {
   int width_px = 1280;
   int height_px = 720;
-  int every_steps = 0;          // 0: chosen from the run length (about 200 frames)
-  double ellipse_sigma = 3.0;   // n-sigma of covariance ellipses
+  int every_steps = 0;                 // 0: chosen from the run length (about 200 frames)
+  double ellipse_sigma = 3.0;          // n-sigma of covariance ellipses
   double ellipse_magnification = 1.0;  // enlargement of the drawn ellipses, printed on the figure
   bool view3d = false;
 };
 
 // A scenario file turned into plain option structs. Only the loader knows the JSON format.
 struct Scenario {
-  std::string name;         // default: file name without .json
+  std::string name;  // default: file name without .json
   std::string description;
   Problem problem = Problem::kSlam;
   std::vector<std::string> filters{"ekf"};
-  SimulationOptions sim;    // seed, dt, duration, landmarks, robot, sensor, path
+  SimulationOptions sim;  // seed, dt, duration, landmarks, robot, sensor, path
   UnscentedParams unscented;
   RenderSettings render;
   std::string source_path;  // the file it was read from

@@ -34,8 +34,7 @@ void read_sensor_itself(const JsonReader& reader, const json& sensor, SensorOpti
 }
 
 AssociationMethod read_association_method(const JsonReader& reader, const json& value,
-                                          const std::string& path,
-                                          const std::string& expected) {
+                                          const std::string& path, const std::string& expected) {
   if (value == "known") return AssociationMethod::kKnown;
   if (value == "nearest") return AssociationMethod::kNearest;
   if (value == "jcbb") return AssociationMethod::kJcbb;
@@ -73,7 +72,8 @@ void read_association(const JsonReader& reader, const json& sensor,
         *gate, "sensor.new_landmark_gate",
         "a probability >= sensor.association_gate (" + dump(json(lower)) + ") and < 1",
         [lower](double p) { return p >= lower && p < 1.0; });
-  } else if (out->association.new_landmark_probability < out->association.pairing_gate_probability) {
+  } else if (out->association.new_landmark_probability <
+             out->association.pairing_gate_probability) {
     reader.fail("sensor.association_gate",
                 "a probability <= sensor.new_landmark_gate (" +
                     dump(json(out->association.new_landmark_probability)) + ")",
@@ -96,7 +96,8 @@ void read_pruning(const JsonReader& reader, const json& sensor, Problem problem,
   if (prune->is_boolean()) {
     out->association.prune_misses = prune->get<bool>() ? kDefaultPruneMisses : 0;
   } else {
-    out->association.prune_misses = reader.integer(*prune, "sensor.prune_landmarks", expected, 1, 1000);
+    out->association.prune_misses =
+        reader.integer(*prune, "sensor.prune_landmarks", expected, 1, 1000);
   }
   if (out->association.prune_misses == 0) return;
   const bool used = problem == Problem::kSlam &&
@@ -114,8 +115,8 @@ void read_pruning(const JsonReader& reader, const json& sensor, Problem problem,
 void read_sensor_failures(const JsonReader& reader, const json& sensor, SensorOptions* out) {
   auto probability = [](double p) { return p >= 0.0 && p <= 1.0; };
   if (const json* p = find(sensor, "misidentification_probability")) {
-    out->misidentification_probability = reader.number(
-        *p, "sensor.misidentification_probability", "a probability from 0 to 1", probability);
+    out->misidentification_probability = reader.number(*p, "sensor.misidentification_probability",
+                                                       "a probability from 0 to 1", probability);
   }
   if (const json* p = find(sensor, "detection_probability")) {
     out->detection_probability =

@@ -26,10 +26,9 @@ std::optional<Control> WaypointController::command(const Pose2& pose, double dt_
   if (done_) return std::nullopt;
   const Eigen::Vector2d to_target =
       path_.waypoints_m[static_cast<std::size_t>(index_)] - pose.head<2>();
-  const double heading_error_rad =
-      angle_diff(std::atan2(to_target.y(), to_target.x()), pose(2));
-  const double omega = std::clamp(heading_error_rad / dt_s, -max_turn_rate_radps_,
-                                  max_turn_rate_radps_);
+  const double heading_error_rad = angle_diff(std::atan2(to_target.y(), to_target.x()), pose(2));
+  const double omega =
+      std::clamp(heading_error_rad / dt_s, -max_turn_rate_radps_, max_turn_rate_radps_);
   return Control{speed_mps_, omega};
 }
 

@@ -6,10 +6,10 @@
 
 #include "core/angles.hpp"
 #include "core/motion_model.hpp"
+#include "core/random.hpp"
 #include "core/range_bearing.hpp"
 #include "core/unscented.hpp"
 #include "sim/controller.hpp"
-#include "core/random.hpp"
 
 namespace slamlab {
 namespace {
@@ -50,8 +50,8 @@ Eigen::Matrix<double, N, N> noise_sqrt(const Eigen::Matrix<double, N, N>& cov, c
 }  // namespace
 
 Scan scan_landmarks(const Pose2& pose, const std::vector<Landmark>& landmarks,
-                            const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
-                            RandomStream* noise) {
+                    const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
+                    RandomStream* noise) {
   Scan scan;
   for (const Landmark& l : landmarks) {
     const Eigen::Vector2d position(l.x_m, l.y_m);
@@ -64,9 +64,9 @@ Scan scan_landmarks(const Pose2& pose, const std::vector<Landmark>& landmarks,
 }
 
 Scan scan_world(const Pose2& pose, const std::vector<Landmark>& landmarks,
-                        const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
-                        RandomStream* noise, const SensorFailureStreams& failures,
-                        std::vector<SightingTruth>* truth) {
+                const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
+                RandomStream* noise, const SensorFailureStreams& failures,
+                std::vector<SightingTruth>* truth) {
   const bool detection = sensor.detection_probability < 1.0 && failures.detection;
   const bool misidentification =
       sensor.misidentification_probability > 0.0 && failures.misidentification;

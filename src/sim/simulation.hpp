@@ -13,10 +13,10 @@
 namespace slamlab {
 
 struct RobotOptions {
-  Pose2 initial_pose = Pose2::Zero();                     // true initial pose
-  Eigen::Matrix3d initial_cov = Eigen::Matrix3d::Zero();  // Sigma_0 of the estimate
-  double speed_mps = 0.0;                                 // commanded forward speed
-  double max_turn_rate_radps = 0.0;                       // |omega| limit
+  Pose2 initial_pose = Pose2::Zero();                           // true initial pose
+  Eigen::Matrix3d initial_cov = Eigen::Matrix3d::Zero();        // Sigma_0 of the estimate
+  double speed_mps = 0.0;                                       // commanded forward speed
+  double max_turn_rate_radps = 0.0;                             // |omega| limit
   Eigen::Matrix2d control_noise_cov = Eigen::Matrix2d::Zero();  // M
   Eigen::Matrix3d process_noise_cov = Eigen::Matrix3d::Zero();  // R
 };
@@ -83,8 +83,8 @@ class RandomStream;
 // L e (L L^T = Q) drawn from `noise`. The perfect sensor: sensor's failure settings are
 // not applied (see scan_world).
 Scan scan_landmarks(const Pose2& pose, const std::vector<Landmark>& landmarks,
-                            const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
-                            RandomStream* noise);
+                    const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
+                    RandomStream* noise);
 
 // The random streams of the sensor's failures, each drawn only when its failure is on.
 struct SensorFailureStreams {
@@ -97,8 +97,8 @@ struct SensorFailureStreams {
 // the truth of each sighting in `truth`. With the failures off it equals scan_landmarks,
 // draw for draw.
 Scan scan_world(const Pose2& pose, const std::vector<Landmark>& landmarks,
-                        const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
-                        RandomStream* noise, const SensorFailureStreams& failures,
-                        std::vector<SightingTruth>* truth);
+                const SensorOptions& sensor, const Eigen::Matrix2d& noise_sqrt_cov,
+                RandomStream* noise, const SensorFailureStreams& failures,
+                std::vector<SightingTruth>* truth);
 
 }  // namespace slamlab

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <utility>
 #include <stdexcept>
+#include <utility>
 
 #include "core/angles.hpp"
 #include "core/estimator_registry.hpp"
@@ -29,8 +29,8 @@ SlamWorkload::SlamWorkload(int landmarks, int visible, std::uint64_t seed)
   const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(landmarks))));
   for (int i = 0; i < landmarks; ++i) {
     // A grid 1 m apart centred on the origin, shifted so no landmark sits on the robot.
-    landmarks_.push_back(Landmark{i + 1, (i % side - 0.5 * side) + 0.37,
-                                  (i / side - 0.5 * side) + 0.41, 0});
+    landmarks_.push_back(
+        Landmark{i + 1, (i % side - 0.5 * side) + 0.37, (i / side - 0.5 * side) + 0.41, 0});
   }
   setup_.problem = Problem::kSlam;
   setup_.initial_cov = Eigen::Vector3d(1e-4, 1e-4, 1e-4).asDiagonal();
@@ -45,7 +45,7 @@ Scan SlamWorkload::sight(const std::vector<int>& indices) {
     const Landmark& l = landmarks_[static_cast<std::size_t>(i)];
     const Eigen::Vector2d z = observe_landmark(pose_, Eigen::Vector2d(l.x_m, l.y_m));
     scan.push_back(Sighting{l.id, z(0) + 0.02 * noise_.normal(),
-                               wrap_angle(z(1) + 0.01 * noise_.normal()), 0});
+                            wrap_angle(z(1) + 0.01 * noise_.normal()), 0});
   }
   return scan;
 }

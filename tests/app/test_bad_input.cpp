@@ -9,12 +9,12 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "support/cli.hpp"
-#include "support/temp_dir.hpp"
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
+#include "support/cli.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -143,15 +143,15 @@ std::vector<BadFile> bad_files() {
        {"sensor.association", "expected \"known\", \"nearest\" or \"jcbb\"", "found",
         "\"closest\""}},
       {"AssociationForAnUnlistedFilter",
-       replaced(R"("max_range": 0.5)", R"("max_range": 0.5, "association": {"ekf": "jcbb", "ukv": "nearest"})"),
+       replaced(R"("max_range": 0.5)",
+                R"("max_range": 0.5, "association": {"ekf": "jcbb", "ukv": "nearest"})"),
        {"sensor.association.ukv", "expected one of the keys ekf, ukf", "did you mean 'ukf'?"}},
       {"AssociationGateOne",
        replaced(R"("max_range": 0.5)", R"("max_range": 0.5, "association_gate": 1)"),
        {"sensor.association_gate", "expected a probability > 0 and < 1", "found 1"}},
       {"MisidentificationAboveOne",
        replaced(R"("max_range": 0.5)", R"("max_range": 0.5, "misidentification_probability": 1.5)"),
-       {"sensor.misidentification_probability", "expected a probability from 0 to 1",
-        "found 1.5"}},
+       {"sensor.misidentification_probability", "expected a probability from 0 to 1", "found 1.5"}},
       {"NegativeClutterRate",
        replaced(R"("max_range": 0.5)", R"("max_range": 0.5, "clutter_rate": -1)"),
        {"sensor.clutter_rate", "expected a number from 0 to 100", "found -1"}},

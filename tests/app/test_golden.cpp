@@ -103,7 +103,8 @@ TEST_P(Golden, ResultsEqualTheReference) {
 #endif
   const GoldenCase& c = GetParam();
   const fs::path reference = kGolden / c.name;
-  ASSERT_TRUE(fs::is_directory(reference)) << reference << " is missing: run scripts/make_golden.sh";
+  ASSERT_TRUE(fs::is_directory(reference))
+      << reference << " is missing: run scripts/make_golden.sh";
   std::vector<std::string> args = c.args;
   const fs::path out = dir_ / "out";
   args.insert(args.end(), {"--no-frames", "--progress", "never", "--out", out.string()});

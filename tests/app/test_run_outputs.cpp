@@ -48,7 +48,10 @@ std::map<std::string, std::vector<std::string>> estimates(const std::string& csv
 TEST_F(RunOutputs, SameSeedGivesTheSameBytes) {
   for (const char* run : {"a", "b"}) {
     ASSERT_EQ(run_slamlab({"run", kScenarios + "seed-slam.json", "--no-frames", "--out",
-                           (dir_ / run).string(), "--progress", "never"}, dir_).status, 0);
+                           (dir_ / run).string(), "--progress", "never"},
+                          dir_)
+                  .status,
+              0);
   }
   for (const char* file : {"landmarks.csv", "trajectory.csv"}) {
     const std::string a = read_file(dir_ / "a" / file), b = read_file(dir_ / "b" / file);
@@ -63,13 +66,19 @@ TEST_F(RunOutputs, SameSeedGivesTheSameBytes) {
             drop_runtime(read_file(dir_ / "b/metrics.json")));
   // And another seed changes the estimates.
   ASSERT_EQ(run_slamlab({"run", kScenarios + "seed-slam.json", "--no-frames", "--seed", "2",
-                         "--out", (dir_ / "c").string(), "--progress", "never"}, dir_).status, 0);
+                         "--out", (dir_ / "c").string(), "--progress", "never"},
+                        dir_)
+                .status,
+            0);
   EXPECT_TRUE(read_file(dir_ / "a/trajectory.csv") != read_file(dir_ / "c/trajectory.csv"));
 }
 
 TEST_F(RunOutputs, SeedSlamMetricsHaveEveryKeyAndSoundNumbers) {
   ASSERT_EQ(run_slamlab({"run", kScenarios + "seed-slam.json", "--no-frames", "--out",
-                         (dir_ / "o").string(), "--progress", "never"}, dir_).status, 0);
+                         (dir_ / "o").string(), "--progress", "never"},
+                        dir_)
+                .status,
+            0);
   const auto m = nlohmann::json::parse(read_file(dir_ / "o/metrics.json"));
   EXPECT_EQ(m["scenario"], "seed-slam");
   EXPECT_EQ(m["mode"], "slam");
@@ -90,8 +99,10 @@ TEST_F(RunOutputs, SeedSlamMetricsHaveEveryKeyAndSoundNumbers) {
 TEST_F(RunOutputs, MonteCarloDoesNotDependOnJobs) {
   for (const char* jobs : {"1", "2"}) {
     ASSERT_EQ(run_slamlab({"montecarlo", kScenarios + "seed-localization.json", "--runs", "6",
-                           "--jobs", jobs, "--out", (dir_ / jobs).string(), "--progress",
-                           "never"}, dir_).status, 0);
+                           "--jobs", jobs, "--out", (dir_ / jobs).string(), "--progress", "never"},
+                          dir_)
+                  .status,
+              0);
   }
   auto summary = [&](const char* jobs) {
     auto j = nlohmann::json::parse(read_file(dir_ / jobs / "montecarlo.json"));
@@ -105,10 +116,14 @@ TEST_F(RunOutputs, MonteCarloDoesNotDependOnJobs) {
 TEST_F(RunOutputs, SavedLogReplaysToTheSameEstimates) {
   const std::string log = (dir_ / "run.log").string();
   ASSERT_EQ(run_slamlab({"run", kScenarios + "seed-slam.json", "--no-frames", "--save-log", log,
-                         "--out", (dir_ / "sim").string(), "--progress", "never"}, dir_).status, 0);
-  const auto replayed = run_slamlab({"replay", "log", log, "--mode", "slam", "--filters", "ekf,ukf",
-                                     "--no-frames", "--out", (dir_ / "replay").string(),
-                                     "--progress", "never"}, dir_);
+                         "--out", (dir_ / "sim").string(), "--progress", "never"},
+                        dir_)
+                .status,
+            0);
+  const auto replayed =
+      run_slamlab({"replay", "log", log, "--mode", "slam", "--filters", "ekf,ukf", "--no-frames",
+                   "--out", (dir_ / "replay").string(), "--progress", "never"},
+                  dir_);
   ASSERT_EQ(replayed.status, 0) << replayed.err;
   const auto sim = estimates(read_file(dir_ / "sim/trajectory.csv"));
   const auto rep = estimates(read_file(dir_ / "replay/trajectory.csv"));
@@ -125,11 +140,15 @@ TEST_F(RunOutputs, SavedLogReplaysAParticleFilterToTheSameEstimates) {
   const std::string log = (dir_ / "run.log").string();
   ASSERT_EQ(run_slamlab({"run", kScenarios + "seed-localization.json", "--no-frames", "--filters",
                          "pf", "--seed", "11", "--save-log", log, "--out", (dir_ / "sim").string(),
-                         "--progress", "never"}, dir_).status, 0);
+                         "--progress", "never"},
+                        dir_)
+                .status,
+            0);
   EXPECT_NE(read_file(log).find("\nseed 11\n"), std::string::npos);
-  const auto replayed = run_slamlab({"replay", "log", log, "--filters", "pf", "--no-dr",
-                                     "--no-frames", "--out", (dir_ / "replay").string(),
-                                     "--progress", "never"}, dir_);
+  const auto replayed =
+      run_slamlab({"replay", "log", log, "--filters", "pf", "--no-dr", "--no-frames", "--out",
+                   (dir_ / "replay").string(), "--progress", "never"},
+                  dir_);
   ASSERT_EQ(replayed.status, 0) << replayed.err;
   const auto sim = estimates(read_file(dir_ / "sim/trajectory.csv"));
   const auto rep = estimates(read_file(dir_ / "replay/trajectory.csv"));

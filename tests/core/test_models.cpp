@@ -1,6 +1,7 @@
-// The motion and range-bearing models (docs/models.md, Motion and Sensing): values by hand, every analytic Jacobian against
-// the central-difference one over a parameterized set of points (manif style: identity, near
-// it, random, and headings and bearings on both sides of +-pi), and angle wrapping.
+// The motion and range-bearing models (docs/models.md, Motion and Sensing): values by hand, every
+// analytic Jacobian against the central-difference one over a parameterized set of points (manif
+// style: identity, near it, random, and headings and bearings on both sides of +-pi), and angle
+// wrapping.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,8 +11,8 @@
 
 #include "core/angles.hpp"
 #include "core/motion_model.hpp"
-#include "core/range_bearing.hpp"
 #include "core/random.hpp"
+#include "core/range_bearing.hpp"
 #include "support/numeric_jacobian.hpp"
 
 namespace slamlab {
@@ -30,7 +31,7 @@ TEST(Angles, WrapOfPiAndMinusPiIsPi) {
   EXPECT_EQ(wrap_angle(kPi), kPi);
   EXPECT_EQ(wrap_angle(-kPi), kPi);  // (-pi, pi]: -pi itself is excluded
   EXPECT_EQ(wrap_angle(0.0), 0.0);
-  EXPECT_EQ(wrap_angle(1.0), 1.0);    // in-range values are untouched
+  EXPECT_EQ(wrap_angle(1.0), 1.0);  // in-range values are untouched
   EXPECT_EQ(wrap_angle(-1.0), -1.0);
   const double just_above_minus_pi = std::nextafter(-kPi, 0.0);
   EXPECT_EQ(wrap_angle(just_above_minus_pi), just_above_minus_pi);
@@ -162,25 +163,33 @@ std::vector<ModelPoint> model_points() {
   const double tiny = 1e-9;
   p.push_back({"identity", Pose2(0, 0, 0), {0.0, 0.0}, 0.1, {1, 0}, {1, 0}});
   p.push_back({"identity_moving", Pose2(0, 0, 0), {1.0, 0.0}, 0.1, {1, 0}, {1, 0}});
-  p.push_back({"near_identity", Pose2(1e-4, -2e-4, 1e-4), {1e-3, -1e-3}, 0.1,
-               {1 + 1e-4, 1e-4}, {1, 1e-4}});
+  p.push_back(
+      {"near_identity", Pose2(1e-4, -2e-4, 1e-4), {1e-3, -1e-3}, 0.1, {1 + 1e-4, 1e-4}, {1, 1e-4}});
   // Headings on both sides of pi, a step that crosses it, and exactly pi.
-  p.push_back({"heading_below_pi", Pose2(0.5, 0.5, kPi - tiny), {0.3, 0.5}, 0.1,
-               {2, 0.7}, {0.8, 0.4}});
-  p.push_back({"heading_above_minus_pi", Pose2(0.5, 0.5, -kPi + tiny), {0.3, -0.5}, 0.1,
-               {-2, 0.2}, {0.8, -0.4}});
+  p.push_back(
+      {"heading_below_pi", Pose2(0.5, 0.5, kPi - tiny), {0.3, 0.5}, 0.1, {2, 0.7}, {0.8, 0.4}});
+  p.push_back({"heading_above_minus_pi",
+               Pose2(0.5, 0.5, -kPi + tiny),
+               {0.3, -0.5},
+               0.1,
+               {-2, 0.2},
+               {0.8, -0.4}});
   p.push_back({"heading_exactly_pi", Pose2(-1, 2, kPi), {0.2, 0.0}, 0.2, {-3, 2}, {1.2, 0.1}});
   p.push_back({"step_crosses_pi", Pose2(0, 0, kPi - 0.01), {0.5, 0.3}, 0.1, {1, 1}, {1, 1}});
-  p.push_back({"step_crosses_minus_pi", Pose2(0, 0, -kPi + 0.01), {0.5, -0.3}, 0.1, {1, -1},
-               {1, -1}});
+  p.push_back(
+      {"step_crosses_minus_pi", Pose2(0, 0, -kPi + 0.01), {0.5, -0.3}, 0.1, {1, -1}, {1, -1}});
   // Bearings on both sides of +-pi: the landmark is straight behind the robot.
   p.push_back({"bearing_below_pi", Pose2(0, 0, 0), {0.1, 0.1}, 0.1, {-2, tiny}, {1.5, kPi - tiny}});
-  p.push_back({"bearing_above_minus_pi", Pose2(0, 0, 0), {0.1, 0.1}, 0.1, {-2, -tiny},
-               {1.5, -kPi + tiny}});
-  p.push_back({"bearing_pi_heading_pi", Pose2(1, 1, kPi - tiny), {0.1, -0.1}, 0.1, {3, 1},
-               {0.4, kPi}});
-  p.push_back({"bearing_minus_pi_heading_minus_pi", Pose2(1, 1, -kPi + tiny), {0.1, 0.1}, 0.1,
-               {3, 1 - tiny}, {0.4, -kPi + tiny}});
+  p.push_back(
+      {"bearing_above_minus_pi", Pose2(0, 0, 0), {0.1, 0.1}, 0.1, {-2, -tiny}, {1.5, -kPi + tiny}});
+  p.push_back(
+      {"bearing_pi_heading_pi", Pose2(1, 1, kPi - tiny), {0.1, -0.1}, 0.1, {3, 1}, {0.4, kPi}});
+  p.push_back({"bearing_minus_pi_heading_minus_pi",
+               Pose2(1, 1, -kPi + tiny),
+               {0.1, 0.1},
+               0.1,
+               {3, 1 - tiny},
+               {0.4, -kPi + tiny}});
   // Random points; RandomStream makes them the same under every standard library.
   RandomStream rng(2024, 0);
   for (int i = 0; i < 24; ++i) {
@@ -217,8 +226,8 @@ TEST_P(ModelJacobians, MotionStepJ_f_u) {
   auto f = [&](const Eigen::VectorXd& u) -> Eigen::VectorXd {
     return motion_step(p.pose, Control{u(0), u(1)}, p.dt_s);
   };
-  EXPECT_TRUE(jacobians_match(J_f_u, numeric_jacobian(f, Eigen::Vector2d(p.u.v_mps, p.u.omega_radps),
-                                                  kPoseOut)));
+  EXPECT_TRUE(jacobians_match(
+      J_f_u, numeric_jacobian(f, Eigen::Vector2d(p.u.v_mps, p.u.omega_radps), kPoseOut)));
 }
 
 TEST_P(ModelJacobians, ObserveLandmarkJ_z_pose) {
@@ -265,9 +274,9 @@ TEST_P(ModelJacobians, OptionalOutputsDoNotChangeTheValues) {
   const ModelPoint& p = GetParam();
   Eigen::Matrix<double, 2, 3> J23;
   Eigen::Matrix2d J22;
-  EXPECT_EQ(observe_landmark(p.pose, p.landmark_m), observe_landmark(p.pose, p.landmark_m, &J23, &J22));
-  EXPECT_EQ(landmark_from_sighting(p.pose, p.z),
-            landmark_from_sighting(p.pose, p.z, &J23, &J22));
+  EXPECT_EQ(observe_landmark(p.pose, p.landmark_m),
+            observe_landmark(p.pose, p.landmark_m, &J23, &J22));
+  EXPECT_EQ(landmark_from_sighting(p.pose, p.z), landmark_from_sighting(p.pose, p.z, &J23, &J22));
 }
 
 INSTANTIATE_TEST_SUITE_P(Points, ModelJacobians, ::testing::ValuesIn(model_points()),

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "core/angles.hpp"
-#include "core/unscented.hpp"
 #include "core/random.hpp"
+#include "core/unscented.hpp"
 #include "support/numeric_jacobian.hpp"
 #include "support/random_matrices.hpp"
 
@@ -20,7 +20,6 @@ namespace {
 
 using testing::matrices_near;
 using testing::random_matrix;
-
 
 // A random SPD matrix with eigenvalues spread over a few decades.
 Eigen::MatrixXd random_spd(int n, RandomStream* rng) {
@@ -230,7 +229,7 @@ TEST(UnscentedAngles, CircularMeanOfHeadingsOnBothSidesOfPi) {
   points << kPi - 0.1, -kPi + 0.1;
   const Eigen::Vector2d weights(0.5, 0.5);
   const double m = weighted_mean(points, weights, {true})(0);
-  EXPECT_NEAR(std::abs(m), kPi, 1e-12);                // not 0
+  EXPECT_NEAR(std::abs(m), kPi, 1e-12);                                 // not 0
   EXPECT_NEAR(weighted_mean(points, weights, {false})(0), 0.0, 1e-15);  // what it guards against
   const Eigen::MatrixXd d = deviations(points, Eigen::VectorXd::Constant(1, kPi), {true});
   EXPECT_NEAR(d(0, 0), -0.1, 1e-12);

@@ -116,8 +116,8 @@ Exhaustive exhaustive_best(const AssociationParams& params, const AssociationInp
 }
 
 int pairings_of(const AssociationResult& r) {
-  return static_cast<int>(
-      std::count_if(r.candidate_of_z.begin(), r.candidate_of_z.end(), [](int c) { return c >= 0; }));
+  return static_cast<int>(std::count_if(r.candidate_of_z.begin(), r.candidate_of_z.end(),
+                                        [](int c) { return c >= 0; }));
 }
 
 TEST(ChiSquareEvenDof, MatchesTheGeneralQuantile) {
@@ -200,8 +200,8 @@ TEST(Association, SignaturesNarrowTheCandidates) {
   }
 }
 
-// The lab exercise's warning made concrete: two landmarks 3 m ahead, 0.6 m apart across the path, and a
-// robot whose lateral position is uncertain (0.3 m) and 0.4 m off. Each sighting alone fits
+// The lab exercise's warning made concrete: two landmarks 3 m ahead, 0.6 m apart across the path,
+// and a robot whose lateral position is uncertain (0.3 m) and 0.4 m off. Each sighting alone fits
 // more than one landmark; nearest neighbour gives the first sighting to the wrong one and
 // then has nothing left for the second, JCBB pairs both through the common pose error.
 TEST(Association, JcbbPairsWhereNearestNeighbourFails) {
@@ -236,12 +236,14 @@ TEST(Association, JcbbFindsTheLargestJointlyCompatibleHypothesis) {
     const int n = 1 + static_cast<int>(rng.uniform() * 5);  // sightings
     const int dim = 3 + 2 * m;
     const Eigen::MatrixXd A = testing::random_matrix(dim, dim, &rng);
-    Eigen::MatrixXd P = 0.02 * (A * A.transpose()) / dim + 1e-4 * Eigen::MatrixXd::Identity(dim, dim);
+    Eigen::MatrixXd P =
+        0.02 * (A * A.transpose()) / dim + 1e-4 * Eigen::MatrixXd::Identity(dim, dim);
     P.block<3, 3>(0, 0) += Eigen::Vector3d(0.02, 0.02, 0.002).asDiagonal();
     Eigen::VectorXd mean(dim);
     mean.head<3>() = Pose2(0.0, 0.0, 0.0);
     for (int j = 0; j < m; ++j) {  // landmarks 1.5 to 3 m ahead, 0.5 m apart across
-      mean.segment<2>(3 + 2 * j) = Eigen::Vector2d(1.5 + 1.5 * rng.uniform(), 0.5 * (j - 2) + 0.1 * rng.normal());
+      mean.segment<2>(3 + 2 * j) =
+          Eigen::Vector2d(1.5 + 1.5 * rng.uniform(), 0.5 * (j - 2) + 0.1 * rng.normal());
     }
     AssociationInput in;
     in.P = P;
@@ -502,9 +504,8 @@ TEST(AssociationOutcomes, CountEverySightingOnceAndScoreByTheFoundingSighting) {
   }
   const Sighting o{0, 1.0, 0.0, 0};
   r.scan = {{o, o}, {o, o, o}, {o, o}};
-  r.scan_truth = {{{false, 2}, {false, 1}},
-                  {{false, 1}, {true, -1}, {false, 2}},
-                  {{false, 1}, {true, -1}}};
+  r.scan_truth = {
+      {{false, 2}, {false, 1}}, {{false, 1}, {true, -1}, {false, 2}}, {{false, 1}, {true, -1}}};
   FilterTrack t;
   t.name = "ekf";
   t.association_method = "nearest";
@@ -561,7 +562,8 @@ struct Outcome {
 std::map<std::string, Outcome> run_shipped(
     const std::string& name,
     const std::vector<std::pair<std::string, AssociationMethod>>& association = {}) {
-  const Scenario s = load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/" + name + ".json");
+  const Scenario s =
+      load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/" + name + ".json");
   SimulationOptions sim = s.sim;
   if (!association.empty()) sim.estimators.association_by_filter = association;
   FilterRunOptions options;
@@ -582,7 +584,7 @@ std::map<std::string, Outcome> run_shipped(
 
 // Until the Gaussian filters report what they made of each sighting (and so associate by
 // themselves), there is nothing to count.
-#define SLAMLAB_SKIP_UNLESS_REPORTED(runs)                                               \
+#define SLAMLAB_SKIP_UNLESS_REPORTED(runs) \
   if ((runs).empty()) GTEST_SKIP() << "the Gaussian filters do not report association"
 
 // The counts scenarios/README.md states for close-landmarks.json (seed 2, 0.2 clutter
@@ -638,8 +640,8 @@ TEST(ShippedScenarios, MisidentifiedKnownIdentitiesGoAstrayAndTheGateHolds) {
   EXPECT_GT(*known.metrics.anees, 100.0);
   EXPECT_LT(*nearest.metrics.anees, 5.0);
   // JCBB holds as well.
-  const auto jcbb = run_shipped("misidentified", {{"ekf", AssociationMethod::kJcbb},
-                                                  {"ukf", AssociationMethod::kJcbb}});
+  const auto jcbb = run_shipped(
+      "misidentified", {{"ekf", AssociationMethod::kJcbb}, {"ukf", AssociationMethod::kJcbb}});
   EXPECT_EQ(jcbb.at("ekf").counts.wrong, 0);
   EXPECT_LT(jcbb.at("ekf").metrics.position_rmse_m, 0.01);
 }
@@ -650,8 +652,8 @@ TEST(ShippedScenarios, MisidentifiedKnownIdentitiesGoAstrayAndTheGateHolds) {
 TEST(ShippedScenarios, SeedSlamWithoutIdentitiesMapsEveryLandmarkOnce) {
   const auto known = run_shipped("seed-slam");
   SLAMLAB_SKIP_UNLESS_REPORTED(known);
-  const auto r = run_shipped("seed-slam", {{"ekf", AssociationMethod::kNearest},
-                                           {"ukf", AssociationMethod::kJcbb}});
+  const auto r = run_shipped(
+      "seed-slam", {{"ekf", AssociationMethod::kNearest}, {"ukf", AssociationMethod::kJcbb}});
   for (const char* f : {"ekf", "ukf"}) {
     SCOPED_TRACE(f);
     const Outcome& o = r.at(f);

@@ -50,7 +50,7 @@ struct GridWorld {
       const Eigen::Vector2d z = observe_landmark(pose, Eigen::Vector2d(l.x_m, l.y_m));
       if (z(0) > 2.0) continue;
       out.push_back(Sighting{l.id, z(0) + 0.02 * noise.normal(),
-                                wrap_angle(z(1) + 0.01 * noise.normal()), 0});
+                             wrap_angle(z(1) + 0.01 * noise.normal()), 0});
     }
     return out;
   }
@@ -165,7 +165,8 @@ TEST(CompressedFilter, StateEqualsDenseStateUnderRandomOperations) {
         idx.push_back(GaussianState::index_of_slot(slot) + 1);
       }
       const Eigen::MatrixXd H = random_matrix(4, static_cast<int>(idx.size()));
-      const Eigen::MatrixXd S = H * dense.block(idx) * H.transpose() + 0.05 * Eigen::MatrixXd::Identity(4, 4);
+      const Eigen::MatrixXd S =
+          H * dense.block(idx) * H.transpose() + 0.05 * Eigen::MatrixXd::Identity(4, 4);
       const Eigen::VectorXd nu = 0.1 * random_matrix(4, 1);
       ASSERT_TRUE(dense.update(idx, H, S, nu));
       ASSERT_TRUE(compressed.update(idx, H, S, nu));

@@ -41,8 +41,8 @@ SimulationOptions small_world() {
   sim.dt_s = 0.1;
   sim.duration_s = 8.0;
   sim.seed = 11;
-  sim.landmarks = {{1, 1.0, 1.0, 0}, {2, 2.0, -0.5, 0}, {3, 0.0, 2.0, 0},
-                   {4, -1.0, 0.5, 0}, {5, 1.5, 2.5, 0}, {6, -0.5, -1.0, 0}};
+  sim.landmarks = {{1, 1.0, 1.0, 0},  {2, 2.0, -0.5, 0}, {3, 0.0, 2.0, 0},
+                   {4, -1.0, 0.5, 0}, {5, 1.5, 2.5, 0},  {6, -0.5, -1.0, 0}};
   sim.robot.initial_cov = Eigen::Vector3d(1e-4, 1e-4, 1e-4).asDiagonal();
   sim.robot.speed_mps = 0.5;
   sim.robot.max_turn_rate_radps = 0.8;

@@ -18,10 +18,10 @@
 #include "core/estimator.hpp"
 #include "core/gaussian_state.hpp"
 #include "core/motion_model.hpp"
+#include "core/random.hpp"
 #include "core/range_bearing.hpp"
 #include "core/ukf.hpp"
 #include "metrics/metrics.hpp"
-#include "core/random.hpp"
 #include "sim/run_filters.hpp"
 #include "sim/simulation.hpp"
 #include "support/numeric_jacobian.hpp"
@@ -33,7 +33,6 @@ namespace {
 using testing::matrices_near;
 using testing::random_matrix;
 
-
 // SPD with entries of order `scale`, well conditioned enough for 1e-12 comparisons.
 Eigen::MatrixXd random_spd(int n, double scale, RandomStream* rng) {
   const Eigen::MatrixXd a = random_matrix(n, n, rng);
@@ -41,10 +40,12 @@ Eigen::MatrixXd random_spd(int n, double scale, RandomStream* rng) {
 }
 
 Eigen::Matrix2d diag2(double a, double b) { return Eigen::Vector2d(a, b).asDiagonal(); }
-Eigen::Matrix3d diag3(double a, double b, double c) { return Eigen::Vector3d(a, b, c).asDiagonal(); }
+Eigen::Matrix3d diag3(double a, double b, double c) {
+  return Eigen::Vector3d(a, b, c).asDiagonal();
+}
 
 Sighting sighting(int id, const Pose2& pose, const Eigen::Vector2d& landmark,
-                     const Eigen::Vector2d& noise = Eigen::Vector2d::Zero()) {
+                  const Eigen::Vector2d& noise = Eigen::Vector2d::Zero()) {
   const Eigen::Vector2d z = observe_landmark(pose, landmark);
   return Sighting{id, z(0) + noise(0), wrap_angle(z(1) + noise(1)), 0};
 }
@@ -126,7 +127,8 @@ class ReferenceDenseEkf {
         const Eigen::Vector2d landmark = k >= 0 ? Eigen::Vector2d(x_.segment<2>(k)) : known[i];
         Eigen::Matrix<double, 2, 3> J_z_pose;
         Eigen::Matrix2d J_z_landmark;
-        const Eigen::Vector2d z_hat = observe_landmark(x_.head<3>(), landmark, &J_z_pose, &J_z_landmark);
+        const Eigen::Vector2d z_hat =
+            observe_landmark(x_.head<3>(), landmark, &J_z_pose, &J_z_landmark);
         H.block<2, 3>(r, 0) = J_z_pose;
         if (k >= 0) H.block<2, 2>(r, k) = J_z_landmark;
         Q.block<2, 2>(r, r) = setup_.noise.sensor_cov;
@@ -140,7 +142,8 @@ class ReferenceDenseEkf {
       const Eigen::MatrixXd I_KH = Eigen::MatrixXd::Identity(n, n) - K * H;
       P_ = I_KH * P_ * I_KH.transpose() + K * Q * K.transpose();
     }
-    for (const Sighting* o : fresh) add(o->landmark_id, Eigen::Vector2d(o->range_m, o->bearing_rad));
+    for (const Sighting* o : fresh)
+      add(o->landmark_id, Eigen::Vector2d(o->range_m, o->bearing_rad));
   }
 
   Pose2 pose() const { return x_.head<3>(); }
@@ -252,7 +255,8 @@ TEST(GaussianState, UpdateRefusesAnIndefiniteSAndChangesNothing) {
   GaussianState s = state_from(x, P);
   const Eigen::MatrixXd before = full_cov(s);
   const Eigen::MatrixXd H = random_matrix(2, 5, &rng);
-  const Status st = s.update(all_states(5), H, -Eigen::Matrix2d::Identity(), Eigen::Vector2d(0.1, 0.1));
+  const Status st =
+      s.update(all_states(5), H, -Eigen::Matrix2d::Identity(), Eigen::Vector2d(0.1, 0.1));
   EXPECT_FALSE(st);
   EXPECT_NE(st.reason().find("positive definite"), std::string::npos) << st.reason();
   EXPECT_EQ(Eigen::VectorXd(s.mean()), x);
@@ -320,8 +324,7 @@ TEST(LinearPredict, EkfAndUkfWithZeroSpeedAndNoSpeedNoiseAreExact) {
   noise.process_cov = diag3(1e-6, 2e-6, 3e-6);
   const double dt = 0.1, omega = -0.7;
   for (const Pose2& pose : {Pose2(0.4, -0.3, 1.1), Pose2(2.0, 1.0, kPi - 0.01)}) {
-    const Eigen::Matrix3d expected =
-        P + diag3(0.0, 0.0, 0.05 * 0.05 * dt * dt) + noise.process_cov;
+    const Eigen::Matrix3d expected = P + diag3(0.0, 0.0, 0.05 * 0.05 * dt * dt) + noise.process_cov;
     const Pose2 expected_mean(pose(0), pose(1), wrap_angle(pose(2) + omega * dt));
     for (const std::string name : {"ekf", "ukf"}) {
       SCOPED_TRACE(name + " at theta " + std::to_string(pose(2)));
@@ -352,8 +355,8 @@ TEST(LinearPredict, UkfHeadingMeanStaysAtPiWhenSigmaPointsStraddleIt) {
 
 struct Drive {
   std::vector<Landmark> landmarks;
-  std::vector<Control> commands;       // commands[k]: from step k to k + 1
-  std::vector<Scan> scans;     // scans[k]: at step k
+  std::vector<Control> commands;  // commands[k]: from step k to k + 1
+  std::vector<Scan> scans;        // scans[k]: at step k
   std::vector<Pose2> truth;
 };
 
@@ -371,8 +374,8 @@ Drive make_drive(int steps, double range_m, std::uint64_t seed, const Pose2& sta
     for (const Landmark& l : landmarks) {
       const Eigen::Vector2d m(l.x_m, l.y_m);
       if ((m - pose.head<2>()).norm() > range_m) continue;
-      scan.push_back(sighting(l.id, pose, m, Eigen::Vector2d(0.01 * noise.normal(),
-                                                               0.01 * noise.normal())));
+      scan.push_back(
+          sighting(l.id, pose, m, Eigen::Vector2d(0.01 * noise.normal(), 0.01 * noise.normal())));
     }
     d.scans.push_back(scan);
     const Control u{v, omega};
@@ -402,8 +405,8 @@ NoiseModel lab_noise() {
 void expect_ekf_matches_dense(Problem problem) {
   const std::vector<Landmark> landmarks = scattered_landmarks(8, 31);
   const Drive d = make_drive(80, 1.8, 32, Pose2(0.0, 0.0, 0.2), landmarks);
-  const EstimatorSetup setup = setup_with(problem, Pose2(0.0, 0.0, 0.2),
-                                          diag3(1e-4, 2e-4, 1e-4), lab_noise(), landmarks);
+  const EstimatorSetup setup =
+      setup_with(problem, Pose2(0.0, 0.0, 0.2), diag3(1e-4, 2e-4, 1e-4), lab_noise(), landmarks);
   ExtendedKalmanFilter ekf(setup);
   ReferenceDenseEkf dense(setup);
   int max_mapped = 0, max_joint = 0;
@@ -418,9 +421,8 @@ void expect_ekf_matches_dense(Problem problem) {
     ASSERT_TRUE(matrices_near(ekf.pose_mean(), dense.pose(), 1e-12));
     ASSERT_TRUE(matrices_near(ekf.pose_covariance(), dense.pose_cov(), 1e-14));
     const std::vector<LandmarkEstimate> map = ekf.landmarks();
-    ASSERT_EQ(static_cast<int>(map.size()), problem == Problem::kSlam
-                                               ? (static_cast<int>(dense.mean().size()) - 3) / 2
-                                               : 0);
+    ASSERT_EQ(static_cast<int>(map.size()),
+              problem == Problem::kSlam ? (static_cast<int>(dense.mean().size()) - 3) / 2 : 0);
     for (const LandmarkEstimate& e : map) {
       const int i = dense.index_of(e.id);
       ASSERT_GE(i, 0);
@@ -500,16 +502,18 @@ TEST(LandmarkInit, EkfCrossCovarianceIsJpTimesRobotCovariance) {
   EXPECT_EQ(e.observations, 2);
   const Eigen::VectorXd nu = c.z2 - c.z1;
   const Eigen::VectorXd mean_expected = m + 0.5 * J_m_z * nu;
-  const Eigen::MatrixXd cov_expected =
-      J_m_pose * c.P_rr * J_m_pose.transpose() + 0.5 * J_m_z * c.noise.sensor_cov * J_m_z.transpose();
+  const Eigen::MatrixXd cov_expected = J_m_pose * c.P_rr * J_m_pose.transpose() +
+                                       0.5 * J_m_z * c.noise.sensor_cov * J_m_z.transpose();
   EXPECT_TRUE(matrices_near(e.mean_m, mean_expected, 1e-15));
   EXPECT_TRUE(matrices_near(e.cov_m2, cov_expected, 1e-18));
 
   // The same re-sighting on a state whose landmark lacks the cross covariance moves the
   // robot: proof that the check above can fail.
   GaussianState wrong(c.pose, c.P_rr);
-  wrong.add_landmark(7, m, J_m_pose * c.P_rr * J_m_pose.transpose() + J_m_z * c.noise.sensor_cov * J_m_z.transpose(),
-                     Eigen::Matrix<double, 2, 3>::Zero(), Eigen::Matrix<double, 2, 3>::Zero());
+  wrong.add_landmark(
+      7, m,
+      J_m_pose * c.P_rr * J_m_pose.transpose() + J_m_z * c.noise.sensor_cov * J_m_z.transpose(),
+      Eigen::Matrix<double, 2, 3>::Zero(), Eigen::Matrix<double, 2, 3>::Zero());
   Eigen::Matrix<double, 2, 3> J_z_pose;
   Eigen::Matrix2d J_z_landmark;
   observe_landmark(c.pose, m, &J_z_pose, &J_z_landmark);
@@ -573,7 +577,6 @@ TEST(LandmarkInit, UkfIsCloseToTheEkfForSmallNoise) {
 // Nearly linear: landmarks 1 km away, where the range-bearing model is almost linear in the
 // position (curvature ~ sigma / r = 1e-4) and exactly linear in the heading.
 
-
 TEST(NearlyLinear, EkfAndUkfAgreeOnFarLandmarks) {
   std::vector<Landmark> far;
   for (int i = 0; i < 3; ++i) {
@@ -587,7 +590,8 @@ TEST(NearlyLinear, EkfAndUkfAgreeOnFarLandmarks) {
   const Pose2 pose(0.5, -0.2, 0.1);
   const Pose2 truth(0.55, -0.25, 0.11);
   Scan scan;
-  for (const Landmark& l : far) scan.push_back(sighting(l.id, truth, Eigen::Vector2d(l.x_m, l.y_m)));
+  for (const Landmark& l : far)
+    scan.push_back(sighting(l.id, truth, Eigen::Vector2d(l.x_m, l.y_m)));
   ExtendedKalmanFilter ekf(setup_with(Problem::kLocalization, pose, P, noise, far));
   UnscentedKalmanFilter ukf(setup_with(Problem::kLocalization, pose, P, noise, far));
   ASSERT_TRUE(ekf.update(scan));
@@ -650,8 +654,12 @@ void expect_tracks_across_pi(const std::string& name, Problem problem) {
   EXPECT_GE(heading_crossings, 2);
 }
 
-TEST(AcrossPi, EkfLocalizationTracksTheTruth) { expect_tracks_across_pi("ekf", Problem::kLocalization); }
-TEST(AcrossPi, UkfLocalizationTracksTheTruth) { expect_tracks_across_pi("ukf", Problem::kLocalization); }
+TEST(AcrossPi, EkfLocalizationTracksTheTruth) {
+  expect_tracks_across_pi("ekf", Problem::kLocalization);
+}
+TEST(AcrossPi, UkfLocalizationTracksTheTruth) {
+  expect_tracks_across_pi("ukf", Problem::kLocalization);
+}
 TEST(AcrossPi, EkfSlamTracksTheTruth) { expect_tracks_across_pi("ekf", Problem::kSlam); }
 TEST(AcrossPi, UkfSlamTracksTheTruth) { expect_tracks_across_pi("ukf", Problem::kSlam); }
 
@@ -665,8 +673,8 @@ TEST(Divergence, UpdateWithNegativeSensorNoiseFailsAndKeepsTheState) {
   const Pose2 pose(0.0, 0.0, 0.0);
   for (const std::string name : {"ekf", "ukf"}) {
     SCOPED_TRACE(name);
-    auto f = make_estimator(name, setup_with(Problem::kLocalization, pose, diag3(1e-4, 1e-4, 1e-4),
-                                             noise, map));
+    auto f = make_estimator(
+        name, setup_with(Problem::kLocalization, pose, diag3(1e-4, 1e-4, 1e-4), noise, map));
     const Status st = f->update({sighting(1, pose, Eigen::Vector2d(1.0, 0.2))});
     EXPECT_FALSE(st);
     EXPECT_FALSE(st.reason().empty());
@@ -697,7 +705,7 @@ SimulationOptions small_world() {
 TEST(Divergence, RunFiltersMarksTheFailingFilterAndFinishesTheOthers) {
   SimulationOptions sim = small_world();
   const SimulatedRun run = simulate(sim);
-  ASSERT_FALSE(run.steps[0].scan.empty());  // the first update already fails
+  ASSERT_FALSE(run.steps[0].scan.empty());   // the first update already fails
   sim.sensor.noise_cov = diag2(-0.1, -0.1);  // what the filters are told, not the world
   FilterRunOptions options;
   options.problem = Problem::kLocalization;
@@ -760,10 +768,10 @@ TEST(ZeroCovariance, LocalizationUpdateWithAnExactlyKnownStartSucceeds) {
   const Pose2 pose(0.0, 0.0, 0.0);
   for (const std::string name : {"ekf", "ukf"}) {
     SCOPED_TRACE(name);
-    auto f = make_estimator(name, setup_with(Problem::kLocalization, pose,
-                                             Eigen::Matrix3d::Zero(), noise, map));
-    const Status st = f->update({sighting(1, pose, Eigen::Vector2d(1.0, 0.2),
-                                          Eigen::Vector2d(0.01, 0.01))});
+    auto f = make_estimator(
+        name, setup_with(Problem::kLocalization, pose, Eigen::Matrix3d::Zero(), noise, map));
+    const Status st =
+        f->update({sighting(1, pose, Eigen::Vector2d(1.0, 0.2), Eigen::Vector2d(0.01, 0.01))});
     EXPECT_TRUE(st) << st.reason();
     EXPECT_EQ(f->pose_mean(), pose);
     EXPECT_EQ(f->pose_covariance(), Eigen::Matrix3d::Zero());
@@ -780,8 +788,8 @@ TEST(ZeroCovariance, UkfPredictWithRankDeficientNoise) {
   noise.sensor_cov = diag2(1e-4, 1e-4);
   for (const std::string name : {"ekf", "ukf"}) {
     SCOPED_TRACE(name);
-    auto f = make_estimator(name, setup_with(Problem::kLocalization, Pose2(0, 0, 0.3),
-                                             Eigen::Matrix3d::Zero(), noise));
+    auto f = make_estimator(
+        name, setup_with(Problem::kLocalization, Pose2(0, 0, 0.3), Eigen::Matrix3d::Zero(), noise));
     for (int k = 0; k < 20; ++k) {
       const Status st = f->predict(Control{0.2, 0.3}, 0.1);
       ASSERT_TRUE(st) << "step " << k << ": " << st.reason();

@@ -536,9 +536,9 @@ TEST(FastSlamSeedSlam, FastSlam2NeedsFewerParticlesThanFastSlam1) {
     const double fs2_300 = mean_landmark_rmse(s, "fastslam2", 300, kSeedSlamSeeds);
     const double fs2_1000 = mean_landmark_rmse(s, "fastslam2", 1000, kSeedSlamSeeds);
     std::cout << "[ measured ] seed-slam, mean landmark RMSE over " << kSeedSlamSeeds
-              << " seeds: fastslam1 300 particles " << fs1_300 << " m, 3000 particles "
-              << fs1_3000 << " m; fastslam2 300 particles " << fs2_300 << " m, 1000 particles "
-              << fs2_1000 << " m\n";
+              << " seeds: fastslam1 300 particles " << fs1_300 << " m, 3000 particles " << fs1_3000
+              << " m; fastslam2 300 particles " << fs2_300 << " m, 1000 particles " << fs2_1000
+              << " m\n";
     EXPECT_LT(fs2_300, 0.9 * fs1_300);
     EXPECT_LT(fs2_1000, fs1_3000);
   }
@@ -551,9 +551,8 @@ TEST(FastSlamSeedSlam, FastSlam2NeedsFewerParticlesThanFastSlam1) {
   const double fs1_100 = mean_landmark_rmse(s, "fastslam1", 100, kSeedSlamSeeds);
   const double fs2_30 = mean_landmark_rmse(s, "fastslam2", 30, kSeedSlamSeeds);
   std::cout << "[ measured ] seed-slam, odometry noise x10, mean landmark RMSE over "
-            << kSeedSlamSeeds << " seeds: fastslam1 30 particles " << fs1_30
-            << " m, 100 particles " << fs1_100 << " m; fastslam2 30 particles " << fs2_30
-            << " m\n";
+            << kSeedSlamSeeds << " seeds: fastslam1 30 particles " << fs1_30 << " m, 100 particles "
+            << fs1_100 << " m; fastslam2 30 particles " << fs2_30 << " m\n";
   EXPECT_LT(fs2_30, fs1_30);
   EXPECT_LT(fs2_30, fs1_100);
 }
@@ -576,9 +575,9 @@ TEST(FastSlamSeedSlam, PerParticleNearestNeighbourMapsTheSeedLandmarks) {
 // A particle filter's random stream follows its name, not its place in the list: running it
 // alone, or after others, or in another order, gives the same track bit for bit.
 TEST(ParticleFilterRuns, AFilterGivesTheSameTrackWhicheverFiltersRunBesideIt) {
-  for (const auto& [file, filters] :
-       {std::pair<std::string, std::vector<std::string>>{"seed-localization.json", {"ekf", "ukf", "pf"}},
-        {"seed-slam.json", {"fastslam2", "ekf", "fastslam1"}}}) {
+  for (const auto& [file, filters] : {std::pair<std::string, std::vector<std::string>>{
+                                          "seed-localization.json", {"ekf", "ukf", "pf"}},
+                                      {"seed-slam.json", {"fastslam2", "ekf", "fastslam1"}}}) {
     SCOPED_TRACE(file);
     Scenario s = load(file);
     s.sim.estimators.particles.count = 50;
@@ -597,7 +596,8 @@ TEST(ParticleFilterRuns, AFilterGivesTheSameTrackWhicheverFiltersRunBesideIt) {
       const FilterTrack& t = together.filters[f];
       ASSERT_EQ(a.mean.size(), t.mean.size());
       bool identical = true;
-      for (std::size_t k = 0; k < a.mean.size(); ++k) identical = identical && a.mean[k] == t.mean[k];
+      for (std::size_t k = 0; k < a.mean.size(); ++k)
+        identical = identical && a.mean[k] == t.mean[k];
       EXPECT_TRUE(identical);
     }
   }

@@ -39,7 +39,8 @@ Eigen::MatrixXd full_cov(const GaussianState& s) {
 std::vector<int> kept_indices(const GaussianState& s, const std::vector<int>& removed_slots) {
   std::vector<int> keep{0, 1, 2};
   for (int slot = 0; slot < s.landmark_count(); ++slot) {
-    if (std::find(removed_slots.begin(), removed_slots.end(), slot) != removed_slots.end()) continue;
+    if (std::find(removed_slots.begin(), removed_slots.end(), slot) != removed_slots.end())
+      continue;
     keep.push_back(GaussianState::index_of_slot(slot));
     keep.push_back(GaussianState::index_of_slot(slot) + 1);
   }
@@ -63,7 +64,8 @@ void expect_sub_state(const GaussianState& before, const std::vector<int>& remov
   const Eigen::VectorXd mean = before.mean();
   const Eigen::MatrixXd P = full_cov(before);
   ASSERT_EQ(after.dim(), static_cast<int>(keep.size()));
-  ASSERT_EQ(after.landmark_count(), before.landmark_count() - static_cast<int>(removed_slots.size()));
+  ASSERT_EQ(after.landmark_count(),
+            before.landmark_count() - static_cast<int>(removed_slots.size()));
   for (std::size_t r = 0; r < keep.size(); ++r) {
     EXPECT_EQ(after.mean_at(static_cast<int>(r)), mean(keep[r])) << "mean " << r;
     for (std::size_t c = 0; c < keep.size(); ++c) {
@@ -75,7 +77,8 @@ void expect_sub_state(const GaussianState& before, const std::vector<int>& remov
   int slot = 0;
   for (int old = 0; old < before.landmark_count(); ++old) {
     const int id = before.id_at(old);
-    const bool gone = std::find(removed_slots.begin(), removed_slots.end(), old) != removed_slots.end();
+    const bool gone =
+        std::find(removed_slots.begin(), removed_slots.end(), old) != removed_slots.end();
     EXPECT_EQ(after.slot_of(id), gone ? -1 : slot) << "id " << id;
     if (!gone) {
       EXPECT_EQ(after.id_at(slot++), id);
@@ -104,7 +107,8 @@ TEST(LandmarkRemoval, CompressedStateIsFoldedThenKeepsTheSubBlocksExactly) {
   for (int k = 0; k < 2; ++k) {
     const std::vector<int> idx{0, 1, 2, 3, 4, 5, 6};
     const Eigen::MatrixXd H = random_matrix(4, 7, &rng);
-    const Eigen::MatrixXd S = H * state.block(idx) * H.transpose() + 0.05 * Eigen::MatrixXd::Identity(4, 4);
+    const Eigen::MatrixXd S =
+        H * state.block(idx) * H.transpose() + 0.05 * Eigen::MatrixXd::Identity(4, 4);
     ASSERT_TRUE(state.update(idx, H, S, 0.1 * random_matrix(4, 1, &rng)));
   }
   ASSERT_TRUE(state.compressed());
@@ -121,12 +125,14 @@ TEST(LandmarkRemoval, CompressedStateIsFoldedThenKeepsTheSubBlocksExactly) {
   expect_sub_state(folded, {1, 9, 19}, state);
   // And the state goes on: a landmark added and an update that compresses again.
   const Eigen::Matrix<double, 2, 3> J = random_matrix(2, 3, &rng);
-  ASSERT_TRUE(state.add_landmark(777, Eigen::Vector2d(1, 2),
-                                 J * state.pose_cov() * J.transpose() + 0.01 * Eigen::Matrix2d::Identity(),
-                                 J, J * state.pose_cov()));
+  ASSERT_TRUE(
+      state.add_landmark(777, Eigen::Vector2d(1, 2),
+                         J * state.pose_cov() * J.transpose() + 0.01 * Eigen::Matrix2d::Identity(),
+                         J, J * state.pose_cov()));
   const std::vector<int> idx{0, 1, 2, 3, 4};
   const Eigen::MatrixXd H = random_matrix(2, 5, &rng);
-  const Eigen::MatrixXd S = H * state.block(idx) * H.transpose() + 0.05 * Eigen::MatrixXd::Identity(2, 2);
+  const Eigen::MatrixXd S =
+      H * state.block(idx) * H.transpose() + 0.05 * Eigen::MatrixXd::Identity(2, 2);
   ASSERT_TRUE(state.update(idx, H, S, 0.1 * random_matrix(2, 1, &rng)));
   EXPECT_TRUE(state.compressed());
   EXPECT_EQ(state.slot_of(777), 17);
@@ -152,9 +158,9 @@ Scan standing_scan(int k) {
   // The sensor's identities, which nearest neighbour ignores.
   Scan scan{Sighting{1, 2.0, 0.0, 0}};
   if (k == 0) {
-    scan.push_back(Sighting{7, 3.0, 1.5, 0});    // in view: 3 m + 2 sigma < 5 m
-    scan.push_back(Sighting{8, 4.995, -1.5, 0}); // within 5 m, but not by 2 sigma
-    scan.push_back(Sighting{9, 5.5, 3.0, 0});    // beyond the reach
+    scan.push_back(Sighting{7, 3.0, 1.5, 0});     // in view: 3 m + 2 sigma < 5 m
+    scan.push_back(Sighting{8, 4.995, -1.5, 0});  // within 5 m, but not by 2 sigma
+    scan.push_back(Sighting{9, 5.5, 3.0, 0});     // beyond the reach
   }
   return scan;
 }
@@ -251,7 +257,8 @@ TEST(LandmarkPruning, KnownIdentitiesIgnoreIt) {
 // scenarios/slam-clutter.json, with its pruning and with it off. The record goes through
 // run.json and back first, so what is scored is what `slamlab render` would score.
 std::vector<FilterMetrics> run_slam_clutter(bool prune) {
-  const Scenario s = load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/slam-clutter.json");
+  const Scenario s =
+      load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/slam-clutter.json");
   SimulationOptions sim = s.sim;
   if (!prune) sim.estimators.association.prune_misses = 0;
   FilterRunOptions options;
@@ -269,9 +276,11 @@ std::vector<FilterMetrics> run_slam_clutter(bool prune) {
   }
   // metrics.json carries the counts (SLAM only).
   const std::string json = metrics_json(record, out);
-  EXPECT_NE(json.find("\"landmarks_pruned\": " + std::to_string(out[0].association->landmarks_pruned)),
-            std::string::npos);
-  EXPECT_NE(json.find("\"spurious_landmarks\": " + std::to_string(out[0].association->spurious_landmarks)),
+  EXPECT_NE(
+      json.find("\"landmarks_pruned\": " + std::to_string(out[0].association->landmarks_pruned)),
+      std::string::npos);
+  EXPECT_NE(json.find("\"spurious_landmarks\": " +
+                      std::to_string(out[0].association->spurious_landmarks)),
             std::string::npos);
   return out;
 }

@@ -52,7 +52,8 @@ std::vector<ReplayScores> score_all(const RunRecord& r) {
 
 TEST(ReplayCut, LocalizationStaysWithinBoundAndBeatsDeadReckoning) {
   const ReplayInput in = read_mrclam(kCut, 3);
-  const RunRecord r = replay_run(in, mrclam_replay_options(Problem::kLocalization, mrclam_noise_defaults()));
+  const RunRecord r =
+      replay_run(in, mrclam_replay_options(Problem::kLocalization, mrclam_noise_defaults()));
   ASSERT_EQ(r.filters.size(), 3u);  // ekf, ukf and the dead-reckoning track
   EXPECT_EQ(r.filters[2].name, "dr");
   EXPECT_NEAR(r.t_s.back(), 80.0, 0.1);
@@ -98,7 +99,8 @@ ReplayInput lost_robot(int steps = 100) {
     if (i > 0) {
       // One landmark per scan, in turn: a scan is either accepted or rejected as a whole.
       const Landmark& l = in.landmarks[static_cast<std::size_t>(i) % in.landmarks.size()];
-      in.sightings.push_back({t, Sighting{l.id, std::hypot(l.x_m, l.y_m), std::atan2(l.y_m, l.x_m), 0}});
+      in.sightings.push_back(
+          {t, Sighting{l.id, std::hypot(l.x_m, l.y_m), std::atan2(l.y_m, l.x_m), 0}});
     }
   }
   return in;
@@ -136,7 +138,8 @@ TEST(Gate, RejectsAnOutlierThatWouldPullTheFilter) {
   const RunRecord gated = replay_run(in, lost_options(0.999, 5));
   const RunRecord open = replay_run(in, lost_options(0.0, 5));
   // The step of the outlier is the one at 5.05.
-  const auto k = static_cast<std::size_t>(std::find(gated.t_s.begin(), gated.t_s.end(), 5.05) - gated.t_s.begin());
+  const auto k = static_cast<std::size_t>(std::find(gated.t_s.begin(), gated.t_s.end(), 5.05) -
+                                          gated.t_s.begin());
   ASSERT_LT(k, gated.t_s.size());
   EXPECT_LT(std::abs(gated.filters[0].mean[k](0)), 1e-6);
   EXPECT_GT(std::abs(open.filters[0].mean[k](0)), 1e-4);
@@ -237,8 +240,10 @@ void expect_log_round_trip(Problem problem,
     const FilterTrack& b = replayed.filters[i];
     ASSERT_EQ(a.mean.size(), b.mean.size()) << a.name;
     for (std::size_t k = 0; k < a.mean.size(); ++k) {
-      ASSERT_EQ(std::memcmp(a.mean[k].data(), b.mean[k].data(), sizeof(double) * 3), 0) << a.name << " step " << k;
-      ASSERT_EQ(std::memcmp(a.pose_cov[k].data(), b.pose_cov[k].data(), sizeof(double) * 9), 0) << a.name << " step " << k;
+      ASSERT_EQ(std::memcmp(a.mean[k].data(), b.mean[k].data(), sizeof(double) * 3), 0)
+          << a.name << " step " << k;
+      ASSERT_EQ(std::memcmp(a.pose_cov[k].data(), b.pose_cov[k].data(), sizeof(double) * 9), 0)
+          << a.name << " step " << k;
     }
     ASSERT_EQ(a.snapshots.empty(), b.snapshots.empty());
     if (!a.snapshots.empty()) {
@@ -253,7 +258,9 @@ void expect_log_round_trip(Problem problem,
   }
 }
 
-TEST(SlamlabLog, SimulatedLocalizationRunReplaysBitForBit) { expect_log_round_trip(Problem::kLocalization); }
+TEST(SlamlabLog, SimulatedLocalizationRunReplaysBitForBit) {
+  expect_log_round_trip(Problem::kLocalization);
+}
 TEST(SlamlabLog, SimulatedSlamRunReplaysBitForBit) { expect_log_round_trip(Problem::kSlam); }
 
 // The log carries the run's seed, and replay goes through the same run loop, so each
@@ -307,8 +314,9 @@ class FullDataset : public ::testing::Test {
 
 TEST_F(FullDataset, KnownMapLocalizationOfEveryRobot) {
   for (int robot = 1; robot <= 5; ++robot) {
-    const RunRecord r = replay_run(read_mrclam(kFull, robot),
-                                   mrclam_replay_options(Problem::kLocalization, mrclam_noise_defaults()));
+    const RunRecord r =
+        replay_run(read_mrclam(kFull, robot),
+                   mrclam_replay_options(Problem::kLocalization, mrclam_noise_defaults()));
     const std::vector<ReplayScores> s = score_all(r);
     for (const char* f : {"ekf", "ukf"}) {
       EXPECT_EQ(metrics_of(s, f).status, TrackStatus::kOk) << "robot " << robot << " " << f;

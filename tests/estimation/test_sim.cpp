@@ -11,11 +11,11 @@
 
 #include "core/angles.hpp"
 #include "core/motion_model.hpp"
+#include "core/random.hpp"
 #include "metrics/metrics.hpp"
 #include "results/results.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/controller.hpp"
-#include "core/random.hpp"
 #include "sim/run_filters.hpp"
 #include "sim/simulation.hpp"
 

@@ -107,7 +107,7 @@ TEST(ComputeMetrics, ScoresATrackByHand) {
   LandmarkEstimate l2{2, Eigen::Vector2d(3.3, 0.4), Eigen::Matrix2d::Identity() * 1e-2, 1};
   t.snapshots = {LandmarkSnapshot{1, {l1, l2}}};
   const FilterMetrics m = compute_metrics(r, t);
-  EXPECT_NEAR(m.position_rmse_m, std::sqrt(0.25 / 2), 1e-15);       // errors 0.5 and 0
+  EXPECT_NEAR(m.position_rmse_m, std::sqrt(0.25 / 2), 1e-15);          // errors 0.5 and 0
   EXPECT_NEAR(m.heading_rmse_rad, std::sqrt(0.02 * 0.02 / 2), 1e-14);  // wrapped: 0.02, 0
   EXPECT_NEAR(m.final_position_error_m, 0.0, 1e-15);
   ASSERT_TRUE(m.anees.has_value());  // step 1 has no NEES (zero covariance)

@@ -32,11 +32,18 @@ inline RunRecord fake_run(const FakeRunOptions& o = {}) {
   r.dt_s = 0.1;
   r.sensor_max_range_m = o.sensor_range_m;
   r.command_line = "slamlab run scenarios/fake-square.json --out out/fake";
-  r.parameters = {{"landmarks", "8"}, {"initial pose", "[0, 0, 0]"}, {"R", "diag(0.01, 0.01, 0.005)^2"},
-                  {"Q", "diag(0.05 m, 0.01 rad)^2"}, {"M", "diag(0.02, 0.01)^2"}, {"Sigma_0", "0"},
-                  {"path", "4 waypoints, 1 loop"}, {"duration", "40 s"}, {"problem type", problem_name(o.problem)},
+  r.parameters = {{"landmarks", "8"},
+                  {"initial pose", "[0, 0, 0]"},
+                  {"R", "diag(0.01, 0.01, 0.005)^2"},
+                  {"Q", "diag(0.05 m, 0.01 rad)^2"},
+                  {"M", "diag(0.02, 0.01)^2"},
+                  {"Sigma_0", "0"},
+                  {"path", "4 waypoints, 1 loop"},
+                  {"duration", "40 s"},
+                  {"problem type", problem_name(o.problem)},
                   {"estimators", "ekf, ukf"}};
-  const double lm[8][2] = {{-1, -1}, {3, -1.5}, {7, -1}, {8.5, 3}, {7, 7}, {3, 7.5}, {-1, 7}, {-1.5, 3}};
+  const double lm[8][2] = {{-1, -1}, {3, -1.5}, {7, -1}, {8.5, 3},
+                           {7, 7},   {3, 7.5},  {-1, 7}, {-1.5, 3}};
   for (int i = 0; i < 8; ++i) r.true_landmarks.push_back({i + 1, lm[i][0], lm[i][1], 0});
   r.waypoints_m = {{0, 0}, {6, 0}, {6, 6}, {0, 6}, {0, 0}};
   // Truth: walk the square at constant speed, perimeter 24 m.
@@ -55,7 +62,8 @@ inline RunRecord fake_run(const FakeRunOptions& o = {}) {
     for (const Landmark& l : r.true_landmarks) {
       const Eigen::Vector2d d(l.x_m - p.x(), l.y_m - p.y());
       if (d.norm() <= o.sensor_range_m) {
-        scan.push_back({l.id, d.norm(), std::remainder(std::atan2(d.y(), d.x()) - heading, 2 * M_PI), 0});
+        scan.push_back(
+            {l.id, d.norm(), std::remainder(std::atan2(d.y(), d.x()) - heading, 2 * M_PI), 0});
       }
     }
     r.scan.push_back(scan);
@@ -68,8 +76,10 @@ inline RunRecord fake_run(const FakeRunOptions& o = {}) {
     for (int k = 0; k < o.steps; ++k) {
       const Pose2& x = r.true_pose[static_cast<std::size_t>(k)];
       const double ph = 0.05 * k + static_cast<double>(f);
-      t.mean.push_back(x + Pose2(amp * std::sin(ph), amp * std::cos(0.7 * ph), 0.02 * std::sin(ph)));
-      const double sx = 0.03 + 0.05 * (1 + std::sin(0.01 * k)), sy = 0.03 + 0.04 * (1 + std::cos(0.013 * k));
+      t.mean.push_back(x +
+                       Pose2(amp * std::sin(ph), amp * std::cos(0.7 * ph), 0.02 * std::sin(ph)));
+      const double sx = 0.03 + 0.05 * (1 + std::sin(0.01 * k)),
+                   sy = 0.03 + 0.04 * (1 + std::cos(0.013 * k));
       Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
       P(0, 0) = sx * sx;
       P(1, 1) = sy * sy;
@@ -77,7 +87,8 @@ inline RunRecord fake_run(const FakeRunOptions& o = {}) {
       P(2, 2) = 0.01 * 0.01;
       t.pose_cov.push_back(P);
       for (const Sighting& z : r.scan[static_cast<std::size_t>(k)]) {
-        if (first_seen[static_cast<std::size_t>(z.landmark_id - 1)] < 0) first_seen[static_cast<std::size_t>(z.landmark_id - 1)] = k;
+        if (first_seen[static_cast<std::size_t>(z.landmark_id - 1)] < 0)
+          first_seen[static_cast<std::size_t>(z.landmark_id - 1)] = k;
       }
       if (o.problem == Problem::kSlam && (k % 10 == 0 || k == o.steps - 1)) {
         LandmarkSnapshot snap;
@@ -86,8 +97,10 @@ inline RunRecord fake_run(const FakeRunOptions& o = {}) {
           if (first_seen[static_cast<std::size_t>(i)] < 0) continue;
           LandmarkEstimate e;
           e.id = i + 1;
-          const double shrink = 1.0 / std::sqrt(1.0 + 0.05 * (k - first_seen[static_cast<std::size_t>(i)]));
-          e.mean_m = Eigen::Vector2d(lm[i][0], lm[i][1]) + Eigen::Vector2d(0.1, -0.05 * (1.0 + static_cast<double>(f))) * shrink;
+          const double shrink =
+              1.0 / std::sqrt(1.0 + 0.05 * (k - first_seen[static_cast<std::size_t>(i)]));
+          e.mean_m = Eigen::Vector2d(lm[i][0], lm[i][1]) +
+                     Eigen::Vector2d(0.1, -0.05 * (1.0 + static_cast<double>(f))) * shrink;
           e.cov_m2 = Eigen::Matrix2d::Identity() * 0.04 * shrink * shrink;
           e.cov_m2(0, 1) = e.cov_m2(1, 0) = 0.01 * shrink * shrink;
           e.observations = 1 + (k - first_seen[static_cast<std::size_t>(i)]) / 2;
@@ -97,7 +110,8 @@ inline RunRecord fake_run(const FakeRunOptions& o = {}) {
       }
     }
     if (o.problem == Problem::kSlam) {
-      for (const LandmarkEstimate& e : t.snapshots.back().landmarks) t.first_seen_step.push_back(first_seen[static_cast<std::size_t>(e.id - 1)]);
+      for (const LandmarkEstimate& e : t.snapshots.back().landmarks)
+        t.first_seen_step.push_back(first_seen[static_cast<std::size_t>(e.id - 1)]);
     }
     t.runtime_us_per_step = 3.5 + static_cast<double>(f);
     r.filters.push_back(t);

@@ -34,12 +34,14 @@ Scene scene_with_one_estimate() {
 TEST(Legend, BothViewsListTheSameThingsInTheirWords) {
   const Scene scene = scene_with_one_estimate();
   EXPECT_EQ(labels(scene_legend(scene, ViewKind::k2d)),
-            (std::vector<std::string>{"planned path, waypoints", "true trajectory, robot", "pf estimate", "pf particles",
-                                      "true landmark", "estimated landmark", "sensor range", "observation"}));
+            (std::vector<std::string>{"planned path, waypoints", "true trajectory, robot",
+                                      "pf estimate", "pf particles", "true landmark",
+                                      "estimated landmark", "sensor range", "observation"}));
   EXPECT_EQ(labels(scene_legend(scene, ViewKind::k3d)),
-            (std::vector<std::string>{"planned path, waypoints", "true trajectory, robot", "pf estimate, robot",
-                                      "true landmark (pillar)", "estimated landmark (disc)", "sensor range", "observation",
-                                      "pose ellipsoid in (x, y, \u03b8)", "true pose in (x, y, \u03b8)"}));
+            (std::vector<std::string>{
+                "planned path, waypoints", "true trajectory, robot", "pf estimate, robot",
+                "true landmark (pillar)", "estimated landmark (disc)", "sensor range",
+                "observation", "pose ellipsoid in (x, y, \u03b8)", "true pose in (x, y, \u03b8)"}));
 }
 
 TEST(Legend, LeavesOutWhatTheSceneDoesNotShow) {
@@ -49,7 +51,8 @@ TEST(Legend, LeavesOutWhatTheSceneDoesNotShow) {
   scene.estimates[0].landmarks.clear();
   scene.estimates[0].has_pose_cov = false;
   EXPECT_EQ(labels(scene_legend(scene, ViewKind::k3d)),
-            (std::vector<std::string>{"planned path, waypoints", "pf estimate, robot", "true landmark (pillar)"}));
+            (std::vector<std::string>{"planned path, waypoints", "pf estimate, robot",
+                                      "true landmark (pillar)"}));
   EXPECT_FALSE(any_pose_ellipsoid(scene));
 }
 

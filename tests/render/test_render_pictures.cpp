@@ -29,13 +29,15 @@ struct Pixel {
 Pixel pixel_at(cairo_surface_t* image, double x, double y) {
   cairo_surface_flush(image);
   const int xi = static_cast<int>(std::floor(x)), yi = static_cast<int>(std::floor(y));
-  if (xi < 0 || yi < 0 || xi >= cairo_image_surface_get_width(image) || yi >= cairo_image_surface_get_height(image)) {
+  if (xi < 0 || yi < 0 || xi >= cairo_image_surface_get_width(image) ||
+      yi >= cairo_image_surface_get_height(image)) {
     return {-1, -1, -1};
   }
   const unsigned char* data = cairo_image_surface_get_data(image);
   const int stride = cairo_image_surface_get_stride(image);
   const auto word = *reinterpret_cast<const std::uint32_t*>(data + yi * stride + 4 * xi);
-  return {static_cast<int>((word >> 16) & 255), static_cast<int>((word >> 8) & 255), static_cast<int>(word & 255)};
+  return {static_cast<int>((word >> 16) & 255), static_cast<int>((word >> 8) & 255),
+          static_cast<int>(word & 255)};
 }
 
 bool near(const Pixel& p, const Rgba& c, int tolerance = 3) {
@@ -60,11 +62,13 @@ TEST(RenderScene, PixelOfAKnownLandmarkHasTheLandmarkColour) {
   SurfacePtr image = render_scene_image(scene, 1280, 720);
   for (const Landmark& l : record.true_landmarks) {
     const Eigen::Vector2d q = view({l.x_m, l.y_m});
-    EXPECT_TRUE(near(pixel_at(image.get(), q.x(), q.y()), colours::kLandmark)) << "landmark " << l.id;
+    EXPECT_TRUE(near(pixel_at(image.get(), q.x(), q.y()), colours::kLandmark))
+        << "landmark " << l.id;
   }
   // And a point of empty workspace far from everything is background.
   const Eigen::Vector2d empty = view({3.0, 3.0});
-  EXPECT_TRUE(near(pixel_at(image.get(), empty.x() + 0.5, empty.y() + 0.5), colours::kBackground, 20));
+  EXPECT_TRUE(
+      near(pixel_at(image.get(), empty.x() + 0.5, empty.y() + 0.5), colours::kBackground, 20));
 }
 
 TEST(RenderScene, CovarianceEllipseMathsHasSigmaScaledAxesAndAngle) {
@@ -89,7 +93,8 @@ TEST(RenderScene, DrawnEllipseHasTheRightAxesInPixels) {
   SceneEstimate estimate;
   estimate.filter = "ekf";
   estimate.colour = filter_colour("ekf", 0);
-  const Eigen::Matrix2d cov = Eigen::Vector2d(0.5 * 0.5, 0.2 * 0.2).asDiagonal();  // std 0.5 m, 0.2 m
+  const Eigen::Matrix2d cov =
+      Eigen::Vector2d(0.5 * 0.5, 0.2 * 0.2).asDiagonal();  // std 0.5 m, 0.2 m
   estimate.pose_ellipse = covariance_ellipse({0, 0}, cov, 3.0);
   estimate.has_pose_ellipse = true;
   scene.estimates.push_back(estimate);
@@ -148,13 +153,15 @@ TEST(RenderScene, PngEncoderRoundTripsThroughLibpng) {
   const auto path = std::filesystem::temp_directory_path() / "slamlab_png_roundtrip.png";
   std::string error;
   for (int filter : {0, 1, 2}) {
-    ASSERT_TRUE(write_png(image.get(), path.string(), &error, PngSettings{2, false, filter})) << error;
+    ASSERT_TRUE(write_png(image.get(), path.string(), &error, PngSettings{2, false, filter}))
+        << error;
     SurfacePtr decoded(cairo_image_surface_create_from_png(path.c_str()));
     ASSERT_EQ(cairo_surface_status(decoded.get()), CAIRO_STATUS_SUCCESS);
     for (int y = 0; y < 180; y += 7) {
       for (int x = 0; x < 320; x += 5) {
         const Pixel p = pixel_at(image.get(), x, y), q = pixel_at(decoded.get(), x, y);
-        ASSERT_TRUE(p.r == q.r && p.g == q.g && p.b == q.b) << "filter " << filter << " at " << x << "," << y;
+        ASSERT_TRUE(p.r == q.r && p.g == q.g && p.b == q.b)
+            << "filter " << filter << " at " << x << "," << y;
       }
     }
   }
@@ -165,7 +172,8 @@ TEST(RenderScene, PngEncoderRoundTripsThroughLibpng) {
 // machines, so the comparison allows small differences. Regenerate with
 // SLAMLAB_UPDATE_REFERENCE=1 after an intended change (and look at the picture).
 TEST(RenderScene, MatchesTheCommittedReferenceImage) {
-  const std::string reference = std::string(SLAMLAB_SOURCE_DIR) + "/tests/render/reference_frame_320x180.png";
+  const std::string reference =
+      std::string(SLAMLAB_SOURCE_DIR) + "/tests/render/reference_frame_320x180.png";
   const RunRecord record = fake::fake_run(fake::FakeRunOptions{200, Problem::kSlam, {"ekf"}, 4.0});
   SurfacePtr image = render_scene_image(frame_scene(record, 0, 150, SceneOptions{}), 320, 180);
   if (std::getenv("SLAMLAB_UPDATE_REFERENCE")) {
@@ -207,19 +215,25 @@ TEST(RenderScene, SlamLandmarksAppearWhenFirstSeen) {
   const Scene early = frame_scene(record, 0, 0, SceneOptions{});
   const Scene late = frame_scene(record, 0, 399, SceneOptions{});
   EXPECT_LT(early.estimates[0].landmarks.size(), late.estimates[0].landmarks.size());
-  EXPECT_EQ(late.estimates[0].landmarks.size(), record.filters[0].snapshots.back().landmarks.size());
+  EXPECT_EQ(late.estimates[0].landmarks.size(),
+            record.filters[0].snapshots.back().landmarks.size());
 }
 
 TEST(RenderScene, InfoLinesCountClutterSightingsApart) {
   RunRecord record = fake::fake_run(fake::FakeRunOptions{});
   int k = 0;
-  while (k < static_cast<int>(record.scan.size()) && record.scan[static_cast<std::size_t>(k)].size() < 2) ++k;
-  ASSERT_LT(k, static_cast<int>(record.scan.size())) << "the fake run sees two landmarks at some step";
+  while (k < static_cast<int>(record.scan.size()) &&
+         record.scan[static_cast<std::size_t>(k)].size() < 2)
+    ++k;
+  ASSERT_LT(k, static_cast<int>(record.scan.size()))
+      << "the fake run sees two landmarks at some step";
   const std::size_t seen = record.scan[static_cast<std::size_t>(k)].size();
   auto has_line = [](const Scene& scene, const std::string& text) {
-    return std::find(scene.info_lines.begin(), scene.info_lines.end(), text) != scene.info_lines.end();
+    return std::find(scene.info_lines.begin(), scene.info_lines.end(), text) !=
+           scene.info_lines.end();
   };
-  EXPECT_TRUE(has_line(frame_scene(record, 0, k, SceneOptions{}), "landmarks seen now  " + std::to_string(seen)));
+  EXPECT_TRUE(has_line(frame_scene(record, 0, k, SceneOptions{}),
+                       "landmarks seen now  " + std::to_string(seen)));
   record.scan_truth.assign(record.scan.size(), {});
   record.scan_truth[static_cast<std::size_t>(k)].assign(seen, SightingTruth{false, 1});
   record.scan_truth[static_cast<std::size_t>(k)].back().clutter = true;
@@ -248,12 +262,13 @@ TEST(RenderScene, WorkspaceHoldsTheFinalMapButNotAMapFlownOff) {
 bool is_nice_step(double step) {
   const double exponent = std::floor(std::log10(step));
   const double mantissa = step / std::pow(10.0, exponent);
-  return std::abs(mantissa - 1) < 1e-9 || std::abs(mantissa - 2) < 1e-9 || std::abs(mantissa - 5) < 1e-9 ||
-         std::abs(mantissa - 10) < 1e-9;
+  return std::abs(mantissa - 1) < 1e-9 || std::abs(mantissa - 2) < 1e-9 ||
+         std::abs(mantissa - 5) < 1e-9 || std::abs(mantissa - 10) < 1e-9;
 }
 
 TEST(Plot, TicksAreNiceNumbersCoveringTheRange) {
-  const double ranges[][2] = {{0, 7.3}, {-0.034, 0.029}, {0, 1234}, {12.5, 13.1}, {-3, 3}, {0.001, 0.0042}};
+  const double ranges[][2] = {{0, 7.3},     {-0.034, 0.029}, {0, 1234},
+                              {12.5, 13.1}, {-3, 3},         {0.001, 0.0042}};
   for (const auto& r : ranges) {
     const std::vector<double> ticks = nice_ticks(r[0], r[1], 6);
     ASSERT_GE(ticks.size(), 3u) << r[0] << ".." << r[1];
@@ -263,7 +278,8 @@ TEST(Plot, TicksAreNiceNumbersCoveringTheRange) {
     for (double t : ticks) {
       EXPECT_GE(t, r[0] - 1e-12);
       EXPECT_LE(t, r[1] + 1e-12);
-      EXPECT_NEAR(t / step, std::round(t / step), 1e-6) << "tick " << t << " is a multiple of " << step;
+      EXPECT_NEAR(t / step, std::round(t / step), 1e-6)
+          << "tick " << t << " is a multiple of " << step;
     }
   }
   EXPECT_EQ(nice_ticks(0, 10, 5), (std::vector<double>{0, 2, 4, 6, 8, 10}));
@@ -305,11 +321,13 @@ TEST(Plot, DataMapToTheRightPixels) {
   const Pixel p = pixel_at(image.get(), layout.x.to_pixel(2.5), layout.y.to_pixel(0.5));
   EXPECT_GT(p.r, 200);
   EXPECT_LT(p.g, 90);
-  const Pixel away = pixel_at(image.get(), layout.x.to_pixel(7.5) + 0.5, layout.y.to_pixel(-0.3) + 0.5);
+  const Pixel away =
+      pixel_at(image.get(), layout.x.to_pixel(7.5) + 0.5, layout.y.to_pixel(-0.3) + 0.5);
   EXPECT_GT(away.g, 200);  // background there
   // Log axis: a decade is the same distance wherever it is.
   Axis log_axis{0.01, 100, 400, 0, true};
-  EXPECT_NEAR(log_axis.to_pixel(1) - log_axis.to_pixel(0.1), log_axis.to_pixel(100) - log_axis.to_pixel(10), 1e-9);
+  EXPECT_NEAR(log_axis.to_pixel(1) - log_axis.to_pixel(0.1),
+              log_axis.to_pixel(100) - log_axis.to_pixel(10), 1e-9);
 }
 
 }  // namespace

@@ -16,7 +16,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("slamlab_render_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("slamlab_render_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
@@ -38,7 +39,8 @@ RenderOptions quick_options() {
 }
 
 TEST(RenderRun, WritesFramesFiguresPlotsAndReport) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{101, Problem::kSlam, {"ekf", "ukf"}, 4.0});
+  const RunRecord record =
+      fake::fake_run(fake::FakeRunOptions{101, Problem::kSlam, {"ekf", "ukf"}, 4.0});
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record);
   const fs::path out = fresh_dir("run");
   // A stale frame from an earlier, longer run must not survive (it would enter the video).
@@ -58,14 +60,16 @@ TEST(RenderRun, WritesFramesFiguresPlotsAndReport) {
     EXPECT_TRUE(fs::exists(frames / "frame_000001.png"));
     EXPECT_TRUE(fs::exists(frames / "frame_000006.png"));  // steps 0, 20, ..., 100
     EXPECT_FALSE(fs::exists(frames / "frame_000007.png"));
-    for (const char* ext : {".png", ".svg", ".pdf"}) EXPECT_TRUE(fs::exists(out / "figures" / (std::string(f) + ext)));
+    for (const char* ext : {".png", ".svg", ".pdf"})
+      EXPECT_TRUE(fs::exists(out / "figures" / (std::string(f) + ext)));
     for (const char* plot : {"errors_", "nees_", "landmarks_"}) {
       EXPECT_TRUE(fs::exists(out / "figures" / (std::string(plot) + f + ".png")));
       EXPECT_TRUE(fs::exists(out / "figures" / (std::string(plot) + f + ".svg")));
     }
   }
   EXPECT_FALSE(fs::exists(out / "frames" / "ekf" / "frame_000999.png"));
-  for (const char* ext : {".png", ".svg", ".pdf"}) EXPECT_TRUE(fs::exists(out / "figures" / (std::string("comparison") + ext)));
+  for (const char* ext : {".png", ".svg", ".pdf"})
+    EXPECT_TRUE(fs::exists(out / "figures" / (std::string("comparison") + ext)));
   EXPECT_TRUE(fs::exists(out / "figures" / "errors_comparison.png"));
   EXPECT_TRUE(fs::exists(out / "figures" / "nees_comparison.svg"));
   EXPECT_TRUE(fs::exists(out / "figures" / "landmarks_comparison.png"));
@@ -80,7 +84,8 @@ TEST(RenderRun, WritesFramesFiguresPlotsAndReport) {
   // (std::regex would overflow its stack on megabytes of base64: scan by hand.)
   int sources = 0;
   for (const std::string attribute : {" src=\"", " href=\""}) {
-    for (std::size_t at = html.find(attribute); at != std::string::npos; at = html.find(attribute, at + 1)) {
+    for (std::size_t at = html.find(attribute); at != std::string::npos;
+         at = html.find(attribute, at + 1)) {
       ++sources;
       EXPECT_EQ(html.compare(at + attribute.size(), 5, "data:"), 0) << html.substr(at, 80);
     }
@@ -99,7 +104,8 @@ TEST(RenderRun, WritesFramesFiguresPlotsAndReport) {
 }
 
 TEST(RenderRun, NoFramesStillWritesFiguresAndReport) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{60, Problem::kLocalization, {"ekf"}, 4.0});
+  const RunRecord record =
+      fake::fake_run(fake::FakeRunOptions{60, Problem::kLocalization, {"ekf"}, 4.0});
   const fs::path out = fresh_dir("noframes");
   RenderOptions options = quick_options();
   options.frames = false;
@@ -107,7 +113,7 @@ TEST(RenderRun, NoFramesStillWritesFiguresAndReport) {
   ASSERT_TRUE(result.ok) << result.error;
   EXPECT_FALSE(fs::exists(out / "frames"));
   EXPECT_TRUE(fs::exists(out / "figures" / "ekf.pdf"));
-  EXPECT_FALSE(fs::exists(out / "figures" / "comparison.png"));  // one filter only
+  EXPECT_FALSE(fs::exists(out / "figures" / "comparison.png"));     // one filter only
   EXPECT_FALSE(fs::exists(out / "figures" / "landmarks_ekf.png"));  // localization
   const std::string html = slurp(out / "report.html");
   EXPECT_NE(html.find("Known map"), std::string::npos);
@@ -122,7 +128,8 @@ TEST(RenderRun, DivergedFilterIsShownProminently) {
   record.filters[1].diverged_step = 50;
   record.filters[1].mean.resize(51);
   record.filters[1].pose_cov.resize(51);
-  std::vector<FilterMetrics> metrics = fake::fake_metrics(fake::fake_run(fake::FakeRunOptions{80, Problem::kSlam, {"ekf", "ukf"}, 4.0}));
+  std::vector<FilterMetrics> metrics = fake::fake_metrics(
+      fake::fake_run(fake::FakeRunOptions{80, Problem::kSlam, {"ekf", "ukf"}, 4.0}));
   metrics[1].status = TrackStatus::kDiverged;
   metrics[1].reason = record.filters[1].reason;
   metrics[1].diverged_step = 50;
@@ -140,7 +147,8 @@ TEST(RenderRun, UnwritableOutputFolderIsAClearError) {
   const RunRecord record = fake::fake_run(fake::FakeRunOptions{30, Problem::kSlam, {"ekf"}, 4.0});
   const fs::path blocker = fresh_dir("blocker");
   std::ofstream(blocker) << "a file, not a folder";
-  const RenderResult result = render_run(record, fake::fake_metrics(record), quick_options(), (blocker / "out").string());
+  const RenderResult result =
+      render_run(record, fake::fake_metrics(record), quick_options(), (blocker / "out").string());
   EXPECT_FALSE(result.ok);
   EXPECT_NE(result.error.find((blocker / "out").string()), std::string::npos) << result.error;
   fs::remove(blocker);

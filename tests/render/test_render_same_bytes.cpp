@@ -52,9 +52,11 @@ std::string without_data(const std::string& text) {
 }
 
 std::map<std::string, std::string> render_into(const std::string& name, const std::string& date) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{81, Problem::kSlam, {"ekf", "ukf"}, 4.0});
+  const RunRecord record =
+      fake::fake_run(fake::FakeRunOptions{81, Problem::kSlam, {"ekf", "ukf"}, 4.0});
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record);
-  const fs::path out = fs::temp_directory_path() / ("slamlab_same_bytes_" + name + "_" + std::to_string(::getpid()));
+  const fs::path out =
+      fs::temp_directory_path() / ("slamlab_same_bytes_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(out);
   RenderOptions options;
   options.width_px = 480;
@@ -75,9 +77,10 @@ TEST(RenderRun, SameRunGivesTheSameFilesAndBytes) {
   const auto a = render_into("a", "2024-01-01 00:00 UTC");
   const auto b = render_into("b", "2025-06-30 12:34 UTC");
   ASSERT_EQ(a.size(), b.size());
-  for (const char* expected : {"frames/ekf/frame_000001.png", "frames3d/ukf/frame_000005.png", "figures/ekf.png",
-                               "figures/ekf.svg", "figures/comparison.pdf", "figures/ukf_3d.png",
-                               "figures/nees_comparison.svg", "report.html"}) {
+  for (const char* expected :
+       {"frames/ekf/frame_000001.png", "frames3d/ukf/frame_000005.png", "figures/ekf.png",
+        "figures/ekf.svg", "figures/comparison.pdf", "figures/ukf_3d.png",
+        "figures/nees_comparison.svg", "report.html"}) {
     EXPECT_EQ(a.count(expected), 1u) << expected;
   }
   for (const auto& [path, bytes] : a) {
@@ -93,7 +96,8 @@ TEST(RenderRun, SameRunGivesTheSameFilesAndBytes) {
           << "report.html differs beyond its date";
     } else if (fs::path(path).extension() == ".svg") {
       const std::regex id("surface[0-9]+");
-      EXPECT_TRUE(std::regex_replace(bytes, id, "surface") == std::regex_replace(other->second, id, "surface"))
+      EXPECT_TRUE(std::regex_replace(bytes, id, "surface") ==
+                  std::regex_replace(other->second, id, "surface"))
           << path << " differs";
     } else {
       EXPECT_TRUE(bytes == other->second) << path << " differs";

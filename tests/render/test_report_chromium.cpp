@@ -83,18 +83,22 @@ window.addEventListener('load', function () {
 </script>)JS";
 
 std::string unescape_html(std::string s) {
-  const std::pair<const char*, const char*> entities[] = {{"&lt;", "<"}, {"&gt;", ">"}, {"&quot;", "\""}, {"&#39;", "'"}, {"&amp;", "&"}};
+  const std::pair<const char*, const char*> entities[] = {
+      {"&lt;", "<"}, {"&gt;", ">"}, {"&quot;", "\""}, {"&#39;", "'"}, {"&amp;", "&"}};
   for (const auto& [from, to] : entities) {
-    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + 1)) s.replace(at, std::strlen(from), to);
+    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + 1))
+      s.replace(at, std::strlen(from), to);
   }
   return s;
 }
 
 TEST(ReportInChromium, LoadsOfflineWithTablesImagesAndVideo) {
   if (access(kChromium, X_OK) != 0) GTEST_SKIP() << kChromium << " is missing";
-  const fs::path dir = fs::temp_directory_path() / ("slamlab_report_chromium_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("slamlab_report_chromium_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{121, Problem::kSlam, {"ekf", "ukf"}, 4.0});
+  const RunRecord record =
+      fake::fake_run(fake::FakeRunOptions{121, Problem::kSlam, {"ekf", "ukf"}, 4.0});
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record);
   RenderOptions options;
   options.width_px = 640;
@@ -119,12 +123,16 @@ TEST(ReportInChromium, LoadsOfflineWithTablesImagesAndVideo) {
   fs::create_directories(dir / "probe");
   std::ofstream(dir / "probe" / "report.html", std::ios::binary) << html;
 
-  const std::string command = std::string(kChromium) +
-      " --headless --no-sandbox --disable-gpu --disable-background-networking --disable-component-update"
-      " --disable-sync --no-first-run --disable-quic --mute-audio --autoplay-policy=no-user-gesture-required"
-      " --enable-logging=stderr --v=0 --virtual-time-budget=30000 --user-data-dir=" + (dir / "profile").string() +
-      " --dump-dom file://" + (dir / "probe" / "report.html").string() + " > " + (dir / "dom.html").string() +
-      " 2> " + (dir / "stderr.txt").string();
+  const std::string command =
+      std::string(kChromium) +
+      " --headless --no-sandbox --disable-gpu --disable-background-networking "
+      "--disable-component-update"
+      " --disable-sync --no-first-run --disable-quic --mute-audio "
+      "--autoplay-policy=no-user-gesture-required"
+      " --enable-logging=stderr --v=0 --virtual-time-budget=30000 --user-data-dir=" +
+      (dir / "profile").string() + " --dump-dom file://" +
+      (dir / "probe" / "report.html").string() + " > " + (dir / "dom.html").string() + " 2> " +
+      (dir / "stderr.txt").string();
   // On a busy machine the page may not be done when Chromium dumps it: try once more.
   std::string dom;
   for (int attempt = 0; attempt < 2 && dom.find("}EBORP") == std::string::npos; ++attempt) {
@@ -132,11 +140,15 @@ TEST(ReportInChromium, LoadsOfflineWithTablesImagesAndVideo) {
     dom = slurp(dir / "dom.html");
   }
   const std::size_t begin = dom.find("PROBE{"), end = dom.find("}EBORP") + 1;
-  ASSERT_TRUE(begin != std::string::npos && end != std::string::npos) << "no probe result; stderr:\n" << slurp(dir / "stderr.txt");
-  const nlohmann::json probe = nlohmann::json::parse(unescape_html(dom.substr(begin + 5, end - begin - 5)));
+  ASSERT_TRUE(begin != std::string::npos && end != std::string::npos)
+      << "no probe result; stderr:\n"
+      << slurp(dir / "stderr.txt");
+  const nlohmann::json probe =
+      nlohmann::json::parse(unescape_html(dom.substr(begin + 5, end - begin - 5)));
 
-  std::cout << "probe: images " << probe["images"] << ", videos " << probe["videos"] << " (playable "
-            << probe["playable"] << ", mp4 support " << probe["mp4_support"] << "), ffmpeg " << have_ffmpeg << "\n";
+  std::cout << "probe: images " << probe["images"] << ", videos " << probe["videos"]
+            << " (playable " << probe["playable"] << ", mp4 support " << probe["mp4_support"]
+            << "), ffmpeg " << have_ffmpeg << "\n";
   EXPECT_TRUE(probe["errors"].empty()) << probe["errors"].dump();
   EXPECT_TRUE(probe["csp"].empty()) << "blocked requests: " << probe["csp"].dump();
   EXPECT_TRUE(probe["external"].empty()) << "network requests: " << probe["external"].dump();

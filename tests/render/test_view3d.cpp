@@ -4,16 +4,16 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
-#include "render/fake_run.hpp"
 #include "render/cairo_util.hpp"
+#include "render/fake_run.hpp"
 #include "render/render.hpp"
 #include "render/view3d.hpp"
 
@@ -101,7 +101,8 @@ TEST(View3d, PillarTopHasThePillarColourWhereTheCameraProjectsIt) {
     EXPECT_NEAR(c.g, 255 * g.g, 22) << "landmark " << l.id;
     EXPECT_NEAR(c.b, 255 * g.b, 22) << "landmark " << l.id;
     // And well above the pillar (over the floor or sky) it is not green.
-    const Rgb above = pixel(renderer->image(), static_cast<int>(p.x()), static_cast<int>(p.y()) - 40);
+    const Rgb above =
+        pixel(renderer->image(), static_cast<int>(p.x()), static_cast<int>(p.y()) - 40);
     EXPECT_FALSE(above.g > above.r + 40 && above.g > above.b + 40) << "landmark " << l.id;
   }
 }
@@ -127,7 +128,8 @@ TEST(View3d, EllipsoidAxesFollowTheCovariance) {
 }
 
 // Columns of pixels that differ between two renders, in a window.
-void differing_columns(cairo_surface_t* a, cairo_surface_t* b, int x0, int x1, int y0, int y1, int* left, int* right) {
+void differing_columns(cairo_surface_t* a, cairo_surface_t* b, int x0, int x1, int y0, int y1,
+                       int* left, int* right) {
   *left = 1 << 30;
   *right = -1;
   for (int y = std::max(0, y0); y < std::min(cairo_image_surface_get_height(a), y1); ++y) {
@@ -148,13 +150,14 @@ TEST(View3d, EllipsoidSilhouetteHasTheWidthTheCovarianceGives) {
   for (double sx : {0.25, 0.5}) {
     const Scene with = fixed_scene(diagonal_cov(sx, 0.15, 0.03));
     Scene without = with;
-    without.estimates[0].has_pose_cov = false;  // same scene, no ellipsoid: the difference is the ellipsoid
+    without.estimates[0].has_pose_cov =
+        false;  // same scene, no ellipsoid: the difference is the ellipsoid
     std::string error;
     ASSERT_TRUE(renderer->render(without, settings, 1280, 720, &error)) << error;
     const std::vector<unsigned char> plain = bytes_of(renderer->image());
     ASSERT_TRUE(renderer->render(with, settings, 1280, 720, &error)) << error;
-    SurfacePtr plain_image(cairo_image_surface_create_for_data(const_cast<unsigned char*>(plain.data()), CAIRO_FORMAT_RGB24,
-                                                               1280, 720, 1280 * 4));
+    SurfacePtr plain_image(cairo_image_surface_create_for_data(
+        const_cast<unsigned char*>(plain.data()), CAIRO_FORMAT_RGB24, 1280, 720, 1280 * 4));
     // Expected silhouette: the ellipsoid's surface through the same camera.
     const Camera3d camera = view3d_camera(with, settings, 1280, 720);
     double lo_x = 1e9, hi_x = -1e9, lo_y = 1e9, hi_y = -1e9;
@@ -166,8 +169,9 @@ TEST(View3d, EllipsoidSilhouetteHasTheWidthTheCovarianceGives) {
       hi_y = std::max(hi_y, q.y());
     }
     int left = 0, right = 0;
-    differing_columns(renderer->image(), plain_image.get(), static_cast<int>(lo_x) - 30, static_cast<int>(hi_x) + 30,
-                      static_cast<int>(lo_y) - 30, static_cast<int>(hi_y) + 30, &left, &right);
+    differing_columns(renderer->image(), plain_image.get(), static_cast<int>(lo_x) - 30,
+                      static_cast<int>(hi_x) + 30, static_cast<int>(lo_y) - 30,
+                      static_cast<int>(hi_y) + 30, &left, &right);
     ASSERT_GE(right, left) << "no ellipsoid drawn";
     const double expected_width = hi_x - lo_x;
     EXPECT_GT(expected_width, 20.0);
@@ -187,7 +191,8 @@ TEST(View3d, IdenticalInputGivesIdenticalBytes) {
   std::string error;
   ASSERT_TRUE(a->render(scene, settings, 640, 360, &error)) << error;
   const std::vector<unsigned char> first = bytes_of(a->image());
-  ASSERT_TRUE(a->render(frame_scene(record, 0, 20, SceneOptions{}), settings, 640, 360, &error)) << error;
+  ASSERT_TRUE(a->render(frame_scene(record, 0, 20, SceneOptions{}), settings, 640, 360, &error))
+      << error;
   ASSERT_TRUE(a->render(scene, settings, 640, 360, &error)) << error;
   EXPECT_TRUE(first == bytes_of(a->image())) << "same renderer, same scene";
   ASSERT_TRUE(b->render(scene, settings, 640, 360, &error)) << error;
@@ -244,7 +249,9 @@ TEST(View3d, HeadingScaleIsANiceNumberFromTheRun) {
   EXPECT_GE(automatic.heading_scale_m_per_rad, 5.0);
   EXPECT_LE(automatic.heading_scale_m_per_rad, 20.0);
   EXPECT_GT(automatic.ellipsoid_center_height_m, 0.0);
-  EXPECT_DOUBLE_EQ(view3d_settings(record, SceneOptions{}, CameraMode::kFixed, 2.5).heading_scale_m_per_rad, 2.5);
+  EXPECT_DOUBLE_EQ(
+      view3d_settings(record, SceneOptions{}, CameraMode::kFixed, 2.5).heading_scale_m_per_rad,
+      2.5);
 }
 
 TEST(View3d, MultisamplingBeyondTheDriverIsAClearError) {
@@ -253,15 +260,19 @@ TEST(View3d, MultisamplingBeyondTheDriverIsAClearError) {
   View3dSettings settings = test_settings();
   settings.samples = 64;
   std::string error;
-  EXPECT_FALSE(renderer->render(fixed_scene(diagonal_cov(0.2, 0.1, 0.02)), settings, 320, 180, &error));
+  EXPECT_FALSE(
+      renderer->render(fixed_scene(diagonal_cov(0.2, 0.1, 0.02)), settings, 320, 180, &error));
   EXPECT_NE(error.find("multisampling"), std::string::npos) << error;
   // The renderer still works afterwards.
   settings.samples = 4;
-  EXPECT_TRUE(renderer->render(fixed_scene(diagonal_cov(0.2, 0.1, 0.02)), settings, 320, 180, &error)) << error;
+  EXPECT_TRUE(
+      renderer->render(fixed_scene(diagonal_cov(0.2, 0.1, 0.02)), settings, 320, 180, &error))
+      << error;
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("slamlab_view3d_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("slamlab_view3d_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
@@ -290,7 +301,8 @@ std::size_t count(const std::string& text, const std::string& what) {
 }
 
 TEST(View3dRenderRun, WritesFramesFigureAndReportSections) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{101, Problem::kSlam, {"ekf", "ukf"}, 4.0});
+  const RunRecord record =
+      fake::fake_run(fake::FakeRunOptions{101, Problem::kSlam, {"ekf", "ukf"}, 4.0});
   const fs::path out = fresh_dir("run");
   fs::create_directories(out / "frames3d" / "ekf");
   std::ofstream(out / "frames3d" / "ekf" / "frame_000999.png") << "old";
@@ -300,7 +312,8 @@ TEST(View3dRenderRun, WritesFramesFigureAndReportSections) {
   ASSERT_TRUE(result.ok) << result.error;
   for (const char* f : {"ekf", "ukf"}) {
     EXPECT_TRUE(fs::exists(out / "frames3d" / f / "frame_000001.png"));
-    EXPECT_TRUE(fs::exists(out / "frames3d" / f / "frame_000006.png"));  // the steps of the 2-D frames
+    EXPECT_TRUE(
+        fs::exists(out / "frames3d" / f / "frame_000006.png"));  // the steps of the 2-D frames
     EXPECT_FALSE(fs::exists(out / "frames3d" / f / "frame_000007.png"));
     EXPECT_TRUE(fs::exists(out / "frames" / f / "frame_000006.png"));
     EXPECT_TRUE(fs::exists(out / "figures" / (std::string(f) + "_3d.png")));
@@ -313,7 +326,8 @@ TEST(View3dRenderRun, WritesFramesFigureAndReportSections) {
 }
 
 TEST(View3dRenderRun, WithoutView3dNothingChanges) {
-  const RunRecord record = fake::fake_run(fake::FakeRunOptions{61, Problem::kLocalization, {"ekf"}, 4.0});
+  const RunRecord record =
+      fake::fake_run(fake::FakeRunOptions{61, Problem::kLocalization, {"ekf"}, 4.0});
   const fs::path out = fresh_dir("off");
   RenderOptions options = quick_options();
   options.view3d = false;
@@ -342,7 +356,8 @@ TEST(View3dRenderRun, RejectsAnUnknownCamera) {
   const RunRecord record = fake::fake_run(fake::FakeRunOptions{21, Problem::kSlam, {"ekf"}, 4.0});
   RenderOptions options = quick_options();
   options.camera = "orbit";
-  const RenderResult result = render_run(record, fake::fake_metrics(record), options, fresh_dir("camera").string());
+  const RenderResult result =
+      render_run(record, fake::fake_metrics(record), options, fresh_dir("camera").string());
   EXPECT_FALSE(result.ok);
   EXPECT_NE(result.error.find("camera"), std::string::npos);
 }

@@ -11,9 +11,9 @@
 #include <string>
 
 #include "core/angles.hpp"
+#include "record/run_loop.hpp"
 #include "replay/input_error.hpp"
 #include "replay/mrclam.hpp"
-#include "record/run_loop.hpp"
 #include "replay/replay.hpp"
 #include "support/temp_dir.hpp"
 
@@ -42,13 +42,17 @@ class FakeMrclam : public ::testing::Test {
   void SetUp() override {
     dir_ = slamlab::testing::fresh_test_dir("slamlab_fake_mrclam_");
     // Subjects 1-5 robots, 6 and 7 landmarks; barcodes chosen unlike the subjects.
-    write("Barcodes.dat", "  1 \t  5 \r\n  2 \t 14 \r\n  3 \t 41 \r\n  4 \t 32 \r\n  5 \t 23 \r\n"
-                          "  6 \t 63 \r\n  7 \t 81 \r\n");
-    write("Landmark_Groundtruth.dat", "  6 \t 2.0 \t 0.0 \t 0.0001 \t 0.0001 \r\n"
-                                      "  7 \t 0.0 \t 2.0 \t 0.0001 \t 0.0001 \r\n");
-    write("Robot1_Odometry.dat", "100.000 \t 0.1 \t 0.0 \r\n100.010 \t 0.1 \t 0.0 \r\n100.020 \t 0.1 \t 0.0 \r\n");
+    write("Barcodes.dat",
+          "  1 \t  5 \r\n  2 \t 14 \r\n  3 \t 41 \r\n  4 \t 32 \r\n  5 \t 23 \r\n"
+          "  6 \t 63 \r\n  7 \t 81 \r\n");
+    write("Landmark_Groundtruth.dat",
+          "  6 \t 2.0 \t 0.0 \t 0.0001 \t 0.0001 \r\n"
+          "  7 \t 0.0 \t 2.0 \t 0.0001 \t 0.0001 \r\n");
+    write("Robot1_Odometry.dat",
+          "100.000 \t 0.1 \t 0.0 \r\n100.010 \t 0.1 \t 0.0 \r\n100.020 \t 0.1 \t 0.0 \r\n");
     write("Robot1_Measurement.dat", "100.010 \t 63 \t 2.0 \t 0.0 \r\n");
-    write("Robot1_Groundtruth.dat", "99.000 \t 0.0 \t 0.0 \t 0.0 \r\n101.000 \t 0.2 \t 0.0 \t 0.0 \r\n");
+    write("Robot1_Groundtruth.dat",
+          "99.000 \t 0.0 \t 0.0 \t 0.0 \r\n101.000 \t 0.2 \t 0.0 \t 0.0 \r\n");
   }
   void TearDown() override { fs::remove_all(dir_); }
   void write(const std::string& name, const std::string& body, bool header = true) {
@@ -85,7 +89,8 @@ TEST(MrclamCut, ReadsRobot3WithItsPitfalls) {
 
 TEST_F(FakeMrclam, MeasurementColumnIsABarcodeMappedThroughBarcodesDat) {
   // Barcode 81 is subject 7; barcode 7 would be subject 8 in dataset 6 but is nobody here.
-  write("Robot1_Measurement.dat", "100.010 \t 81 \t 2.0 \t 1.5 \r\n100.010 \t 7 \t 2.0 \t 0.0 \r\n");
+  write("Robot1_Measurement.dat",
+        "100.010 \t 81 \t 2.0 \t 1.5 \r\n100.010 \t 7 \t 2.0 \t 0.0 \r\n");
   MrclamReadStats stats;
   const ReplayInput in = read(&stats);
   ASSERT_EQ(in.sightings.size(), 1u);
@@ -96,7 +101,8 @@ TEST_F(FakeMrclam, MeasurementColumnIsABarcodeMappedThroughBarcodesDat) {
 
 TEST_F(FakeMrclam, OtherRobotsAndMisreadsAreDropped) {
   write("Robot1_Measurement.dat",
-        "100.010 \t 14 \t 1.0 \t 0.0 \r\n100.010 \t 63 \t 2.0 \t 0.0 \r\n100.010 \t 99 \t 3.0 \t 0.0 \r\n");
+        "100.010 \t 14 \t 1.0 \t 0.0 \r\n100.010 \t 63 \t 2.0 \t 0.0 \r\n100.010 \t 99 \t 3.0 \t "
+        "0.0 \r\n");
   MrclamReadStats stats;
   const ReplayInput in = read(&stats);
   ASSERT_EQ(in.sightings.size(), 1u);
@@ -107,7 +113,8 @@ TEST_F(FakeMrclam, OtherRobotsAndMisreadsAreDropped) {
 
 TEST_F(FakeMrclam, RepeatedOdometryTimestampHoldsTheLastCommand) {
   write("Robot1_Odometry.dat",
-        "100.000 \t 0.1 \t 0.0 \r\n100.010 \t 0.5 \t 0.0 \r\n100.010 \t 0.2 \t 0.3 \r\n100.020 \t 0.1 \t 0.0 \r\n");
+        "100.000 \t 0.1 \t 0.0 \r\n100.010 \t 0.5 \t 0.0 \r\n100.010 \t 0.2 \t 0.3 \r\n100.020 \t "
+        "0.1 \t 0.0 \r\n");
   MrclamReadStats stats;
   const ReplayInput in = read(&stats);
   EXPECT_EQ(stats.odometry_repeated_times, 1);
@@ -121,8 +128,10 @@ TEST_F(FakeMrclam, RepeatedOdometryTimestampHoldsTheLastCommand) {
 }
 
 TEST_F(FakeMrclam, OutOfOrderLinesAreSorted) {
-  write("Robot1_Odometry.dat", "100.000 \t 0.1 \t 0.0 \r\n100.020 \t 0.3 \t 0.0 \r\n100.010 \t 0.2 \t 0.0 \r\n");
-  write("Robot1_Measurement.dat", "100.015 \t 63 \t 2.0 \t 0.0 \r\n100.005 \t 81 \t 2.0 \t 0.0 \r\n");
+  write("Robot1_Odometry.dat",
+        "100.000 \t 0.1 \t 0.0 \r\n100.020 \t 0.3 \t 0.0 \r\n100.010 \t 0.2 \t 0.0 \r\n");
+  write("Robot1_Measurement.dat",
+        "100.015 \t 63 \t 2.0 \t 0.0 \r\n100.005 \t 81 \t 2.0 \t 0.0 \r\n");
   MrclamReadStats stats;
   const ReplayInput in = read(&stats);
   EXPECT_EQ(stats.out_of_order_lines, 2);
@@ -135,8 +144,10 @@ TEST_F(FakeMrclam, OutOfOrderLinesAreSorted) {
 
 TEST_F(FakeMrclam, EachSightingIsAppliedAtItsOwnTimeWithTheHeldCommand) {
   // Commands at 0 and 0.02 (relative); sightings at 0.005 and 0.013, between them.
-  write("Robot1_Odometry.dat", "100.000 \t 0.1 \t 0.0 \r\n100.020 \t 0.4 \t 0.0 \r\n100.030 \t 0.0 \t 0.0 \r\n");
-  write("Robot1_Measurement.dat", "100.005 \t 63 \t 2.0 \t 0.0 \r\n100.013 \t 81 \t 2.0 \t 1.5 \r\n");
+  write("Robot1_Odometry.dat",
+        "100.000 \t 0.1 \t 0.0 \r\n100.020 \t 0.4 \t 0.0 \r\n100.030 \t 0.0 \t 0.0 \r\n");
+  write("Robot1_Measurement.dat",
+        "100.005 \t 63 \t 2.0 \t 0.0 \r\n100.013 \t 81 \t 2.0 \t 1.5 \r\n");
   const ReplayInput in = read();
   slamlab::ReplayOptions options;
   options.filters = {"dr"};
@@ -164,7 +175,8 @@ TEST_F(FakeMrclam, LfLineEndingsAndBlanksReadAlike) {
 
 TEST_F(FakeMrclam, ScoredOnlyWithinTheTruthSpanWithTheHeadingUnwrapped) {
   // Truth ends at 100.015, before the commands do; its heading crosses +-pi.
-  write("Robot1_Groundtruth.dat", "99.995 \t 0.0 \t 0.0 \t 3.1 \r\n100.015 \t 0.0 \t 0.0 \t -3.1 \r\n");
+  write("Robot1_Groundtruth.dat",
+        "99.995 \t 0.0 \t 0.0 \t 3.1 \r\n100.015 \t 0.0 \t 0.0 \t -3.1 \r\n");
   const ReplayInput in = read();
   slamlab::ReplayOptions options;
   options.filters = {"dr"};

@@ -575,7 +575,8 @@ INSTANTIATE_TEST_SUITE_P(Contract, ScenarioBadInput, ::testing::ValuesIn(bad_cas
                          [](const ::testing::TestParamInfo<BadCase>& param_info) {
                            return param_info.param.label;
                          });
-INSTANTIATE_TEST_SUITE_P(AssociationKeys, ScenarioBadInput, ::testing::ValuesIn(association_cases()),
+INSTANTIATE_TEST_SUITE_P(AssociationKeys, ScenarioBadInput,
+                         ::testing::ValuesIn(association_cases()),
                          [](const ::testing::TestParamInfo<BadCase>& param_info) {
                            return param_info.param.label;
                          });
@@ -617,14 +618,14 @@ TEST(ScenarioLoad, AssociationFailureAndParticleKeysAreRead) {
 
 TEST(ScenarioLoad, PruneLandmarksTrueOrAMissCount) {
   const std::string nearest = R"("max_range": 0.5, "association": "nearest", )";
-  const Scenario on = parse_scenario(
-      with(R"("max_range": 0.5)", nearest + R"("prune_landmarks": true)"), kLabel);
+  const Scenario on =
+      parse_scenario(with(R"("max_range": 0.5)", nearest + R"("prune_landmarks": true)"), kLabel);
   EXPECT_EQ(on.sim.estimators.association.prune_misses, 3);
-  const Scenario count = parse_scenario(
-      with(R"("max_range": 0.5)", nearest + R"("prune_landmarks": 7)"), kLabel);
+  const Scenario count =
+      parse_scenario(with(R"("max_range": 0.5)", nearest + R"("prune_landmarks": 7)"), kLabel);
   EXPECT_EQ(count.sim.estimators.association.prune_misses, 7);
-  const Scenario off = parse_scenario(
-      with(R"("max_range": 0.5)", nearest + R"("prune_landmarks": false)"), kLabel);
+  const Scenario off =
+      parse_scenario(with(R"("max_range": 0.5)", nearest + R"("prune_landmarks": false)"), kLabel);
   EXPECT_EQ(off.sim.estimators.association.prune_misses, 0);
 }
 

@@ -70,15 +70,15 @@ inline ::testing::AssertionResult jacobians_match(const Eigen::MatrixXd& analyti
 inline ::testing::AssertionResult matrices_near(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
                                                 double abs_tol) {
   if (a.rows() != b.rows() || a.cols() != b.cols()) {
-    return ::testing::AssertionFailure() << "shape " << a.rows() << "x" << a.cols() << " vs "
-                                         << b.rows() << "x" << b.cols();
+    return ::testing::AssertionFailure()
+           << "shape " << a.rows() << "x" << a.cols() << " vs " << b.rows() << "x" << b.cols();
   }
   const double worst = (a - b).cwiseAbs().maxCoeff();
   if (!(worst <= abs_tol)) {
-    return ::testing::AssertionFailure() << "max |a - b| = " << worst << " > " << abs_tol
-                                         << "\na:\n"
-                                         << a << "\nb:\n"
-                                         << b;
+    return ::testing::AssertionFailure()
+           << "max |a - b| = " << worst << " > " << abs_tol << "\na:\n"
+           << a << "\nb:\n"
+           << b;
   }
   return ::testing::AssertionSuccess();
 }
