@@ -28,6 +28,7 @@ slamlab_test_group(core LIBS slamlab::core)
 slamlab_test_group(io LIBS slamlab::io)
 slamlab_test_group(metrics LIBS slamlab::metrics)
 slamlab_test_group(scenario LIBS slamlab::scenario)
+slamlab_test_group(results LIBS slamlab::results)
 slamlab_test_group(replay LIBS slamlab::replay)
 slamlab_test_group(render LIBS slamlab::render)
 # The estimators on whole runs: simulated (sim, scenario) or replayed, scored by metrics and

@@ -1,0 +1,76 @@
+// run.json: a record written and read back is the same, and a closed set (the problem, a
+// track's status) read as text accepts its own words only, naming the file and the key.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "results/record_io.hpp"
+
+namespace {
+
+using namespace slamlab;
+
+RunRecord small_record() {
+  RunRecord r;
+  r.scenario_name = "tiny";
+  r.problem = Problem::kLocalization;
+  r.seed = 3;
+  r.dt_s = 0.1;
+  r.t_s = {0.0, 0.1};
+  r.true_pose = {Pose2::Zero(), Pose2(0.01, 0.0, 0.0)};
+  r.command = {Control{}, Control{0.1, 0.0}};
+  r.scan = {Scan{}, Scan{}};
+  FilterTrack t;
+  t.name = "ekf";
+  t.mean = {Pose2::Zero(), Pose2(0.0100000000000000002, 0.0, 1e-17)};
+  t.pose_cov = {Eigen::Matrix3d::Identity() * 1e-4, Eigen::Matrix3d::Identity() * 2e-4};
+  t.status = TrackStatus::kDiverged;
+  t.reason = "innovation covariance is not positive definite";
+  t.diverged_step = 1;
+  r.filters.push_back(t);
+  return r;
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+TEST(RecordIo, RoundTripKeepsProblemStatusAndNumbers) {
+  const RunRecord r = small_record();
+  const RunRecord back = record_from_json(record_to_json(r), "run.json");
+  EXPECT_EQ(back.problem, Problem::kLocalization);
+  ASSERT_EQ(back.filters.size(), 1u);
+  EXPECT_EQ(back.filters[0].status, TrackStatus::kDiverged);
+  EXPECT_EQ(back.filters[0].reason, r.filters[0].reason);
+  EXPECT_EQ(back.filters[0].mean[1], r.filters[0].mean[1]);  // bit for bit
+  EXPECT_EQ(record_to_json(back), record_to_json(r));
+}
+
+TEST(RecordIo, WritesTheSpecsWords) {
+  const std::string text = record_to_json(small_record());
+  EXPECT_NE(text.find("\"localization\""), std::string::npos);
+  EXPECT_NE(text.find("\"diverged\""), std::string::npos);
+}
+
+TEST(RecordIo, UnknownModeOrStatusIsRefusedNamingFileAndKey) {
+  const std::string text = record_to_json(small_record());
+  try {
+    record_from_json(replaced(text, "\"localization\"", "\"mapping\""), "out/run.json");
+    FAIL() << "an unknown mode was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("out/run.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("mode"), std::string::npos) << e.what();
+  }
+  try {
+    record_from_json(replaced(text, "\"diverged\"", "\"lost\""), "out/run.json");
+    FAIL() << "an unknown status was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("status"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
