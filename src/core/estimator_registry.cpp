@@ -174,6 +174,15 @@ std::uint64_t estimator_random_seed(std::uint64_t run_seed, const std::string& n
   return splitmix64(splitmix64(run_seed) ^ splitmix64(0x5EED0000ULL ^ name_hash));
 }
 
+AssociationMethod association_method_for(
+    const std::vector<std::pair<std::string, AssociationMethod>>& by_name,
+    const std::string& estimator, AssociationMethod fallback) {
+  for (const auto& [name, method] : by_name) {
+    if (name == estimator) return method;
+  }
+  return fallback;
+}
+
 EstimatorSetup setup_for_estimator(const std::string& name, EstimatorSetup base,
                                    AssociationMethod method, std::uint64_t run_seed) {
   base.association.method = method;

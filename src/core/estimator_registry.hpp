@@ -62,6 +62,11 @@ bool estimator_settings_valid(const EstimatorInfo& info, const EstimatorSetup& s
 // others run beside it and in whatever order.
 std::uint64_t estimator_random_seed(std::uint64_t run_seed, const std::string& name);
 
+// The association method named for estimator in by_name, else fallback.
+AssociationMethod association_method_for(
+    const std::vector<std::pair<std::string, AssociationMethod>>& by_name,
+    const std::string& estimator, AssociationMethod fallback);
+
 // The estimator settings a run is given beyond its noise model (scenario keys
 // sensor.association*, sensor.prune_landmarks, particles.*), read by the scenario loader
 // straight into core's settings structs.
@@ -72,10 +77,7 @@ struct EstimatorOptions {
   ParticleParams particles;
 
   AssociationMethod method_for(const std::string& estimator) const {
-    for (const auto& [name, method] : association_by_filter) {
-      if (name == estimator) return method;
-    }
-    return association.method;
+    return association_method_for(association_by_filter, estimator, association.method);
   }
 };
 

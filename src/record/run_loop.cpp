@@ -12,13 +12,8 @@
 namespace slamlab {
 
 EstimatorSetup estimator_setup_for(const std::string& estimator_name, const RunInputs& inputs) {
-  AssociationMethod method = inputs.setup.association.method;
-  for (const auto& [name, named_method] : inputs.association_by_estimator) {
-    if (name == estimator_name) {
-      method = named_method;
-      break;
-    }
-  }
+  const AssociationMethod method = association_method_for(
+      inputs.association_by_estimator, estimator_name, inputs.setup.association.method);
   EstimatorSetup own =
       setup_for_estimator(estimator_name, inputs.setup, method, inputs.record.seed);
   const double reach_m = inputs.record.sensor_max_range_m;

@@ -16,7 +16,7 @@
 #include "core/fastslam.hpp"
 #include "core/landmark_grid.hpp"
 #include "core/random.hpp"
-#include "record/feed.hpp"
+#include "record/run_loop.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/run_filters.hpp"
 #include "sim/simulation.hpp"

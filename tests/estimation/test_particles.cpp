@@ -26,7 +26,7 @@
 #include "metrics/chi_square.hpp"
 #include "metrics/metrics.hpp"
 #include "metrics/montecarlo.hpp"
-#include "record/feed.hpp"
+#include "record/run_loop.hpp"
 #include "results/record_io.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/run_filters.hpp"
