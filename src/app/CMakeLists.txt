@@ -12,5 +12,5 @@ target_compile_definitions(slamlab PRIVATE SLAMLAB_VERSION="${PROJECT_VERSION}")
 slamlab_target_defaults(slamlab)
 install(TARGETS slamlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The replay command (src/replay).
-target_sources(slamlab PRIVATE replay_command.cpp)
+target_sources(slamlab PRIVATE replay_command.cpp noise_file.cpp)
 target_link_libraries(slamlab PRIVATE slamlab::replay)

@@ -129,6 +129,8 @@ int main(int argc, char** argv) {
   // `replay mrclam DATASET_DIR ...` and `replay log FILE ...` (src/app/replay_command.cpp).
   ReplayArgs replay;
   CLI::App* replay_cmd = add_replay_subcommand(app, replay);
+  FitArgs fit;
+  CLI::App* fit_cmd = add_fit_subcommand(app, fit);
 
   try {
     app.parse(argc, argv);
@@ -150,6 +152,7 @@ int main(int argc, char** argv) {
       mc.command_line = command_line;
       return montecarlo_command(mc);
     }
+    if (*fit_cmd) return fit_command(fit);
     if (*replay_cmd) {
       replay.command_line = command_line;
       return replay_command(replay);

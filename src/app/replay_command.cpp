@@ -6,10 +6,13 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "app/commands.hpp"
+#include "app/noise_file.hpp"
 #include "app/outputs.hpp"
 #include "metrics/alignment.hpp"
+#include "metrics/chi_square.hpp"
 #include "record/run_loop.hpp"
 #include "replay/input_error.hpp"
 #include "replay/mrclam.hpp"
@@ -133,6 +136,19 @@ void write_outputs(const Replayed& r, const ReplayArgs& args, const std::string&
   }
 }
 
+// Of the steps with a defined pose NEES, the share at or below the 95 % chi-square(3) bound.
+std::optional<double> share_below_bound(const std::vector<double>& nees) {
+  const double bound = chi_square_quantile(0.95, 3);
+  int defined = 0, below = 0;
+  for (double x : nees) {
+    if (std::isnan(x)) continue;
+    ++defined;
+    if (x <= bound) ++below;
+  }
+  if (defined == 0) return std::nullopt;
+  return static_cast<double>(below) / defined;
+}
+
 std::string fmt(const std::optional<double>& v) {
   if (!v) return "-";
   char b[32];
@@ -141,48 +157,77 @@ std::string fmt(const std::optional<double>& v) {
 }
 
 void print_fit(const std::string& label, const NoiseFit& f) {
+  std::printf("%s: %d sightings (outliers: %d range, %d bearing)\n", label.c_str(), f.sightings,
+              f.range_outliers, f.bearing_outliers);
+  std::printf("  command delay %.2f s, v scale %.4f (se %.4f), omega scale %.4f (se %.4f)\n",
+              f.command_delay_s.value, f.v_scale.value, f.v_scale.se, f.omega_scale.value,
+              f.omega_scale.se);
   std::printf(
-      "%s: %d sightings (%d range outliers > 1 m); range bias %.4f std %.4f (MAD %.4f) m; "
-      "bearing bias %.5f std %.5f (MAD %.5f) rad; %d windows of %.2f s, median step %.4f s: "
-      "distance error std %.4f m, "
-      "heading error std %.4f rad -> v std %.4f m/s, omega std %.4f rad/s per step\n",
-      label.c_str(), f.sightings, f.range_outliers, f.range_bias_m, f.range_std_m,
-      f.range_mad_std_m, f.bearing_bias_rad, f.bearing_std_rad, f.bearing_mad_std_rad, f.windows,
-      f.window_s, f.median_step_s, f.distance_error_std_m, f.heading_error_std_rad, f.v_std_mps,
-      f.omega_std_radps);
+      "  sighting delay %.2f s; range = %.4f (se %.4f) m + r (%.4f (se %.4f) %+.4f (se %.4f) "
+      "b^2); bearing bias %.5f (se %.5f) rad\n",
+      f.sighting_delay_s.value, f.range_bias_m.value, f.range_bias_m.se, f.range_scale.value,
+      f.range_scale.se, f.range_off_axis_per_rad2.value, f.range_off_axis_per_rad2.se,
+      f.bearing_bias_rad.value, f.bearing_bias_rad.se);
+  std::printf(
+      "  residual std (1.4826 MAD): range %.4f m (uncalibrated %.4f), bearing %.5f rad "
+      "(uncalibrated %.5f)\n",
+      f.range_std_m.value, f.raw_range_std_m, f.bearing_std_rad.value, f.raw_bearing_std_rad);
+  std::printf(
+      "  successive sightings of a landmark (%d pairs): correlation range %.3f, bearing %.3f "
+      "-> std x %.2f, x %.2f\n",
+      f.correlation_pairs, f.range_lag1_correlation, f.bearing_lag1_correlation,
+      f.range_std_inflation(), f.bearing_std_inflation());
+  for (const OdometryWindow& w : f.odometry) {
+    std::printf(
+        "  odometry over %5.2f s (%5d windows): distance error std %.4f m, heading %.4f rad; "
+        "variance per s %.3g m^2, %.3g rad^2\n",
+        w.window_s, w.windows, w.distance_error_std_m, w.heading_error_std_rad,
+        w.distance_error_std_m * w.distance_error_std_m / w.window_s,
+        w.heading_error_std_rad * w.heading_error_std_rad / w.window_s);
+  }
+  std::printf(
+      "  per step (median %.4f s, from the %.2f s windows): v std %.4f m/s, omega std %.4f rad/s\n",
+      f.median_step_s, f.window_s, f.v_std_mps, f.omega_std_radps);
+}
+
+std::vector<int> robot_list(const std::string& text, const std::string& option) {
+  if (text == "all") return {1, 2, 3, 4, 5};
+  std::vector<int> robots;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item.size() != 1 || item[0] < '1' || item[0] > '5')
+      throw UsageError(option + ": expected all or a comma separated list of 1..5, found '" + text +
+                       "'");
+    const int r = item[0] - '0';
+    if (std::find(robots.begin(), robots.end(), r) == robots.end()) robots.push_back(r);
+  }
+  if (robots.empty()) throw UsageError(option + ": no robot given");
+  return robots;
 }
 
 int replay_mrclam(const ReplayArgs& args) {
   const Problem problem = problem_of(args.mode, Problem::kLocalization);
-  std::vector<int> robots;
-  if (args.robot == "all") {
-    robots = {1, 2, 3, 4, 5};
-  } else {
-    robots = {std::stoi(args.robot)};
-  }
+  const std::vector<int> robots = robot_list(args.robot, "--robot");
   // Read everything first: a bad file stops the command before anything is written.
   std::vector<ReplayInput> inputs;
   for (int robot : robots) inputs.push_back(read_mrclam(args.path, robot));
+  const MrclamNoiseDefaults noise =
+      args.noise_file.empty() ? mrclam_noise_defaults() : read_noise_file(args.noise_file);
 
   if (args.fit_noise) {
-    for (std::size_t i = 0; i < inputs.size(); ++i) {
-      print_fit(inputs[i].name, fit_noise(inputs[i]));
-      for (double w : {0.5, 2.0, 4.0, 8.0, 16.0}) {
-        const NoiseFit f = fit_noise(inputs[i], w);
-        std::printf("  window %5.1f s: distance error std %.4f m, heading error std %.4f rad\n", w,
-                    f.distance_error_std_m, f.heading_error_std_rad);
-      }
-    }
+    for (const ReplayInput& in : inputs) print_fit(in.name, fit_noise({in}));
+    if (inputs.size() > 1) print_fit("pooled", fit_noise(inputs));
     return 0;
   }
-  ReplayOptions options = mrclam_replay_options(problem, mrclam_noise_defaults());
+  ReplayOptions options = mrclam_replay_options(problem, noise);
   apply_overrides(args, &options);
 
   std::string base = args.out_dir;
   if (base.empty()) {
     base = (std::filesystem::path("out") /
-            (args.robot == "all" ? "mrclam-" + std::filesystem::path(args.path).filename().string()
-                                 : inputs.front().name))
+            (robots.size() > 1 ? "mrclam-" + std::filesystem::path(args.path).filename().string()
+                               : inputs.front().name))
                .string();
   }
   if (robots.size() == 1) {
@@ -210,8 +255,8 @@ int replay_mrclam(const ReplayArgs& args) {
   std::string csv =
       "robot,filter,status,position_rmse_m,heading_rmse_rad,landmark_rmse_m,"
       "landmark_rmse_aligned_m,position_rmse_aligned_m,anees,steps\n";
-  std::printf("%-6s %-5s %10s %10s %10s %10s\n", "robot", "filter", "pos_rmse", "head_rmse",
-              "lm_rmse", "lm_aligned");
+  std::printf("%-6s %-5s %10s %10s %10s %10s %8s %8s\n", "robot", "filter", "pos_rmse", "head_rmse",
+              "lm_rmse", "lm_aligned", "anees", "nees<95%");
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const std::string robot = "robot" + std::to_string(robots[i]);
     const Replayed r = replay_and_score(inputs[i], options, args, "replaying " + robot);
@@ -237,9 +282,10 @@ int replay_mrclam(const ReplayArgs& args) {
           {"landmark_rmse_aligned_m", num(s.landmark_rmse_aligned_m)},
           {"position_rmse_aligned_m", num(s.position_rmse_aligned_m)},
           {"anees", num(m.anees)}};
-      std::printf("%-6s %-5s %10s %10s %10s %10s\n", robot.c_str(), m.name.c_str(),
+      std::printf("%-6s %-5s %10s %10s %10s %10s %8s %8s\n", robot.c_str(), m.name.c_str(),
                   fmt(m.position_rmse_m).c_str(), fmt(m.heading_rmse_rad).c_str(),
-                  fmt(m.landmark_rmse_m).c_str(), fmt(s.landmark_rmse_aligned_m).c_str());
+                  fmt(m.landmark_rmse_m).c_str(), fmt(s.landmark_rmse_aligned_m).c_str(),
+                  fmt(m.anees).c_str(), fmt(share_below_bound(m.nees)).c_str());
     }
   }
   write_file_atomically((std::filesystem::path(base) / "summary.json").string(),
@@ -253,7 +299,7 @@ int replay_log(const ReplayArgs& args) {
   const ReplayInput log = read_slamlab_log(args.path);
   if (args.fit_noise) {
     if (log.truth.empty()) throw UsageError("replay log: --fit-noise needs true poses (x lines)");
-    print_fit(log.name, fit_noise(log));
+    print_fit(log.name, fit_noise({log}));
     return 0;
   }
   ReplayOptions options = log_replay_options(log);
@@ -274,7 +320,91 @@ int replay_log(const ReplayArgs& args) {
   return 0;
 }
 
+// Replays each robot with the noise given: EKF, UKF and PF localization and EKF-SLAM, one
+// row per filter, no files written.
+void evaluate(const std::vector<ReplayInput>& inputs, const std::vector<int>& robots,
+              const MrclamNoiseDefaults& noise) {
+  std::printf("%-6s %-9s %9s %7s %9s %11s\n", "robot", "filter", "pos_rmse", "anees", "nees<95%",
+              "map_aligned");
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    for (Problem problem : {Problem::kLocalization, Problem::kSlam}) {
+      ReplayOptions o = mrclam_replay_options(problem, noise);
+      o.filters = problem == Problem::kSlam ? std::vector<std::string>{"ekf"}
+                                            : std::vector<std::string>{"ekf", "ukf", "pf"};
+      o.dead_reckoning = false;
+      RunLoopOptions loop;
+      loop.estimators = o.estimators();
+      const RunRecord r = run_estimators(replay_inputs(inputs[i], o), loop);
+      for (const FilterTrack& t : r.filters) {
+        const ReplayScores s = score_replay(r, t);
+        const std::string name = t.name + (problem == Problem::kSlam ? "-slam" : "");
+        std::printf("%-6d %-9s %9s %7s %9s %11s%s\n", robots[i], name.c_str(),
+                    fmt(s.metrics.position_rmse_m).c_str(), fmt(s.metrics.anees).c_str(),
+                    fmt(share_below_bound(s.metrics.nees)).c_str(),
+                    fmt(s.landmark_rmse_aligned_m).c_str(),
+                    s.metrics.status == TrackStatus::kOk ? "" : " diverged");
+      }
+    }
+  }
+}
+
+int fit_mrclam(const FitArgs& args) {
+  const std::vector<int> fit_robots = robot_list(args.robots, "--robot");
+  const std::vector<int> eval_robots =
+      args.evaluate.empty() ? std::vector<int>{} : robot_list(args.evaluate, "--evaluate");
+  std::vector<ReplayInput> fit_inputs, eval_inputs;
+  if (args.use.empty())
+    for (int r : fit_robots) fit_inputs.push_back(read_mrclam(args.path, r));
+  for (int r : eval_robots) eval_inputs.push_back(read_mrclam(args.path, r));
+  MrclamNoiseDefaults noise;
+  if (args.use == "defaults") {
+    noise = mrclam_noise_defaults();
+  } else if (!args.use.empty()) {
+    noise = read_noise_file(args.use);
+  } else {
+    const NoiseFit f = fit_noise(fit_inputs);
+    print_fit("robots " + args.robots, f);
+    noise = noise_from_fit(f, mrclam_noise_defaults());
+    if (!args.out.empty()) {
+      std::string robots;
+      for (int r : fit_robots) robots += (robots.empty() ? "" : ",") + std::to_string(r);
+      write_file_atomically(args.out,
+                            noise_file_text(noise, "MRCLAM " + args.path + " robots " + robots));
+      std::printf("noise file: %s\n", args.out.c_str());
+    }
+  }
+  if (!eval_inputs.empty()) evaluate(eval_inputs, eval_robots, noise);
+  return 0;
+}
+
 }  // namespace
+
+CLI::App* add_fit_subcommand(CLI::App& app, FitArgs& args) {
+  auto* fit = app.add_subcommand(
+      "fit", "Fit the noise model (calibration and noise) of recorded data to its ground truth");
+  fit->require_subcommand(1);
+  auto* mrclam = fit->add_subcommand("mrclam", "Fit to robots of a UTIAS MRCLAM dataset folder");
+  mrclam->add_option("dataset", args.path, "Dataset folder (MRCLAM_DatasetN)")->required();
+  mrclam->add_option("--robot", args.robots, "Robots to fit to: all, or a comma separated list");
+  mrclam->add_option("--out", args.out, "Noise file to write (read by 'replay mrclam --noise')");
+  mrclam->add_option("--evaluate", args.evaluate,
+                     "Then replay these robots (all, or a list) with the noise and print RMSE, "
+                     "ANEES and the share of steps below the 95% NEES bound");
+  mrclam->add_option("--use", args.use,
+                     "Do not fit: evaluate with 'defaults' (the shipped noise) or a noise file");
+  return fit;
+}
+
+int fit_command(const FitArgs& args) {
+  try {
+    if (!args.use.empty() && !args.out.empty())
+      throw UsageError("fit: --use evaluates a given noise; it writes nothing (drop --out)");
+    return fit_mrclam(args);
+  } catch (const ReplayInputError& e) {
+    std::fprintf(stderr, "slamlab: %s\n", e.what());
+    return 2;
+  }
+}
 
 CLI::App* add_replay_subcommand(CLI::App& app, ReplayArgs& args) {
   auto* replay = app.add_subcommand(
@@ -285,11 +415,14 @@ CLI::App* add_replay_subcommand(CLI::App& app, ReplayArgs& args) {
   auto* mrclam = replay->add_subcommand(
       "mrclam", "Replay one robot (or all five) of a UTIAS MRCLAM dataset folder");
   mrclam->add_option("dataset", args.path, "Dataset folder (MRCLAM_DatasetN)")->required();
-  mrclam->add_option("--robot", args.robot, "Robot 1-5, or all for a summary over the five")
-      ->check(CLI::IsMember({"1", "2", "3", "4", "5", "all"}));
+  mrclam->add_option("--robot", args.robot,
+                     "Robot 1-5, a comma separated list, or all, with a summary over them");
+  mrclam->add_option("--noise", args.noise_file,
+                     "Noise file (written by 'slamlab fit') instead of the shipped defaults");
   mrclam->add_flag(
       "--fit-noise", args.fit_noise,
-      "Print the sensor and odometry noise fitted against the ground truth, then stop");
+      "Print the noise model fitted against the ground truth (each robot, and pooled), then "
+      "stop; 'slamlab fit' writes it as a noise file");
   add_common_options(mrclam, args);
   mrclam->callback([&args] { args.format = "mrclam"; });
 

@@ -34,12 +34,28 @@ struct ReplayArgs {
   std::optional<double> gate_probability;  // 0: no gate
   std::optional<int> gate_reopen_after;    // rejected sightings in a row before a reopen
   bool fit_noise = false;                  // print the noise fitted to the truth, then stop
+  std::string noise_file;                  // mrclam: noise and calibration instead of the defaults
   std::string command_line;
+};
+
+// `slamlab fit mrclam DATASET_DIR --robot LIST --out FILE [--evaluate LIST] [--use FILE]`.
+struct FitArgs {
+  std::string path;
+  std::string robots = "all";  // "all" or a comma separated list of 1..5
+  std::string out;             // the noise file to write; empty: print only
+  std::string evaluate;        // robots to replay with the fitted (or --use) noise
+  std::string use;             // skip the fit: "defaults" or a noise file, for --evaluate
 };
 
 // Adds the `replay` subcommand (with `mrclam` and `log` under it) to app, filling args.
 // Returns the `replay` subcommand, so the caller can test `if (*cmd)` after parsing.
 CLI::App* add_replay_subcommand(CLI::App& app, ReplayArgs& args);
+
+// Adds the `fit` subcommand; returns it.
+CLI::App* add_fit_subcommand(CLI::App& app, FitArgs& args);
+// Fits the noise model of MRCLAM robots and writes it (src/replay/README.md, "Noise model");
+// bad input returns 2 before anything is written.
+int fit_command(const FitArgs& args);
 
 // Runs a replay. Bad input (a missing or malformed file, an option out of range) prints
 // one message naming the file and line and returns 2, before anything is written.

@@ -14,13 +14,23 @@ namespace slamlab {
 // Noise defaults
 
 MrclamNoiseDefaults mrclam_noise_defaults() {
-  // Fitted on MRCLAM dataset 6, all five robots pooled (README.md, "Noise defaults"; the
-  // fit is fit_noise, printed by `slamlab replay mrclam DIR --robot all --fit-noise`).
+  // Fitted on MRCLAM dataset 6, all five robots pooled, to 3 significant digits (README.md,
+  // "Noise model": `slamlab fit mrclam DIR --robot all`, fit_noise and noise_from_fit).
   MrclamNoiseDefaults d;
-  d.range_std_m = 0.13;
-  d.bearing_std_rad = 0.009;
-  d.v_std_mps = 0.02;
-  d.omega_std_radps = 0.05;
+  d.calibration.command_delay_s = 0.19;
+  d.calibration.v_scale = 0.921;
+  d.calibration.omega_scale = 0.881;
+  d.calibration.sighting_delay_s = 0.04;
+  d.calibration.range_bias_m = 0.0394;
+  d.calibration.range_scale = 1.02;
+  d.calibration.range_off_axis_per_rad2 = -0.451;
+  d.calibration.bearing_bias_rad = -0.00218;
+  // The residual white noise, the sensor's inflated for the correlation of successive
+  // sightings of one landmark.
+  d.range_std_m = 0.165;
+  d.bearing_std_rad = 0.0156;
+  d.v_std_mps = 0.152;
+  d.omega_std_radps = 0.289;
   d.process_std_m = 1e-4;
   d.process_std_rad = 1e-4;
   d.initial_std_m = 0.01;
@@ -57,6 +67,7 @@ ReplayOptions mrclam_replay_options(Problem problem, const MrclamNoiseDefaults& 
                       n.initial_std_rad * n.initial_std_rad)
           .asDiagonal();
   o.gate_probability = n.gate_probability;
+  o.calibration = n.calibration;
   return o;
 }
 
@@ -65,6 +76,8 @@ ReplayOptions log_replay_options(const ReplayInput& log) {
   // with a camera, a starting point for a user's own robot.
   const Problem problem = log.problem.value_or(Problem::kLocalization);
   ReplayOptions o = mrclam_replay_options(problem, mrclam_noise_defaults());
+  // The calibration is of MRCLAM's robots; a log's events are replayed as recorded.
+  o.calibration = ReplayCalibration{};
   if (log.noise) {
     o.noise = *log.noise;
     o.gate_probability = 0.0;  // a log with its own noise model replays as recorded
@@ -72,6 +85,34 @@ ReplayOptions log_replay_options(const ReplayInput& log) {
   if (log.initial_cov) o.initial_cov = *log.initial_cov;
   if (log.unscented) o.unscented = *log.unscented;
   return o;
+}
+
+// ---------------------------------------------------------------------------------------
+// Calibration
+
+bool ReplayCalibration::is_identity() const {
+  return command_delay_s == 0.0 && v_scale == 1.0 && omega_scale == 1.0 &&
+         sighting_delay_s == 0.0 && range_bias_m == 0.0 && range_scale == 1.0 &&
+         range_off_axis_per_rad2 == 0.0 && bearing_bias_rad == 0.0;
+}
+
+ReplayInput calibrated(const ReplayInput& input, const ReplayCalibration& c) {
+  ReplayInput out = input;
+  // Constant shifts keep every list in time order.
+  for (ControlEvent& e : out.controls) {
+    e.t_s += c.command_delay_s;
+    e.u.v_mps *= c.v_scale;
+    e.u.omega_radps *= c.omega_scale;
+  }
+  if (out.end_s) *out.end_s += c.command_delay_s;
+  for (SightingEvent& e : out.sightings) {
+    e.t_s -= c.sighting_delay_s;
+    e.z.bearing_rad = wrap_angle(e.z.bearing_rad - c.bearing_bias_rad);
+    const double b = e.z.bearing_rad;
+    e.z.range_m =
+        (e.z.range_m - c.range_bias_m) / (c.range_scale + c.range_off_axis_per_rad2 * b * b);
+  }
+  return out;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -111,7 +152,10 @@ bool sorted_by_time(const std::vector<Event>& events) {
 
 }  // namespace
 
-RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) {
+RunInputs replay_inputs(const ReplayInput& recorded, const ReplayOptions& options) {
+  std::optional<ReplayInput> corrected;
+  if (!options.calibration.is_identity()) corrected = calibrated(recorded, options.calibration);
+  const ReplayInput& input = corrected ? *corrected : recorded;
   if (input.controls.empty()) {
     throw ReplayInputError(input.source_path, 0, "no control events to replay");
   }
@@ -229,6 +273,17 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
             number_text(std::sqrt(m.sensor_cov(1, 1))));
   param("gate probability",
         options.gate_probability > 0.0 ? number_text(options.gate_probability) : "off");
+  const ReplayCalibration& cal = options.calibration;
+  if (!cal.is_identity()) {
+    param("command delay (s), v scale, omega scale", number_text(cal.command_delay_s) + ", " +
+                                                         number_text(cal.v_scale) + ", " +
+                                                         number_text(cal.omega_scale));
+    param("sighting delay (s), bearing bias (rad)",
+          number_text(cal.sighting_delay_s) + ", " + number_text(cal.bearing_bias_rad));
+    param("range bias (m), scale, off-axis (1/rad^2)",
+          number_text(cal.range_bias_m) + ", " + number_text(cal.range_scale) + ", " +
+              number_text(cal.range_off_axis_per_rad2));
+  }
   return inputs;
 }
 

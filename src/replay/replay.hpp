@@ -11,6 +11,28 @@
 
 namespace slamlab {
 
+// Systematic errors of recorded data, taken out of the events before the replay (README.md
+// in this folder, "Noise model"). The default changes nothing.
+struct ReplayCalibration {
+  double command_delay_s = 0.0;   // a command moves the robot this long after its stamp
+  double v_scale = 1.0;           // true forward speed per commanded
+  double omega_scale = 1.0;       // true turn rate per commanded
+  double sighting_delay_s = 0.0;  // a sighting was taken this long before its stamp
+  // Measured range = range_bias_m + r (range_scale + range_off_axis_per_rad2 b^2) for a
+  // landmark at true range r and bearing b: a camera whose range shrinks off its axis.
+  double range_bias_m = 0.0;
+  double range_scale = 1.0;
+  double range_off_axis_per_rad2 = 0.0;
+  double bearing_bias_rad = 0.0;  // measured minus true bearing
+
+  bool is_identity() const;
+};
+
+// The events as the calibration says they happened: command times later by the delay and
+// their speeds scaled, sighting times earlier by theirs, the bearing bias subtracted and the
+// range model inverted.
+ReplayInput calibrated(const ReplayInput& input, const ReplayCalibration& calibration);
+
 struct ReplayOptions {
   Problem problem = Problem::kLocalization;
   std::vector<std::string> filters{"ekf", "ukf"};
@@ -22,6 +44,7 @@ struct ReplayOptions {
   UnscentedParams unscented;
   double gate_probability = 0.0;  // EstimatorSetup::innovation_gate.probability
   int gate_reopen_after = 5;      // EstimatorSetup::innovation_gate.reopen_after
+  ReplayCalibration calibration;
 
   // The estimators to run: filters, then "dr" when dead_reckoning asks for it.
   std::vector<std::string> estimators() const;
@@ -40,6 +63,7 @@ struct MrclamNoiseDefaults {
   double initial_std_m = 0.0;
   double initial_std_rad = 0.0;
   double gate_probability = 0.0;
+  ReplayCalibration calibration;
 };
 MrclamNoiseDefaults mrclam_noise_defaults();
 ReplayOptions mrclam_replay_options(Problem problem, const MrclamNoiseDefaults& noise);

@@ -56,7 +56,8 @@ TEST(ReplayCut, LocalizationStaysWithinBoundAndBeatsDeadReckoning) {
       replay_run(in, mrclam_replay_options(Problem::kLocalization, mrclam_noise_defaults()));
   ASSERT_EQ(r.filters.size(), 3u);  // ekf, ukf and the dead-reckoning track
   EXPECT_EQ(r.filters[2].name, "dr");
-  EXPECT_NEAR(r.t_s.back(), 80.0, 0.1);
+  // The cut's last command is at 80 s; it moves the robot a command delay later.
+  EXPECT_NEAR(r.t_s.back(), 80.0 + mrclam_noise_defaults().calibration.command_delay_s, 0.1);
   const std::vector<ReplayScores> s = score_all(r);
   for (const char* f : {"ekf", "ukf"}) {
     EXPECT_EQ(metrics_of(s, f).status, TrackStatus::kOk);
