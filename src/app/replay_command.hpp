@@ -20,7 +20,7 @@ namespace slamlab {
 struct ReplayArgs {
   std::string format;                // "mrclam" or "log"
   std::string path;                  // dataset folder or log file
-  std::string robot = "1";           // mrclam: "1".."5" or "all"
+  std::string robot = "1";           // mrclam: "1".."5", a comma separated list, or "all"
   std::string mode;                  // "localization" or "slam"; empty: log's, else localization
   std::vector<std::string> filters;  // empty: ekf,ukf (localization) or ekf (slam)
   bool no_dead_reckoning = false;    // dr runs beside the filters unless this is set

@@ -314,11 +314,9 @@ NoiseFit fit_noise(const std::vector<ReplayInput>& all_inputs, const NoiseFitOpt
     }
     return least_squares(A, y);
   };
-  std::vector<std::size_t> all(s.range_m.size());
-  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   const LeastSquares first = range_fit(inliers(s.range_m, kOutlierStds));
   std::vector<double> first_residual(s.range_m.size());
-  for (std::size_t i = 0; i < all.size(); ++i) {
+  for (std::size_t i = 0; i < s.range_m.size(); ++i) {
     const double r = s.true_range_m[i], b = s.true_bearing_rad[i];
     first_residual[i] = s.range_m[i] - (first.x(0) + first.x(1) * r + first.x(2) * r * b * b);
   }

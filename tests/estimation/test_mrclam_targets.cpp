@@ -104,8 +104,10 @@ TEST_F(Dataset6, EkfSlamMapAfterAlignment) {
   }
 }
 
+// 500 particles over 67 000 steps cost several times an EKF replay: two robots, those whose
+// PF is farthest from the EKF (the README's table has all five, from `slamlab fit`).
 TEST_F(Dataset6, ParticleFilterWithinAFifthOfTheEkf) {
-  for (int robot = 1; robot <= 5; ++robot) {
+  for (int robot : {2, 4}) {
     const std::vector<ReplayScores> s = replay(robot, Problem::kLocalization, {"ekf", "pf"});
     ASSERT_EQ(s[1].metrics.status, TrackStatus::kOk) << "robot " << robot;
     EXPECT_LE(s[1].metrics.position_rmse_m, 1.2 * s[0].metrics.position_rmse_m)
