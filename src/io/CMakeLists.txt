@@ -1,1 +1,1 @@
-slamlab_library(io SOURCES atomic_file.cpp)
+slamlab_library(io SOURCES atomic_file.cpp input_checks.cpp)
