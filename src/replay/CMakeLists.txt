@@ -3,4 +3,4 @@
 # is in src/record, scoring in src/metrics, writing results in src/results.
 slamlab_library(replay
   SOURCES text_lines.cpp mrclam.cpp slamlab_log.cpp replay.cpp noise_fit.cpp
-  PUBLIC_DEPS slamlab::core slamlab::record)
+  PUBLIC_DEPS slamlab::core slamlab::record slamlab::io)
