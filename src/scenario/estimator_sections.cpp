@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/estimator_registry.hpp"
+#include "io/input_checks.hpp"
 
 namespace slamlab::scenario_input {
 namespace {
@@ -73,7 +74,9 @@ void read_particles(const JsonReader& reader, const json& particles, ParticlePar
   reader.check_object(particles, "particles", kParticleKeys, "an object with " + keys);
   if (const json* count = find(particles, "count")) {
     out->count =
-        reader.integer(*count, "particles.count", "an integer from 1 to 1000000", 1, 1000000);
+        reader.integer(*count, "particles.count",
+                       "an integer from 1 to " + std::to_string(input_checks::kMaxParticles), 1,
+                       input_checks::kMaxParticles);
   }
   if (const json* threshold = find(particles, "resample_threshold")) {
     out->resample_threshold =

@@ -1,9 +1,11 @@
 #include "scenario/json_reader.hpp"
 
+#include "io/input_checks.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
-#include <set>
 #include <sstream>
 
 namespace slamlab::scenario_input {
@@ -38,67 +40,42 @@ std::string parse_error_reason(const json::exception& error) {
   return shorten(reason, 120);
 }
 
-// Finds the first key given twice in one object: JSON allows it, nlohmann keeps the last,
-// and a silently dropped value is the kind of slip validation is there to catch.
-class DuplicateKeyFinder {
- public:
-  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start:
-        begin_value();
-        frames_.push_back(Frame{true, {}, {}, 0});
-        break;
-      case json::parse_event_t::array_start:
-        begin_value();
-        frames_.push_back(Frame{false, {}, {}, 0});
-        break;
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        if (!frames_.empty()) frames_.pop_back();
-        break;
-      case json::parse_event_t::key:
-        if (!frames_.empty() && parsed.is_string()) {
-          Frame& top = frames_.back();
-          top.key = parsed.get<std::string>();
-          if (!top.keys.insert(top.key).second && !duplicate_) duplicate_ = path();
-        }
-        break;
-      case json::parse_event_t::value:
-        begin_value();
-        break;
-    }
-    return true;
-  }
-
-  const std::optional<std::string>& duplicate() const { return duplicate_; }
-
- private:
-  struct Frame {
-    bool is_object;
-    std::set<std::string> keys;
-    std::string key;    // object: the key being read
-    std::size_t count;  // array: elements begun so far
+// Where number (as the parser quotes it) stands in text as a whole token, or text.size().
+std::size_t number_offset(const std::string& text, const std::string& number) {
+  const auto part_of_token = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+' ||
+           c == '"';
   };
-
-  void begin_value() {
-    if (!frames_.empty() && !frames_.back().is_object) ++frames_.back().count;
-  }
-
-  std::string path() const {
-    std::string out;
-    for (const Frame& frame : frames_) {
-      if (frame.is_object) {
-        out = join(out, frame.key);
-      } else if (frame.count > 0) {
-        out = index(out, frame.count - 1);
-      }
+  for (std::size_t at = text.find(number); at != std::string::npos;
+       at = text.find(number, at + 1)) {
+    const std::size_t end = at + number.size();
+    if ((at == 0 || !part_of_token(text[at - 1])) &&
+        (end == text.size() || !part_of_token(text[end]))) {
+      return at;
     }
-    return out;
   }
+  return text.size();
+}
 
-  std::vector<Frame> frames_;
-  std::optional<std::string> duplicate_;
-};
+// value as dump() writes it, stopped once more than budget characters are written, so that
+// quoting a huge value costs no more than its first characters. Recurses once per level:
+// parse_document has refused deep nesting before.
+void dump_bounded(const json& value, std::size_t budget, std::string* out) {
+  if (value.is_array() || value.is_object()) {
+    *out += value.is_array() ? '[' : '{';
+    bool first = true;
+    for (auto it = value.begin(); it != value.end(); ++it) {
+      if (out->size() > budget) return;
+      if (!first) *out += ',';
+      first = false;
+      if (value.is_object()) *out += dump(json(it.key())) + ':';
+      dump_bounded(*it, budget, out);
+    }
+    *out += value.is_array() ? ']' : '}';
+  } else {
+    *out += dump(value);
+  }
+}
 
 }  // namespace
 
@@ -118,21 +95,19 @@ std::string dump(const json& value) {
 
 // The found part of a message: the value itself when short, its kind otherwise.
 std::string describe(const json& value) {
+  std::string text;
+  dump_bounded(value, kMaxShown, &text);
+  const bool whole = text.size() <= kMaxShown;
   switch (value.type()) {
     case json::value_t::string:
-      return "the string " + shorten(dump(value), kMaxShown);
-    case json::value_t::array: {
-      std::string text = dump(value);
-      if (text.size() <= kMaxShown) return text;
+      return "the string " + shorten(text, kMaxShown);
+    case json::value_t::array:
+      if (whole) return text;
       return "a list of " + std::to_string(value.size()) + " elements " + shorten(text, kMaxShown);
-    }
-    case json::value_t::object: {
-      std::string text = dump(value);
-      if (text.size() <= kMaxShown) return "the object " + text;
-      return "an object " + shorten(text, kMaxShown);
-    }
+    case json::value_t::object:
+      return (whole ? "the object " : "an object ") + shorten(text, kMaxShown);
     default:
-      return dump(value);
+      return text;
   }
 }
 
@@ -170,22 +145,6 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
     }
   }
   return d[n][m];
-}
-
-// 1-based line and column (in characters, not bytes) of the byte at offset.
-std::pair<std::size_t, std::size_t> line_column(const std::string& text, std::size_t offset) {
-  offset = std::min(offset, text.size());
-  std::size_t line = 1, column = 1;
-  for (std::size_t i = 0; i < offset; ++i) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c == '\n') {
-      ++line;
-      column = 1;
-    } else if ((c & 0xC0) != 0x80) {  // UTF-8 continuation bytes are part of one character
-      ++column;
-    }
-  }
-  return {line, column};
 }
 
 bool positive(double x) { return x > 0.0; }
@@ -281,34 +240,38 @@ Eigen::MatrixXd JsonReader::covariance(const json& value, const std::string& pat
 
 json parse_document(const std::string& json_text, const JsonReader& reader,
                     const std::string& file_label) {
+  const auto position = [&](std::size_t offset) {
+    const auto [line, column] = input_checks::line_column(json_text, offset);
+    return "line " + std::to_string(line) + ", column " + std::to_string(column);
+  };
+  // Before the parser: nlohmann recurses once per level, and a key given twice would be
+  // silently dropped.
+  if (const auto problem = input_checks::check_json_text(json_text)) {
+    reader.fail_text(problem->path, problem->expected,
+                     problem->found + " at " + position(problem->offset));
+  }
   json doc;
-  DuplicateKeyFinder duplicates;
   try {
-    doc = json::parse(json_text, std::ref(duplicates));
+    doc = json::parse(json_text);
   } catch (const json::parse_error& error) {
     // byte counts the characters read, the offending one included.
-    const std::size_t offset = error.byte > 0 ? error.byte - 1 : 0;
-    const auto [line, column] = line_column(json_text, offset);
-    throw ScenarioError(file_label + ": not valid JSON at line " + std::to_string(line) +
-                        ", column " + std::to_string(column) + ": " + parse_error_reason(error));
+    throw ScenarioError(file_label + ": not valid JSON at " +
+                        position(error.byte > 0 ? error.byte - 1 : 0) + ": " +
+                        parse_error_reason(error));
   } catch (const json::out_of_range& error) {
     // A number too large for a double ("number overflow parsing '1e999'") carries no
-    // position; find the number's text to give one.
-    const std::string reason = parse_error_reason(error);
+    // position; find the number's text to give one. The reason is shortened for the
+    // message only after the number is found, since a long number is cut there.
+    const std::string what = error.what();
     std::size_t offset = 0;
-    const std::size_t open = reason.find('\''), close = reason.rfind('\'');
+    const std::size_t open = what.find('\''), close = what.rfind('\'');
     if (open != std::string::npos && close > open + 1) {
-      offset =
-          std::min(json_text.find(reason.substr(open + 1, close - open - 1)), json_text.size());
+      offset = number_offset(json_text, what.substr(open + 1, close - open - 1));
     }
-    const auto [line, column] = line_column(json_text, offset);
-    throw ScenarioError(file_label + ": not valid JSON at line " + std::to_string(line) +
-                        ", column " + std::to_string(column) + ": " + reason);
+    throw ScenarioError(file_label + ": not valid JSON at " + position(offset) + ": " +
+                        parse_error_reason(error));
   } catch (const json::exception& error) {
     throw ScenarioError(file_label + ": not valid JSON: " + parse_error_reason(error));
-  }
-  if (duplicates.duplicate()) {
-    reader.fail_text(*duplicates.duplicate(), "each key once in its object", "it twice");
   }
   return doc;
 }

@@ -37,8 +37,6 @@ std::string index(const std::string& parent, std::size_t i);
 std::string quoted_list(const std::vector<std::string>& names);
 // Optimal string alignment distance: Levenshtein plus adjacent transpositions.
 std::size_t edit_distance(const std::string& a, const std::string& b);
-// 1-based line and column (in characters, not bytes) of the byte at offset.
-std::pair<std::size_t, std::size_t> line_column(const std::string& text, std::size_t offset);
 
 bool positive(double x);
 bool non_negative(double x);

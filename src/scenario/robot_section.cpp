@@ -1,6 +1,7 @@
 #include "scenario/scenario_sections.hpp"
 
 #include "core/angles.hpp"
+#include "io/input_checks.hpp"
 
 namespace slamlab::scenario_input {
 namespace {
@@ -23,7 +24,8 @@ void read_robot(const JsonReader& reader, const json& robot, RobotOptions* out) 
   const std::string section = "robot";
   if (const json* pose = find(robot, "pose")) {
     const Eigen::VectorXd p =
-        reader.vector(*pose, "robot.pose", 3, "[x, y, theta] in m, m, rad", "a number", any_value);
+        reader.vector(*pose, "robot.pose", 3, "[x, y, theta] in m, m, rad",
+                      input_checks::kCoordinateRule, input_checks::coordinate_in_range);
     out->initial_pose = Pose2(p(0), p(1), wrap_angle(p(2)));
   }
   if (auto cov = read_std_or_cov(reader, robot, section, "pose", 3,

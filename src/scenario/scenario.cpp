@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 
+#include "io/input_checks.hpp"
 #include "scenario/json_reader.hpp"
 #include "scenario/scenario_sections.hpp"
 
@@ -33,6 +34,9 @@ std::string default_name(const std::string& file_label) {
 
 }  // namespace
 
+ScenarioError::ScenarioError(const std::string& message)
+    : std::runtime_error(input_checks::printable(message)) {}
+
 Scenario parse_scenario(const std::string& json_text, const std::string& file_label) {
   const JsonReader reader(file_label);
   const json doc = parse_document(json_text, reader, file_label);
@@ -44,13 +48,13 @@ Scenario parse_scenario(const std::string& json_text, const std::string& file_la
 
   scenario.name = default_name(file_label);
   if (const json* name = find(doc, "name")) {
-    const std::string expected = "a non-empty string without '/' (it names the output folder)";
-    scenario.name = reader.string(*name, "name", expected);
-    const bool bad = scenario.name.empty() || scenario.name == "." || scenario.name == ".." ||
-                     std::any_of(scenario.name.begin(), scenario.name.end(), [](char c) {
-                       return c == '/' || c == '\\' || static_cast<unsigned char>(c) < 0x20;
-                     });
-    if (bad) reader.fail("name", expected, *name);
+    scenario.name = reader.string(*name, "name", input_checks::kPathComponentRule);
+    if (const auto problem = input_checks::path_component_problem(scenario.name)) {
+      reader.fail_text("name", input_checks::kPathComponentRule, *problem);
+    }
+  } else if (const auto problem = input_checks::path_component_problem(scenario.name)) {
+    reader.fail_text("name", input_checks::kPathComponentRule + std::string(" when not given"),
+                     *problem + ", taken from the file name");
   }
   if (const json* description = find(doc, "description")) {
     scenario.description = reader.string(*description, "description", "a string");
@@ -87,6 +91,12 @@ Scenario parse_scenario(const std::string& json_text, const std::string& file_la
   } else if (sim.dt_s > sim.duration_s) {
     reader.fail("duration", "a number >= dt (" + dump(json(sim.dt_s)) + "), s",
                 *find(doc, "duration"));
+  }
+  if (!input_checks::step_count(sim.duration_s, sim.dt_s)) {
+    reader.fail_text(
+        find(doc, "dt") ? "dt" : "duration",
+        "at most " + std::to_string(input_checks::kMaxSteps) + " steps (duration / dt)",
+        "duration / dt = " + dump(json(sim.duration_s / sim.dt_s)));
   }
 
   const json* landmarks = find(doc, "landmarks");

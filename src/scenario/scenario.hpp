@@ -39,7 +39,9 @@ struct Scenario {
 //   scenarios/x.json: robot.control_noise_std[1]: expected a number >= 0, found -0.1
 class ScenarioError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  // The message is made printable (control bytes and invalid UTF-8 escaped), so that a NUL
+  // byte in a value cannot cut it short and the terminal shows what the file holds.
+  explicit ScenarioError(const std::string& message);
 };
 
 Scenario load_scenario(const std::string& path);

@@ -166,7 +166,81 @@ std::vector<BadFile> bad_files() {
        replaced(R"(["ekf", "ukf"])", R"(["ekf", "pf"])"),
        {"filters[1]", "expected a filter for mode \"slam\"", "found the string \"pf\"",
         "known map"}},
+      // Limits: each breach names the key and the limit.
+      {"DeepNestingInAValue",
+       replaced(R"("dt": 0.1,)", R"("dt": 0.1, "description": )" + std::string(100000, '[')),
+       {"description[0][0]", "expected lists and objects nested at most 64 levels deep",
+        "found deeper nesting at line 4, column 92"}},
+      {"DeepNestingInAWaypoint",
+       replaced(R"([[0.3, 0]])", "[[0.3, 0], " + std::string(100000, '[')),
+       {"path.waypoints[1]", "nested at most 64 levels deep"}},
+      {"DeepNestingAsTheWholeFile", std::string(100000, '['), {"nested at most 64 levels deep"}},
+      {"DurationOverflowsTheStepCount",
+       replaced(R"("dt": 0.1,)", R"("dt": 0.1, "duration": 1e19,)"),
+       {"dt:", "expected at most 10000000 steps (duration / dt)", "found duration / dt = 1e+20"}},
+      {"DtUnderflowsTheStepCount",
+       replaced(R"("dt": 0.1,)", R"("dt": 1e-300,)"),
+       {"dt:", "expected at most 10000000 steps (duration / dt)", "found"}},
+      {"TooManyLoops",
+       replaced(R"([[0.3, 0]])", R"([[0.3, 0]], "loops": 1000000000)"),
+       {"path.loops", "expected an integer from 1 to 1000000", "found 1000000000"}},
+      {"LandmarkFarAway",
+       replaced(R"([[0.5, 0.5]])", R"([[1e308, 0.5]])"),
+       {"landmarks[0][0]", "expected a number from -1e6 to 1e6", "found 1e+308"}},
+      {"OverlongDescription",
+       replaced(R"("dt": 0.1,)",
+                R"("dt": 0.1, "description": ")" + std::string((1 << 20) + 1, 'x') + "\","),
+       {"description:", "expected a string of at most 1048576 bytes",
+        "found a string of 1048577 bytes at line 4"}},
+      {"DuplicateFilter",
+       replaced(R"(["ekf", "ukf"])", R"(["ekf", "ukf", "ekf"])"),
+       {"filters[2]", "expected each filter once", "already filters[0]"}},
+      {"OverlongNumberAtItsPlace",
+       replaced(R"("speed": 0.1)", R"("speed": 1)" + std::string(400, '0')),
+       {"not valid JSON at line 6, column 22", "number overflow"}},
+      // Names are path components; what they hold is shown escaped, the reason kept.
+      {"NameDotDot",
+       replaced(R"("dt": 0.1,)", R"("dt": 0.1, "name": "..",)"),
+       {"name:", "expected a name of 1 to 255 bytes", "found \"..\", which names a folder"}},
+      {"NameWithNul",
+       replaced(R"("dt": 0.1,)", R"("dt": 0.1, "name": "a\u0000b",)"),
+       {"name:", "found \"a\\x00b\", with a control character at byte 2"}},
+      {"EscapedControlCharacterInAValue",
+       replaced(R"("mode": "slam")", R"("mode": "sl\u001b[2J")"),
+       {"mode:", "expected", "found the string \"sl\\u001b[2J\""}},
+      {"RawControlAndInvalidBytesInAValue",
+       replaced(R"("mode": "slam")", "\"mode\": \"sl\x1b[2J\xff\""),
+       {"not valid JSON at line 2, column 14", "control character U+001B"}},
+      {"InvalidUtf8InAValue",
+       replaced(R"("mode": "slam")", "\"mode\": \"sl\xff\""),
+       {"not valid JSON at line 2"}},
   };
+}
+
+// Every byte of a message is printable: no control byte but the final newline, and valid
+// UTF-8 (the escapes of input_checks::printable).
+::testing::AssertionResult is_printable(const std::string& text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 && !(c == '\n' && i + 1 == text.size())) || c == 0x7F) {
+      return ::testing::AssertionFailure() << "control byte " << int{c} << " at " << i;
+    }
+  }
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x80) continue;
+    std::size_t length = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC2 ? 2 : 0;
+    if (length == 0 || i + length > text.size()) {
+      return ::testing::AssertionFailure() << "invalid UTF-8 at " << i;
+    }
+    for (std::size_t k = 1; k < length; ++k) {
+      if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) {
+        return ::testing::AssertionFailure() << "invalid UTF-8 at " << i;
+      }
+    }
+    i += length - 1;
+  }
+  return ::testing::AssertionSuccess();
 }
 
 class CliBadFile : public CliBadInput, public ::testing::WithParamInterface<BadFile> {
@@ -174,6 +248,8 @@ class CliBadFile : public CliBadInput, public ::testing::WithParamInterface<BadF
   // The message names the file and holds every piece, in order.
   void expect_message(const std::string& err, const fs::path& file) const {
     EXPECT_TRUE(is_one_line(err));
+    EXPECT_TRUE(is_printable(err));
+    EXPECT_LT(err.size(), 2000u) << "a message quotes a bounded part of what it found";
     EXPECT_NE(err.find(file.string()), std::string::npos) << "file not named: " << err;
     std::size_t at = 0;
     for (const std::string& piece : GetParam().pieces) {

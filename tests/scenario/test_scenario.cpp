@@ -352,6 +352,9 @@ std::vector<BadCase> association_cases() {
 }
 
 std::vector<BadCase> bad_cases() {
+  const std::string kNameRule =
+      "name: expected a name of 1 to 255 bytes of UTF-8 text, not \".\" or \"..\", without '/', "
+      "'\\' or control characters (it names a folder), found ";
   const std::string std3 = "[sx, sy, stheta] in m, m, rad, each >= 0 (3 numbers)";
   const std::string names = filter_names();
   return {
@@ -368,10 +371,11 @@ std::vector<BadCase> bad_cases() {
       {"TopLevelNotAnObject", "[1, 2]",
        "(top level): expected an object with the scenario keys, found [1,2]"},
       {"DuplicateKey", with(R"("speed": 0.1)", R"("speed": 0.1, "speed": 0.2)"),
-       "robot.speed: expected each key once in its object, found it twice"},
+       "robot.speed: expected each key once in its object, found it twice at line 4, column 27"},
       {"DuplicateKeyInListElement",
        with(R"("landmarks": [])", R"("landmarks": [[0, 0], {"x": 1, "y": 2, "x": 3}])"),
-       "landmarks[1].x: expected each key once in its object, found it twice"},
+       "landmarks[1].x: expected each key once in its object, found it twice at line 3, column "
+       "42"},
       // Missing required keys.
       {"MissingSpeed", with(R"("speed": 0.1, )", ""),
        "robot.speed: required key is missing (expected a number > 0)"},
@@ -400,11 +404,10 @@ std::vector<BadCase> bad_cases() {
        "robot.control_noise_std[1]: expected a number >= 0, found true"},
       {"ViewIsNumber", with(R"("mode")", R"("render": {"view3d": 1}, "mode")"),
        "render.view3d: expected true or false, found 1"},
-      {"NameIsNumber", with(R"("mode")", R"("name": 5, "mode")"),
-       "name: expected a non-empty string without '/' (it names the output folder), found 5"},
+      {"NameIsNumber", with(R"("mode")", R"("name": 5, "mode")"), kNameRule + "5"},
       {"WaypointCoordinateIsNull",
        with(R"("waypoints": [[1, 0]])", R"("waypoints": [[1, 0], [2, 0], [3, null]])"),
-       "path.waypoints[2][1]: expected a number, found null"},
+       "path.waypoints[2][1]: expected a number from -1e6 to 1e6, found null"},
       {"LandmarkIsString", with(R"("landmarks": [])", R"("landmarks": [[0, 0], "L2"])"),
        "landmarks[1]: expected an [x, y] pair in m or an object {\"id\", \"x\", \"y\", "
        "\"signature\"}, found the string \"L2\""},
@@ -449,10 +452,10 @@ std::vector<BadCase> bad_cases() {
        with(R"("waypoints": [[1, 0]])", R"("waypoints": [[1, 0]], "tolerance": 0)"),
        "path.tolerance: expected a number > 0, found 0"},
       {"ZeroLoops", with(R"("waypoints": [[1, 0]])", R"("waypoints": [[1, 0]], "loops": 0)"),
-       "path.loops: expected an integer >= 1, found 0"},
+       "path.loops: expected an integer from 1 to 1000000, found 0"},
       {"FractionalLoops",
        with(R"("waypoints": [[1, 0]])", R"("waypoints": [[1, 0]], "loops": 1.5)"),
-       "path.loops: expected an integer >= 1, found 1.5"},
+       "path.loops: expected an integer from 1 to 1000000, found 1.5"},
       {"NegativeSeed", with(R"("mode")", R"("seed": -1, "mode")"),
        "seed: expected an integer from 0 to 18446744073709551615, found -1"},
       {"FractionalSeed", with(R"("mode")", R"("seed": 1.5, "mode")"),
@@ -461,15 +464,11 @@ std::vector<BadCase> bad_cases() {
        "seed: expected an integer from 0 to 18446744073709551615, found 1.8446744073709552e+19"},
       {"NumberTooLargeForADouble", with(R"("speed": 0.1)", R"("speed": 1e999)"),
        "not valid JSON at line 4, column 22: number overflow parsing '1e999'"},
-      {"EmptyName", with(R"("mode")", R"("name": "", "mode")"),
-       "name: expected a non-empty string without '/' (it names the output folder), found the "
-       "string \"\""},
+      {"EmptyName", with(R"("mode")", R"("name": "", "mode")"), kNameRule + "an empty name"},
       {"NameWithSlash", with(R"("mode")", R"("name": "../x", "mode")"),
-       "name: expected a non-empty string without '/' (it names the output folder), found the "
-       "string \"../x\""},
+       kNameRule + "\"../x\", with a '/' at byte 3"},
       {"NameDotDot", with(R"("mode")", R"("name": "..", "mode")"),
-       "name: expected a non-empty string without '/' (it names the output folder), found the "
-       "string \"..\""},
+       kNameRule + "\"..\", which names a folder reference"},
       {"UkfAlphaZero", with(R"("mode")", R"("ukf": {"alpha": 0}, "mode")"),
        "ukf.alpha: expected a number > 0, found 0"},
       {"UkfKappaTooSmall", with(R"("mode")", R"("ukf": {"kappa": -3}, "mode")"),
@@ -698,6 +697,67 @@ std::vector<std::filesystem::path> shipped_scenarios() {
   }
   std::sort(files.begin(), files.end());
   return files;
+}
+
+// The size limits of input_checks, each refused naming the key and the limit before any
+// element is read; the largest allowed size is accepted.
+std::string pairs(std::size_t count) {
+  std::string list = "[";
+  for (std::size_t i = 0; i < count; ++i) list += (i ? ",[" : "[") + std::to_string(i % 7) + ",0]";
+  return list + "]";
+}
+
+TEST(ScenarioLimits, TooManyWaypointsAreRefusedNamingTheLimit) {
+  EXPECT_EQ(error_of(with(R"("waypoints": [[1, 0]])", "\"waypoints\": " + pairs(1000001))),
+            "test.json: path.waypoints: expected at most 1000000 waypoints, found 1000001");
+}
+
+TEST(ScenarioLimits, StepCountIsCheckedWithoutOverflow) {
+  EXPECT_EQ(error_of(with(R"("mode")", R"("duration": 1e19, "mode")")),
+            "test.json: duration: expected at most 10000000 steps (duration / dt), found "
+            "duration / dt = 1e+20");
+  EXPECT_EQ(error_of(with(R"("mode")", R"("dt": 1e-300, "mode")")),
+            "test.json: dt: expected at most 10000000 steps (duration / dt), found duration / "
+            "dt = 6e+302");
+  // The largest run allowed: exactly the limit.
+  EXPECT_NO_THROW(
+      parse_scenario(with(R"("mode")", R"("duration": 1e6, "dt": 0.1, "mode")"), kLabel));
+  EXPECT_EQ(error_of(with(R"("mode")", R"("duration": 10000001, "dt": 1, "mode")")),
+            "test.json: dt: expected at most 10000000 steps (duration / dt), found duration / "
+            "dt = 10000001.0");
+}
+
+TEST(ScenarioLimits, DeepNestingAndLongStringsAreRefusedBeforeParsing) {
+  const std::string deep =
+      error_of(with(R"("mode")", "\"description\": " + std::string(100000, '[') + "\"mode\""));
+  EXPECT_EQ(deep.rfind("test.json: description[0]", 0), 0u) << deep;
+  EXPECT_NE(deep.find("expected lists and objects nested at most 64 levels deep, found deeper "
+                      "nesting at line 2, column 81"),
+            std::string::npos)
+      << deep;
+  EXPECT_LT(deep.size(), 1000u);
+}
+
+TEST(ScenarioLimits, AFileNameThatIsNoPathComponentNeedsAName) {
+  EXPECT_EQ(error_of(kMinimal,
+                     "dir/a\x01"
+                     "b.json"),
+            "dir/a\\x01b.json: name: expected a name of 1 to 255 bytes of UTF-8 text, not \".\" "
+            "or \"..\", without '/', '\\' or control characters (it names a folder) when not "
+            "given, found \"a\\x01b\", with a control character at byte 2, taken from the file "
+            "name");
+  EXPECT_EQ(parse_scenario(with(R"("mode")", R"("name": "ok", "mode")"),
+                           "dir/a\x01"
+                           "b.json")
+                .name,
+            "ok");
+}
+
+TEST(ScenarioLimits, AMessageKeepsItsReasonAfterANul) {
+  const std::string message = error_of(with(R"("mode": "slam")", R"("mode": "sl\u0000am")"));
+  EXPECT_EQ(message,
+            "test.json: mode: expected \"localization\" or \"slam\", found the string "
+            "\"sl\\u0000am\"");
 }
 
 TEST(ShippedScenarios, EveryFileLoads) {
