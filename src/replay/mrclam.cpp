@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "core/angles.hpp"
+#include "io/input_checks.hpp"
 #include "replay/input_error.hpp"
 #include "replay/text_lines.hpp"
 
@@ -13,6 +14,8 @@ namespace slamlab {
 namespace {
 
 using replay_detail::expect_columns;
+using replay_detail::parse_coordinate;
+using replay_detail::parse_distance;
 using replay_detail::parse_double;
 using replay_detail::parse_int;
 using replay_detail::read_text_file;
@@ -76,9 +79,17 @@ ReplayInput read_mrclam(const std::string& dataset_dir, int robot, MrclamReadSta
   std::unordered_map<int, int> subject_of_barcode;
   {
     const Lines f = load(dir, "Barcodes.dat");
+    std::unordered_map<int, int> line_of_barcode;
     for (const TextLine& l : f.lines) {
       expect_columns(f.path, l, 2);
-      subject_of_barcode[parse_int(f.path, l, 1)] = parse_int(f.path, l, 0);
+      const int barcode = parse_int(f.path, l, 1);
+      if (const auto [it, inserted] = line_of_barcode.emplace(barcode, l.number); !inserted) {
+        throw ReplayInputError(f.path, l.number,
+                               "column 2: expected a barcode not used before, found " +
+                                   std::to_string(barcode) + ", the barcode of line " +
+                                   std::to_string(it->second) + " as well");
+      }
+      subject_of_barcode[barcode] = parse_int(f.path, l, 0);
     }
     if (subject_of_barcode.empty()) throw ReplayInputError(f.path, 0, "no barcodes");
   }
@@ -89,12 +100,24 @@ ReplayInput read_mrclam(const std::string& dataset_dir, int robot, MrclamReadSta
   in.source_path = dataset_dir;
   {
     const Lines f = load(dir, "Landmark_Groundtruth.dat");
+    if (f.lines.size() > input_checks::kMaxLandmarks) {
+      throw ReplayInputError(f.path, 0,
+                             "expected at most " + std::to_string(input_checks::kMaxLandmarks) +
+                                 " landmarks, found " + std::to_string(f.lines.size()));
+    }
+    std::unordered_map<int, int> line_of_id;
     for (const TextLine& l : f.lines) {
       expect_columns(f.path, l, 5);
       Landmark m;
       m.id = parse_int(f.path, l, 0);
-      m.x_m = parse_double(f.path, l, 1);
-      m.y_m = parse_double(f.path, l, 2);
+      if (const auto [it, inserted] = line_of_id.emplace(m.id, l.number); !inserted) {
+        throw ReplayInputError(f.path, l.number,
+                               "column 1: expected a subject not used before, found " +
+                                   std::to_string(m.id) + ", the subject of line " +
+                                   std::to_string(it->second) + " as well");
+      }
+      m.x_m = parse_coordinate(f.path, l, 1);
+      m.y_m = parse_coordinate(f.path, l, 2);
       in.landmarks.push_back(m);
     }
   }
@@ -119,7 +142,7 @@ ReplayInput read_mrclam(const std::string& dataset_dir, int robot, MrclamReadSta
       ++stats.measurement_lines;
       const double t = parse_double(f.path, l, 0);
       const int barcode = parse_int(f.path, l, 1);
-      const double range = parse_double(f.path, l, 2);
+      const double range = parse_distance(f.path, l, 2);
       const double bearing = parse_double(f.path, l, 3);
       auto it = subject_of_barcode.find(barcode);
       if (it == subject_of_barcode.end()) {
@@ -142,9 +165,9 @@ ReplayInput read_mrclam(const std::string& dataset_dir, int robot, MrclamReadSta
     const Lines f = load(dir, prefix + "Groundtruth.dat");
     for (const TextLine& l : f.lines) {
       expect_columns(f.path, l, 4);
-      in.truth.push_back(
-          {parse_double(f.path, l, 0), Pose2(parse_double(f.path, l, 1), parse_double(f.path, l, 2),
-                                             wrap_angle(parse_double(f.path, l, 3)))});
+      in.truth.push_back({parse_double(f.path, l, 0),
+                          Pose2(parse_coordinate(f.path, l, 1), parse_coordinate(f.path, l, 2),
+                                wrap_angle(parse_double(f.path, l, 3)))});
     }
     if (in.truth.empty()) throw ReplayInputError(f.path, 0, "no ground truth");
     stats.truth_lines = static_cast<int>(in.truth.size());

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "core/angles.hpp"
+#include "io/input_checks.hpp"
 #include "record/number_text.hpp"
 #include "replay/input_error.hpp"
 
@@ -149,6 +150,11 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
   record.true_landmarks = input.landmarks;
   record.has_truth = has_truth;
   const std::size_t n = times.size();
+  if (n > input_checks::kMaxSteps + 1) {
+    throw ReplayInputError(input.source_path, 0,
+                           "expected at most " + std::to_string(input_checks::kMaxSteps) +
+                               " steps (distinct event times), found " + std::to_string(n - 1));
+  }
   record.t_s = times;
   record.command.assign(n, Control{});
   record.scan.assign(n, Scan{});

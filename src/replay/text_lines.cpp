@@ -4,14 +4,21 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "io/input_checks.hpp"
 #include "replay/input_error.hpp"
 
 namespace slamlab::replay_detail {
 
 std::string read_text_file(const std::string& path) {
+  // A folder opens as a stream that reads as empty: refuse it by name instead.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ReplayInputError(path, 0, "expected a file, found a folder");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ReplayInputError(path, 0, std::string("cannot open: ") + std::strerror(errno));
   std::ostringstream text;
@@ -62,8 +69,8 @@ double parse_double(const std::string& path, const TextLine& line, std::size_t c
   auto [end, ec] = std::from_chars(begin, f.data() + f.size(), value);
   if (ec != std::errc() || end != f.data() + f.size() || !std::isfinite(value)) {
     throw ReplayInputError(path, line.number,
-                           "column " + std::to_string(column + 1) + ": '" + std::string(f) +
-                               "' is not a finite number");
+                           "column " + std::to_string(column + 1) +
+                               ": expected a finite number, found " + input_checks::quoted(f));
   }
   return value;
 }
@@ -73,11 +80,33 @@ int parse_int(const std::string& path, const TextLine& line, std::size_t column)
   int value = 0;
   auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), value);
   if (ec != std::errc() || end != f.data() + f.size()) {
-    throw ReplayInputError(
-        path, line.number,
-        "column " + std::to_string(column + 1) + ": '" + std::string(f) + "' is not an integer");
+    throw ReplayInputError(path, line.number,
+                           "column " + std::to_string(column + 1) +
+                               ": expected an integer, found " + input_checks::quoted(f));
   }
   return value;
+}
+
+double parse_double_in(const std::string& path, const TextLine& line, std::size_t column,
+                       bool (*in_range)(double), const std::string& expected) {
+  const double value = parse_double(path, line, column);
+  if (!in_range(value)) {
+    throw ReplayInputError(path, line.number,
+                           "column " + std::to_string(column + 1) + ": expected " + expected +
+                               ", found " + input_checks::quoted(line.fields[column]));
+  }
+  return value;
+}
+
+double parse_coordinate(const std::string& path, const TextLine& line, std::size_t column) {
+  return parse_double_in(path, line, column, input_checks::coordinate_in_range,
+                         input_checks::kCoordinateRule);
+}
+
+double parse_distance(const std::string& path, const TextLine& line, std::size_t column) {
+  return parse_double_in(
+      path, line, column, [](double x) { return x >= 0.0 && input_checks::coordinate_in_range(x); },
+      "a number from 0 to 1e6");
 }
 
 }  // namespace slamlab::replay_detail

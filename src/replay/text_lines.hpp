@@ -24,6 +24,13 @@ std::vector<TextLine> split_lines(const std::string& text);
 // A number of a line, or ReplayInputError naming path, line and column.
 double parse_double(const std::string& path, const TextLine& line, std::size_t column);
 int parse_int(const std::string& path, const TextLine& line, std::size_t column);
+// A number of a line for which in_range holds, or ReplayInputError naming path, line and
+// column, with "expected <expected>".
+double parse_double_in(const std::string& path, const TextLine& line, std::size_t column,
+                       bool (*in_range)(double), const std::string& expected);
+// A coordinate (input_checks::coordinate_in_range) and a distance from 0 to the same bound.
+double parse_coordinate(const std::string& path, const TextLine& line, std::size_t column);
+double parse_distance(const std::string& path, const TextLine& line, std::size_t column);
 // ReplayInputError unless the line has exactly `columns` fields.
 void expect_columns(const std::string& path, const TextLine& line, std::size_t columns);
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 
 #include "core/angles.hpp"
@@ -212,6 +213,75 @@ TEST_F(FakeMrclam, MissingFileIsNamed) {
     EXPECT_NE(std::string(e.what()).find("Robot1_Groundtruth.dat"), std::string::npos) << e.what();
   }
   EXPECT_THROW(slamlab::read_mrclam((dir_ / "nowhere").string(), 1), ReplayInputError);
+}
+
+// The refusals the readers share (input_checks): each names the file, the line and what was
+// expected, before anything is replayed.
+std::string refusal_of(const std::function<void()>& read) {
+  try {
+    read();
+  } catch (const ReplayInputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "accepted";
+  return "";
+}
+
+TEST_F(FakeMrclam, NonPhysicalTruthIsRefusedUpFront) {
+  write("Robot1_Groundtruth.dat", "99.000 \t 1e308 \t 0.0 \t 0.0 \r\n");
+  const std::string message = refusal_of([&] { read(); });
+  EXPECT_NE(message.find("Robot1_Groundtruth.dat:5: column 2: expected a number from -1e6 to 1e6, "
+                         "found \"1e308\""),
+            std::string::npos)
+      << message;
+  write("Landmark_Groundtruth.dat", "  6 \t -2e6 \t 0.0 \t 0.0001 \t 0.0001 \r\n");
+  EXPECT_NE(refusal_of([&] { read(); }).find("Landmark_Groundtruth.dat:5: column 2"),
+            std::string::npos);
+}
+
+TEST_F(FakeMrclam, ANegativeRangeIsRefused) {
+  write("Robot1_Measurement.dat", "100.010 \t 63 \t -2.0 \t 0.0 \r\n");
+  const std::string message = refusal_of([&] { read(); });
+  EXPECT_NE(message.find("Robot1_Measurement.dat:5: column 3: expected a number from 0 to 1e6"),
+            std::string::npos)
+      << message;
+}
+
+TEST_F(FakeMrclam, AFolderInPlaceOfAFileIsRefused) {
+  fs::remove(dir_ / "Robot1_Measurement.dat");
+  fs::create_directory(dir_ / "Robot1_Measurement.dat");
+  const std::string message = refusal_of([&] { read(); });
+  EXPECT_NE(message.find("Robot1_Measurement.dat: expected a file, found a folder"),
+            std::string::npos)
+      << message;
+}
+
+TEST_F(FakeMrclam, ABarcodeGivenTwiceIsRefused) {
+  write("Barcodes.dat", "  1 \t  5 \r\n  6 \t 63 \r\n  7 \t 63 \r\n");
+  const std::string barcode = refusal_of([&] { read(); });
+  EXPECT_NE(barcode.find("Barcodes.dat:7: column 2: expected a barcode not used before, found 63, "
+                         "the barcode of line 6 as well"),
+            std::string::npos)
+      << barcode;
+}
+
+TEST_F(FakeMrclam, ALandmarkGivenTwiceIsRefused) {
+  write("Landmark_Groundtruth.dat",
+        "  6 \t 2.0 \t 0.0 \t 0.0001 \t 0.0001 \r\n  6 \t 0.0 \t 2.0 \t 0.0001 \t 0.0001 \r\n");
+  const std::string subject = refusal_of([&] { read(); });
+  EXPECT_NE(
+      subject.find("Landmark_Groundtruth.dat:6: column 1: expected a subject not used before"),
+      std::string::npos)
+      << subject;
+}
+
+TEST_F(FakeMrclam, AFieldIsQuotedPrintableAndShort) {
+  write("Robot1_Odometry.dat", "100.000 \t 0.1 \t 0\x01" + std::string(1000, '9') + " \r\n");
+  const std::string message = refusal_of([&] { read(); });
+  EXPECT_NE(message.find("column 3: expected a finite number, found \"0\\x01999"),
+            std::string::npos)
+      << message;
+  EXPECT_LT(message.size(), 300u) << message;
 }
 
 }  // namespace
