@@ -1,7 +1,10 @@
 #include "results/record_io.hpp"
 #include "core/estimator_registry.hpp"
+#include "io/input_checks.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -39,7 +42,7 @@ class Reader {
   explicit Reader(std::string file) : file_(std::move(file)) {}
 
   [[noreturn]] void fail(const std::string& path, const std::string& what) const {
-    throw std::invalid_argument(file_ + ": " + path + ": " + what);
+    throw std::invalid_argument(input_checks::printable(file_ + ": " + path + ": " + what));
   }
   const Json& at(const Json& j, const std::string& key, const std::string& path) const {
     if (!j.is_object() || !j.contains(key)) fail(path + key, "missing");
@@ -50,7 +53,13 @@ class Reader {
     return j.get<double>();
   }
   int integer(const Json& j, const std::string& path) const {
-    if (!j.is_number_integer()) fail(path, "expected an integer");
+    const auto fits = [&j] {
+      constexpr auto kMax = std::numeric_limits<int>::max();
+      if (j.is_number_unsigned()) return j.get<std::uint64_t>() <= std::uint64_t{kMax};
+      const std::int64_t x = j.get<std::int64_t>();
+      return x >= std::numeric_limits<int>::min() && x <= kMax;
+    };
+    if (!j.is_number_integer() || !fits()) fail(path, "expected an integer of 32 bits");
     return j.get<int>();
   }
   std::string string(const Json& j, const std::string& path) const {
@@ -198,15 +207,24 @@ std::string record_to_json(const RunRecord& r) {
   return j.dump() + "\n";
 }
 
-RunRecord record_from_json(const std::string& text, const std::string& file_label) {
-  const Reader in(file_label);
+namespace {
+
+RunRecord read_record(const std::string& text, const Reader& in) {
+  // Before the parser, which recurses once per level.
+  if (const auto problem = input_checks::check_json_text(text)) {
+    const auto [line, column] = input_checks::line_column(text, problem->offset);
+    in.fail(problem->path.empty() ? "(top level)" : problem->path,
+            "expected " + problem->expected + ", found " + problem->found + " at line " +
+                std::to_string(line) + ", column " + std::to_string(column));
+  }
   Json j;
   try {
     j = Json::parse(text);
   } catch (const Json::exception& e) {
     in.fail("(file)", std::string("not valid JSON: ") + e.what());
   }
-  if (!j.is_object() || j.value("format", "") != "slamlab run record") {
+  const auto format = j.is_object() ? j.find("format") : j.end();
+  if (format == j.end() || *format != "slamlab run record") {
     in.fail("format", "not a slamlab run record");
   }
   if (in.integer(in.at(j, "version", ""), "version") != kFormatVersion) {
@@ -214,6 +232,10 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
   }
   RunRecord r;
   r.scenario_name = in.string(in.at(j, "scenario_name", ""), "scenario_name");
+  if (const auto problem = input_checks::path_component_problem(r.scenario_name)) {
+    in.fail("scenario_name",
+            std::string("expected ") + input_checks::kPathComponentRule + ", found " + *problem);
+  }
   r.description = in.string(in.at(j, "description", ""), "description");
   const std::optional<Problem> problem = problem_from_name(in.string(in.at(j, "mode", ""), "mode"));
   if (!problem) in.fail("mode", "expected \"localization\" or \"slam\"");
@@ -273,11 +295,20 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
     }
   }
   const Json& filters = in.array(in.at(j, "filters", ""), "filters");
+  if (filters.size() > input_checks::kMaxFilters) {
+    in.fail("filters", "expected at most " + std::to_string(input_checks::kMaxFilters) +
+                           " filters, found " + std::to_string(filters.size()));
+  }
   for (std::size_t f = 0; f < filters.size(); ++f) {
     const std::string p = "filters[" + std::to_string(f) + "].";
     const Json& fj = filters[f];
     FilterTrack t;
     t.name = in.string(in.at(fj, "name", p), p + "name");
+    const std::vector<std::string> known = estimator_names();
+    if (std::find(known.begin(), known.end(), t.name) == known.end()) {
+      in.fail(p + "name",
+              "expected the name of an estimator, found " + input_checks::quoted(t.name));
+    }
     const std::optional<TrackStatus> status =
         track_status_from_name(in.string(in.at(fj, "status", p), p + "status"));
     if (!status) in.fail(p + "status", "expected \"ok\" or \"diverged\"");
@@ -368,8 +399,27 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
     }
     r.filters.push_back(std::move(t));
   }
+  std::vector<std::string> names;
+  for (const FilterTrack& t : r.filters) names.push_back(t.name);
+  if (const auto twice = input_checks::first_duplicate(names)) {
+    in.fail("filters[" + std::to_string(twice->second) + "].name",
+            "expected each filter once, found " + input_checks::quoted(names[twice->second]) +
+                " again (already filters[" + std::to_string(twice->first) + "])");
+  }
   r.snapshot_every = in.integer(in.at(j, "snapshot_every", ""), "snapshot_every");
   return r;
+}
+
+}  // namespace
+
+RunRecord record_from_json(const std::string& text, const std::string& file_label) {
+  const Reader in(file_label);
+  try {
+    return read_record(text, in);
+  } catch (const Json::exception& e) {
+    // Every access is checked before; this keeps a missed one a message naming the file.
+    in.fail("(file)", std::string("a value of an unexpected type: ") + e.what());
+  }
 }
 
 }  // namespace slamlab

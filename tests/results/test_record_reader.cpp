@@ -52,15 +52,13 @@ TEST(RecordReader, TheGoodTextIsRead) {
 }
 
 TEST(RecordReader, DeepNestingIsRefusedBeforeTheParserRecurses) {
-  const std::string message =
-      refusal(replaced(good_text(), "\"tiny\"", std::string(100000, '[')));
+  const std::string message = refusal(replaced(good_text(), "\"tiny\"", std::string(100000, '[')));
   EXPECT_NE(message.find("out/run.json: scenario_name"), std::string::npos) << message;
   EXPECT_NE(message.find("nested at most 64 levels deep"), std::string::npos) << message;
 }
 
 TEST(RecordReader, AKeyGivenTwiceIsRefused) {
-  const std::string message =
-      refusal(replaced(good_text(), "\"seed\":", "\"seed\":1,\"seed\":"));
+  const std::string message = refusal(replaced(good_text(), "\"seed\":", "\"seed\":1,\"seed\":"));
   EXPECT_NE(message.find("out/run.json: seed: expected each key once"), std::string::npos)
       << message;
 }
@@ -98,10 +96,11 @@ TEST(RecordReader, AWronglyTypedFieldNamesTheFileAndKey) {
   const std::string message =
       refusal(replaced(good_text(), "\"format\":\"slamlab run record\"", "\"format\":3"));
   EXPECT_NE(message.find("out/run.json: format"), std::string::npos) << message;
-  const std::string big = refusal(replaced(good_text(), "\"diverged_step\":-1", "\"diverged_step\":1e400"));
+  const std::string big =
+      refusal(replaced(good_text(), "\"diverged_step\":-1", "\"diverged_step\":1e400"));
   EXPECT_NE(big.find("out/run.json"), std::string::npos) << big;
-  const std::string wide = refusal(replaced(good_text(), "\"diverged_step\":-1",
-                                            "\"diverged_step\":4294967296"));
+  const std::string wide =
+      refusal(replaced(good_text(), "\"diverged_step\":-1", "\"diverged_step\":4294967296"));
   EXPECT_NE(wide.find("filters[0].diverged_step: expected an integer of 32 bits"),
             std::string::npos)
       << wide;
