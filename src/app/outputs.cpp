@@ -5,6 +5,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include "app/commands.hpp"
+#include "io/input_checks.hpp"
 #include "render/render.hpp"
 #include "results/record_io.hpp"
 #include "results/results.hpp"
@@ -14,6 +16,16 @@ namespace slamlab {
 namespace {
 constexpr int kAutomaticFrames = 200;
 }  // namespace
+
+void check_frame_count(std::uint64_t steps, int requested, const std::string& key) {
+  if (requested <= 0) return;
+  const std::uint64_t frames = steps / static_cast<std::uint64_t>(requested) + 1;
+  if (frames > input_checks::kMaxFrames) {
+    throw UsageError(key + ": expected at most " + std::to_string(input_checks::kMaxFrames) +
+                     " frames, found " + std::to_string(frames) + " (a frame every " +
+                     std::to_string(requested) + " of " + std::to_string(steps) + " steps)");
+  }
+}
 
 int frame_interval(int steps, int requested) {
   if (requested > 0) return requested;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -35,5 +36,10 @@ void render_outputs(const RunRecord& record, const std::vector<FilterMetrics>& m
 
 // The frame interval for a run of `steps` steps: `requested` if > 0, else about 200 frames.
 int frame_interval(int steps, int requested);
+
+// The frames of a run of at most `steps` steps drawn every `requested` steps (0: about 200);
+// more than input_checks::kMaxFrames is refused as a UsageError naming `key`, before any
+// work.
+void check_frame_count(std::uint64_t steps, int requested, const std::string& key);
 
 }  // namespace slamlab

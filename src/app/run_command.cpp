@@ -7,6 +7,7 @@
 #include "app/outputs.hpp"
 #include "app/replay_command.hpp"
 #include "app/scenario_setup.hpp"
+#include "io/input_checks.hpp"
 #include "metrics/metrics.hpp"
 #include "results/record_io.hpp"
 #include "results/results.hpp"
@@ -43,6 +44,10 @@ int render_command(const RenderArgs& args) {
   OutputOptions out;
   out.frames = !args.no_frames;
   out.every_steps = args.every > 0 ? args.every : record.snapshot_every;
+  if (out.frames) {
+    check_frame_count(static_cast<std::uint64_t>(record.step_count()), out.every_steps,
+                      args.every > 0 ? "--every" : path.string() + ": snapshot_every");
+  }
   out.jobs = args.jobs;
   out.progress = args.progress;
   render_outputs(record, metrics, out, args.out_dir);
@@ -53,6 +58,11 @@ int render_command(const RenderArgs& args) {
 int run_command(const RunArgs& args) {
   const Scenario scenario = load_with_overrides(args.scenario_path, args.filters, args.seed);
   const std::string out_dir = output_dir_for(scenario, args.out_dir);
+  if (!args.no_frames) {
+    check_frame_count(*input_checks::step_count(scenario.sim.duration_s, scenario.sim.dt_s),
+                      args.every > 0 ? args.every : scenario.render.every_steps,
+                      args.every > 0 ? "--every" : scenario.source_path + ": render.every");
+  }
 
   const SimulatedRun sim = simulate(scenario.sim);
   FilterRunOptions options;

@@ -14,11 +14,19 @@ WaypointController::WaypointController(const PathOptions& path, double speed_mps
 }
 
 std::optional<Control> WaypointController::command(const Pose2& pose, double dt_s) {
-  // Several waypoints may lie within tolerance at once: skip all of them.
-  while (!done_) {
+  // Several waypoints may lie within tolerance at once: skip all of them. Once a whole lap
+  // has been skipped every waypoint is within tolerance, and so are all the laps left: the
+  // path is done, after at most one lap's worth of checks however many loops remain.
+  const std::size_t count = path_.waypoints_m.size();
+  for (std::size_t skipped = 0; !done_; ++skipped) {
+    if (skipped == count) {
+      loop_ = path_.loops;
+      done_ = true;
+      break;
+    }
     const Eigen::Vector2d& target = path_.waypoints_m[static_cast<std::size_t>(index_)];
     if ((target - pose.head<2>()).norm() > path_.tolerance_m) break;
-    if (++index_ == static_cast<int>(path_.waypoints_m.size())) {
+    if (++index_ == static_cast<int>(count)) {
       index_ = 0;
       if (++loop_ == path_.loops) done_ = true;
     }

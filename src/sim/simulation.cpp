@@ -9,6 +9,7 @@
 #include "core/random.hpp"
 #include "core/range_bearing.hpp"
 #include "core/unscented.hpp"
+#include "io/input_checks.hpp"
 #include "sim/controller.hpp"
 
 namespace slamlab {
@@ -139,8 +140,13 @@ SimulatedRun simulate(const SimulationOptions& options) {
   scan_at(0.0, Control{}, pose);
 
   // Counting steps, not adding dt, keeps t exact and the step count independent of rounding.
-  const auto max_steps = static_cast<long>(std::floor(options.duration_s / options.dt_s + 1e-9));
-  for (long k = 1; k <= max_steps; ++k) {
+  const std::optional<std::uint64_t> max_steps =
+      input_checks::step_count(options.duration_s, options.dt_s);
+  if (!max_steps) {
+    throw std::invalid_argument("simulation: duration / dt is not a step count from 0 to " +
+                                std::to_string(input_checks::kMaxSteps));
+  }
+  for (std::uint64_t k = 1; k <= *max_steps; ++k) {
     const std::optional<Control> command = controller.command(pose, options.dt_s);
     if (!command) break;
     const Eigen::Vector2d u_noise = control_noise.gaussian<2>(control_sqrt);
