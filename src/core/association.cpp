@@ -216,6 +216,7 @@ class Jcbb {
     result->candidate_of_z = best_;
     result->joint_nis = best_nis_;
     result->nodes = nodes_;
+    result->budget_exhausted = nodes_ >= params_.jcbb_max_nodes;
   }
 
  private:
@@ -236,6 +237,9 @@ class Jcbb {
       if (nodes_ >= params_.jcbb_max_nodes) return;
       if (used_[static_cast<std::size_t>(c.candidate)]) continue;
       if (!can_improve(k + 1 + remaining, nis_[static_cast<std::size_t>(k)])) break;
+      // A pairing tried costs a bordered Cholesky step whether or not it is kept: it counts
+      // against the budget like a node, so a wide tree that prunes at the gate is bounded too.
+      ++nodes_;
       double nis = 0.0;
       if (!extend(i, c.candidate, k, &nis)) continue;
       if (nis > joint_threshold(k + 1, params_.pairing_gate_probability)) continue;

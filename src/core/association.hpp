@@ -36,7 +36,10 @@ struct AssociationResult {
   // candidate (infinity without one), and for a pairing the joint NIS of the hypothesis.
   std::vector<double> nearest_d2;
   double joint_nis = 0.0;
-  long nodes = 0;  // JCBB: tree nodes visited (the cost; 0 for nearest)
+  long nodes = 0;  // JCBB: tree nodes visited plus pairings tried (the cost; 0 for nearest)
+  // JCBB: the search stopped at jcbb_max_nodes; candidate_of_z is the best hypothesis found
+  // until then, not necessarily the best one.
+  bool budget_exhausted = false;
 };
 
 // kKnown is not handled here (callers match identities themselves): every sighting
