@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -139,6 +140,28 @@ TEST(WaypointController, SkipsWaypointsAlreadyWithinTolerance) {
   WaypointController c(path, 0.5, 1.0);
   ASSERT_TRUE(c.command(Pose2::Zero(), 0.1).has_value());
   EXPECT_EQ(c.current_waypoint(), 2);
+}
+
+TEST(WaypointController, APathAllWithinToleranceEndsAtOnceHoweverManyLoops) {
+  // Every lap is skipped in one call: the first full lap ends the path, as all the laps
+  // after it would, instead of a billion checks.
+  PathOptions path;
+  path.waypoints_m = {{0.0, 0.0}, {0.05, 0.0}, {0.0, 0.05}};
+  path.tolerance_m = 0.1;
+  path.loops = 1000000000;
+  WaypointController c(path, 0.5, 1.0);
+  EXPECT_FALSE(c.command(Pose2::Zero(), 0.1).has_value());
+  EXPECT_TRUE(c.done());
+  EXPECT_EQ(c.completed_loops(), path.loops);
+}
+
+TEST(Simulation, AStepCountBeyondTheLimitIsRefused) {
+  SimulationOptions sim = noiseless(kSquare);
+  sim.duration_s = 1e19;
+  EXPECT_THROW(simulate(sim), std::invalid_argument);
+  sim.duration_s = 10.0;
+  sim.dt_s = 1e-300;
+  EXPECT_THROW(simulate(sim), std::invalid_argument);
 }
 
 TEST(Simulation, DurationBoundsTheRun) {
