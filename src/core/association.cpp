@@ -147,6 +147,16 @@ class Problem {
 
   const Eigen::Matrix2d& S(int j) const { return S_[static_cast<std::size_t>(j)]; }
 
+  // Whether candidates a and b are interchangeable: known exactly (no state block), with the
+  // same predicted sighting, Jacobian and signature, so that swapping them in any hypothesis
+  // changes neither its pairings' count nor, bit for bit, its joint NIS.
+  bool twins(int a, int b) const {
+    const AssociationInput::Candidate& ca = in_.candidates[static_cast<std::size_t>(a)];
+    const AssociationInput::Candidate& cb = in_.candidates[static_cast<std::size_t>(b)];
+    return ca.offset < 0 && cb.offset < 0 && ca.signature == cb.signature && ca.z_hat == cb.z_hat &&
+           ca.H_pose == cb.H_pose;
+  }
+
  private:
   const AssociationParams& params_;
   const AssociationInput& in_;
@@ -207,6 +217,19 @@ class Jcbb {
     nis_.assign(order_.size() + 1, 0.0);
     paired_.reserve(order_.size());
     used_.assign(static_cast<std::size_t>(problem.candidates()), false);
+    // Landmarks at one spot (a known map listing a post twice) make every permutation of
+    // their pairings an equal hypothesis: n! leaves of one value. Only the hypotheses that
+    // use interchangeable candidates in index order are searched, which keeps one of each
+    // set of equals and so the same best hypothesis.
+    earlier_twin_.assign(static_cast<std::size_t>(problem.candidates()), -1);
+    for (int b = 0; b < problem.candidates(); ++b) {
+      for (int a = b - 1; a >= 0; --a) {
+        if (problem.twins(a, b)) {
+          earlier_twin_[static_cast<std::size_t>(b)] = a;
+          break;
+        }
+      }
+    }
     current_.assign(static_cast<std::size_t>(problem.sightings()), -1);
     best_ = current_;
   }
@@ -236,6 +259,8 @@ class Jcbb {
     for (const Compatible& c : compatible_[static_cast<std::size_t>(i)]) {
       if (nodes_ >= params_.jcbb_max_nodes) return;
       if (used_[static_cast<std::size_t>(c.candidate)]) continue;
+      const int twin = earlier_twin_[static_cast<std::size_t>(c.candidate)];
+      if (twin >= 0 && !used_[static_cast<std::size_t>(twin)]) continue;
       if (!can_improve(k + 1 + remaining, nis_[static_cast<std::size_t>(k)])) break;
       // A pairing tried costs a bordered Cholesky step whether or not it is kept: it counts
       // against the budget like a node, so a wide tree that prunes at the gate is bounded too.
@@ -301,7 +326,8 @@ class Jcbb {
   std::vector<double> nis_;  // joint NIS after a pairings
   std::vector<int> paired_;  // candidates of the current path's pairings
   std::vector<bool> used_;
-  std::vector<int> current_;  // candidate per sighting on the current path
+  std::vector<int> earlier_twin_;  // per candidate: the last interchangeable one before it
+  std::vector<int> current_;       // candidate per sighting on the current path
   std::vector<int> best_;
   int best_count_ = 0;
   double best_nis_ = 0.0;

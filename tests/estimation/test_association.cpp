@@ -348,6 +348,46 @@ TEST(Association, TheSearchBudgetKeepsTheBestSoFar) {
   EXPECT_LE(a.joint_nis, chi_square_quantile(p.pairing_gate_probability, 2.0 * pairings_of(a)));
 }
 
+TEST(Association, TheBudgetCountsEveryPairingTriedAndSaysWhenItRanOut) {
+  // The same wide problem: a budget far below its tree stops the search, and says so.
+  AssociationInput in;
+  in.P = Eigen::Vector3d(25.0, 25.0, 1.0).asDiagonal();
+  in.sensor_cov = Eigen::Matrix2d::Identity() * 0.01;
+  for (int j = 0; j < 12; ++j) {
+    in.candidates.push_back(candidate(j, Pose2::Zero(), Eigen::Vector2d(3.0, 0.2 * j), -1));
+    in.z.push_back(observe_landmark(Pose2::Zero(), Eigen::Vector2d(3.0, 0.2 * j + 0.05)));
+  }
+  AssociationParams p = params_for(AssociationMethod::kJcbb);
+  const AssociationResult whole = associate(p, in);
+  EXPECT_FALSE(whole.budget_exhausted);
+  ASSERT_GT(whole.nodes, 20);
+  p.jcbb_max_nodes = whole.nodes / 2;
+  const AssociationResult cut = associate(p, in);
+  EXPECT_TRUE(cut.budget_exhausted);
+  EXPECT_LT(cut.nodes, whole.nodes);
+  EXPECT_GE(pairings_of(whole), pairings_of(cut));
+}
+
+TEST(Association, LandmarksAtOneSpotDoNotMultiplyTheSearch) {
+  // Ten known landmarks at one spot, ten sightings of them: 10! equal hypotheses. The search
+  // keeps one of each set of equals, so it pairs all ten within a small part of the budget.
+  AssociationInput in;
+  in.P = Eigen::Vector3d(0.01, 0.01, 0.001).asDiagonal();
+  in.sensor_cov = Eigen::Vector2d(4e-4, 1e-4).asDiagonal();
+  for (int j = 0; j < 10; ++j) {
+    in.candidates.push_back(candidate(j, Pose2::Zero(), Eigen::Vector2d(2.0, 0.5), -1));
+    in.z.push_back(observe_landmark(Pose2::Zero(), Eigen::Vector2d(2.0, 0.5 + 0.001 * j)));
+  }
+  const AssociationParams p = params_for(AssociationMethod::kJcbb);
+  const AssociationResult r = associate(p, in);
+  EXPECT_EQ(pairings_of(r), 10);
+  EXPECT_FALSE(r.budget_exhausted);
+  EXPECT_LT(r.nodes, 10000);
+  std::vector<int> used = r.candidate_of_z;
+  std::sort(used.begin(), used.end());
+  EXPECT_EQ(std::unique(used.begin(), used.end()), used.end()) << "a landmark paired twice";
+}
+
 TEST(Association, RefusesSizesThatDoNotFit) {
   AssociationInput in;
   in.z = {Eigen::Vector2d(1.0, 0.0)};
