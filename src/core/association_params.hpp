@@ -28,8 +28,8 @@ struct AssociationParams {
   // Estimators only offer landmarks whose predicted range is at most this as candidates
   // (0: every landmark). The run sets it from the sensor's reach with a margin.
   double candidate_range_m = 0.0;
-  // JCBB search budget in tree nodes: beyond it the best hypothesis found so far is kept
-  // (deterministically), so heavy clutter cannot stall a step.
+  // JCBB search budget in steps (tree nodes and pairings tried): beyond it the best hypothesis
+  // found so far is kept (deterministically), so heavy clutter cannot stall a step.
   long jcbb_max_nodes = 1000000;
   // Landmark existence (SLAM with nearest/JCBB only): a landmark is removed when
   // the scans that predicted it in view without pairing a sighting with it outnumber the
