@@ -329,9 +329,9 @@ TEST(Association, NearestAndJcbbAgreeWhenLandmarksAreFarApart) {
   }
 }
 
-TEST(Association, TheSearchBudgetKeepsTheBestSoFar) {
-  // Twelve sightings, twelve landmarks all compatible with each (huge pose uncertainty): the
-  // tree is large; a budget of 50 nodes still returns a valid, deterministic hypothesis.
+// Twelve sightings, twelve landmarks all compatible with each (huge pose uncertainty): a
+// large tree.
+AssociationInput twelve_all_compatible() {
   AssociationInput in;
   in.P = Eigen::Vector3d(25.0, 25.0, 1.0).asDiagonal();
   in.sensor_cov = Eigen::Matrix2d::Identity() * 0.01;
@@ -339,6 +339,12 @@ TEST(Association, TheSearchBudgetKeepsTheBestSoFar) {
     in.candidates.push_back(candidate(j, Pose2::Zero(), Eigen::Vector2d(3.0, 0.2 * j), -1));
     in.z.push_back(observe_landmark(Pose2::Zero(), Eigen::Vector2d(3.0, 0.2 * j + 0.05)));
   }
+  return in;
+}
+
+TEST(Association, TheSearchBudgetKeepsTheBestSoFar) {
+  // A budget of 50 nodes still returns a valid, deterministic hypothesis.
+  const AssociationInput in = twelve_all_compatible();
   AssociationParams p = params_for(AssociationMethod::kJcbb);
   p.jcbb_max_nodes = 50;
   const AssociationResult a = associate(p, in), b = associate(p, in);
@@ -350,13 +356,7 @@ TEST(Association, TheSearchBudgetKeepsTheBestSoFar) {
 
 TEST(Association, TheBudgetCountsEveryPairingTriedAndSaysWhenItRanOut) {
   // The same wide problem: a budget far below its tree stops the search, and says so.
-  AssociationInput in;
-  in.P = Eigen::Vector3d(25.0, 25.0, 1.0).asDiagonal();
-  in.sensor_cov = Eigen::Matrix2d::Identity() * 0.01;
-  for (int j = 0; j < 12; ++j) {
-    in.candidates.push_back(candidate(j, Pose2::Zero(), Eigen::Vector2d(3.0, 0.2 * j), -1));
-    in.z.push_back(observe_landmark(Pose2::Zero(), Eigen::Vector2d(3.0, 0.2 * j + 0.05)));
-  }
+  const AssociationInput in = twelve_all_compatible();
   AssociationParams p = params_for(AssociationMethod::kJcbb);
   const AssociationResult whole = associate(p, in);
   EXPECT_FALSE(whole.budget_exhausted);
