@@ -263,6 +263,8 @@ int replay_log(const ReplayArgs& args) {
                                                         : std::vector<std::string>{"ekf", "ukf"};
   }
   apply_overrides(args, &options);
+  // A log that lists its estimators replays exactly those, as the run it records.
+  if (!log.filters.empty() && args.filters.empty()) options.dead_reckoning = false;
   const std::string out_dir =
       args.out_dir.empty() ? (std::filesystem::path("out") / log.name).string() : args.out_dir;
   const Replayed r = replay_and_score(log, options, args, "replaying");

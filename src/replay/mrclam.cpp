@@ -134,7 +134,7 @@ ReplayInput read_mrclam(const std::string& dataset_dir, int robot, MrclamReadSta
       z.landmark_id = it->second;
       z.range_m = range;
       z.bearing_rad = bearing;
-      in.sightings.push_back({t, z});
+      in.sightings.push_back({t, z, std::nullopt});
     }
     sort_by_time(&in.sightings, &stats.out_of_order_lines);
   }

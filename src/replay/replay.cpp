@@ -71,6 +71,17 @@ ReplayOptions log_replay_options(const ReplayInput& log) {
   }
   if (log.initial_cov) o.initial_cov = *log.initial_cov;
   if (log.unscented) o.unscented = *log.unscented;
+  if (log.innovation_gate) {
+    o.gate_probability = log.innovation_gate->probability;
+    o.gate_reopen_after = log.innovation_gate->reopen_after;
+  }
+  if (log.association) o.association = *log.association;
+  o.association_by_estimator = log.association_by_estimator;
+  if (log.particles) o.particles = *log.particles;
+  if (!log.filters.empty()) {
+    o.filters = log.filters;
+    o.dead_reckoning = false;
+  }
   return o;
 }
 
@@ -147,6 +158,7 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
   record.description = "Replay of " + input.source_path;
   record.seed = input.seed.value_or(0);
   record.true_landmarks = input.landmarks;
+  record.waypoints_m = input.waypoints_m;
   record.has_truth = has_truth;
   const std::size_t n = times.size();
   record.t_s = times;
@@ -164,6 +176,11 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
   int dropped = 0;
   double max_range = 0.0;
   std::vector<double> ranges;
+  const bool sightings_truth =
+      !input.sightings.empty() &&
+      std::all_of(input.sightings.begin(), input.sightings.end(),
+                  [](const SightingEvent& e) { return e.truth.has_value(); });
+  if (sightings_truth) record.scan_truth.assign(n, {});
   for (const SightingEvent& e : input.sightings) {
     if (e.t_s < start || e.t_s > end) {
       ++dropped;
@@ -172,6 +189,7 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
     const auto k = static_cast<std::size_t>(std::lower_bound(times.begin(), times.end(), e.t_s) -
                                             times.begin());
     record.scan[k].push_back(e.z);
+    if (sightings_truth) record.scan_truth[k].push_back(*e.truth);
     ranges.push_back(e.z.range_m);
   }
   // The sensor's reach (drawn, and the association's reach by default): the 99th percentile
@@ -187,8 +205,10 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
     for (std::size_t k = 0; k < n; ++k)
       record.true_pose[k] = *interpolate_truth(input.truth, times[k]);
   }
-  record.sensor_max_range_m = max_range;
-  if (n > 1) {
+  record.sensor_max_range_m = input.sensor_max_range_m.value_or(max_range);
+  if (input.dt_s) {
+    record.dt_s = *input.dt_s;
+  } else if (n > 1) {
     std::vector<double> dts;
     dts.reserve(n - 1);
     for (std::size_t k = 1; k < n; ++k) dts.push_back(times[k] - times[k - 1]);
@@ -207,6 +227,9 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
   setup.unscented = options.unscented;
   setup.innovation_gate.probability = options.gate_probability;
   setup.innovation_gate.reopen_after = options.gate_reopen_after;
+  setup.association = options.association;
+  setup.particles = options.particles;
+  inputs.association_by_estimator = options.association_by_estimator;
 
   record.parameters = input.notes;
   auto param = [&](const std::string& label, const std::string& value) {

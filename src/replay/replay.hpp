@@ -22,6 +22,11 @@ struct ReplayOptions {
   UnscentedParams unscented;
   double gate_probability = 0.0;  // EstimatorSetup::innovation_gate.probability
   int gate_reopen_after = 5;      // EstimatorSetup::innovation_gate.reopen_after
+  // Data association (known identities by default: a replay trusts the sensor's ids),
+  // per named estimator as association_by_estimator says, and the particle settings.
+  AssociationParams association;
+  std::vector<std::pair<std::string, AssociationMethod>> association_by_estimator;
+  ParticleParams particles;
 
   // The estimators to run: filters, then "dr" when dead_reckoning asks for it.
   std::vector<std::string> estimators() const;
@@ -44,8 +49,10 @@ struct MrclamNoiseDefaults {
 MrclamNoiseDefaults mrclam_noise_defaults();
 ReplayOptions mrclam_replay_options(Problem problem, const MrclamNoiseDefaults& noise);
 
-// What a slamlab log says about its own run (noise, initial covariance, mode), so that its
-// replay reproduces the run; the caller may override any field afterwards.
+// What a slamlab log says about its own run (mode, estimators, noise, initial covariance,
+// unscented, gate, association and particle settings), so that its replay reproduces the
+// run; the caller may override any field afterwards. A log that lists its estimators
+// replays exactly those (no dead-reckoning track added).
 ReplayOptions log_replay_options(const ReplayInput& log);
 
 // The true pose at t: linear interpolation between the Vicon samples around t, the heading
@@ -62,10 +69,11 @@ std::optional<Pose2> interpolate_truth(const std::vector<TruthSample>& truth, do
 // or at the end of the truth if earlier: only steps with a true pose are recorded, so every
 // metric is taken within the truth's time span. The true pose of a step is
 // interpolate_truth at its time. Sightings outside the span are dropped (counted in
-// record.parameters). The sensor's reach is the 99th percentile of the sighted ranges, the
-// seed the log's (else 0). The estimators start from the log's initial pose, else the true
-// pose at the start. Throws ReplayInputError for an input without commands or whose
-// commands and truth do not overlap.
+// record.parameters). The sensor's reach is the input's (a log's sensor_range), else the
+// 99th percentile of the sighted ranges; the seed the log's (else 0); the time step the
+// input's, else the median step. The sightings' truth is kept when every sighting has it. The
+// estimators start from the log's initial pose, else the true pose at the start. Throws
+// ReplayInputError for an input without commands or whose commands and truth do not overlap.
 RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options);
 
 }  // namespace slamlab

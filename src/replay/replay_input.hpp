@@ -9,6 +9,7 @@
 
 #include "core/estimator.hpp"
 #include "core/types.hpp"
+#include "record/run_record.hpp"
 
 namespace slamlab {
 
@@ -22,6 +23,8 @@ struct ControlEvent {
 struct SightingEvent {
   double t_s = 0.0;
   Sighting z;
+  // Where the sighting really came from, when the source knows (a simulated run's log).
+  std::optional<SightingTruth> truth;
 };
 
 // A true pose (Vicon, or a simulator's) at t_s.
@@ -50,6 +53,14 @@ struct ReplayInput {
   std::optional<Eigen::Matrix3d> initial_cov;
   std::optional<NoiseModel> noise;
   std::optional<UnscentedParams> unscented;
+  std::vector<std::string> filters;              // the estimators the run ran, in order
+  std::optional<double> sensor_max_range_m;      // the sensor's reach
+  std::optional<double> dt_s;                    // the run's nominal time step
+  std::vector<Eigen::Vector2d> waypoints_m;      // the path the robot was sent along (drawn)
+  std::optional<AssociationParams> association;  // its method: of every estimator not below
+  std::vector<std::pair<std::string, AssociationMethod>> association_by_estimator;
+  std::optional<ParticleParams> particles;
+  std::optional<InnovationGateParams> innovation_gate;
 
   // How the reader dealt with the file's quirks, as (label, value) rows for the report.
   std::vector<std::pair<std::string, std::string>> notes;

@@ -1,11 +1,15 @@
 #include "replay/slamlab_log.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <limits>
+#include <map>
+#include <set>
 
 #include "core/angles.hpp"
+#include "core/estimator_registry.hpp"
 #include "record/number_text.hpp"
 #include "replay/input_error.hpp"
 #include "replay/text_lines.hpp"
@@ -20,7 +24,9 @@ using replay_detail::parse_int;
 using replay_detail::TextLine;
 
 constexpr const char* kMagic = "slamlab-log";
-constexpr int kVersion = 1;
+constexpr int kVersion = 2;
+constexpr int kOldestVersion = 1;
+constexpr const char* kClutter = "clutter";
 
 template <typename Matrix>
 Matrix parse_matrix(const std::string& path, const TextLine& l) {
@@ -29,6 +35,23 @@ Matrix parse_matrix(const std::string& path, const TextLine& l) {
   for (Eigen::Index r = 0; r < m.rows(); ++r)
     for (Eigen::Index c = 0; c < m.cols(); ++c)
       m(r, c) = parse_double(path, l, 1 + static_cast<std::size_t>(r * m.cols() + c));
+  return m;
+}
+
+// A covariance as the scenario's noise stds make one: symmetric, positive semi-definite.
+template <typename Matrix>
+Matrix parse_covariance(const std::string& path, const TextLine& l) {
+  const Matrix m = parse_matrix<Matrix>(path, l);
+  if (!m.isApprox(m.transpose(), 0.0)) {
+    throw ReplayInputError(path, l.number, l.fields.front() + " must be symmetric");
+  }
+  const double smallest = Eigen::SelfAdjointEigenSolver<Matrix>(m).eigenvalues().minCoeff();
+  // Round-off of a PSD matrix written in shortest form stays within this of zero.
+  if (smallest < -1e-12 * std::max(1.0, m.diagonal().cwiseAbs().maxCoeff())) {
+    throw ReplayInputError(path, l.number,
+                           l.fields.front() + " must be positive semi-definite (an eigenvalue is " +
+                               format_double(smallest) + ")");
+  }
   return m;
 }
 
@@ -42,6 +65,62 @@ std::uint64_t parse_seed(const std::string& path, const TextLine& l, std::size_t
         "column " + std::to_string(column + 1) + ": '" + f + "' is not an integer >= 0");
   }
   return value;
+}
+
+// The number of column `column`, refused unless `ok` holds for it.
+template <typename Number, typename Check>
+Number checked(const std::string& path, const TextLine& l, std::size_t column, Check ok,
+               const char* expected) {
+  Number value;
+  if constexpr (std::is_same_v<Number, int>) {
+    value = parse_int(path, l, column);
+  } else {
+    value = parse_double(path, l, column);
+  }
+  if (!ok(value)) {
+    throw ReplayInputError(path, l.number,
+                           l.fields.front() + ": column " + std::to_string(column + 1) + ": '" +
+                               l.fields[column] + "' is not " + expected);
+  }
+  return value;
+}
+
+int parse_signature(const std::string& path, const TextLine& l, std::size_t column) {
+  return checked<int>(
+      path, l, column, [](int s) { return s >= 0; }, "a signature >= 0");
+}
+
+AssociationMethod parse_method(const std::string& path, const TextLine& l, std::size_t column) {
+  for (AssociationMethod m :
+       {AssociationMethod::kKnown, AssociationMethod::kNearest, AssociationMethod::kJcbb}) {
+    if (l.fields.at(column) == association_method_name(m)) return m;
+  }
+  throw ReplayInputError(path, l.number,
+                         l.fields.front() + ": '" + l.fields[column] +
+                             "' is not an association method (known, nearest or jcbb)");
+}
+
+const std::string& parse_estimator(const std::string& path, const TextLine& l, std::size_t column) {
+  const std::vector<std::string> names = estimator_names();
+  if (std::find(names.begin(), names.end(), l.fields.at(column)) == names.end()) {
+    throw ReplayInputError(path, l.number,
+                           l.fields.front() + ": '" + l.fields[column] + "' is not an estimator");
+  }
+  return l.fields[column];
+}
+
+// The same rule as the scenario's name: it names the output folder, so one path component.
+void check_name(const std::string& path, const TextLine& l) {
+  const std::string& name = l.fields.at(1);
+  const bool bad =
+      name == "." || name == ".." || std::any_of(name.begin(), name.end(), [](char c) {
+        return c == '/' || c == '\\' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+      });
+  if (bad) {
+    throw ReplayInputError(path, l.number,
+                           "name must be one folder name: not '.' or '..', without '/', '\\' "
+                           "or control characters");
+  }
 }
 
 template <typename Event>
@@ -61,10 +140,12 @@ ReplayInput read_slamlab_log(const std::string& path) {
                                " " + std::to_string(kVersion) + "'");
   }
   expect_columns(path, lines.front(), 2);
-  if (parse_int(path, lines.front(), 1) != kVersion) {
-    throw ReplayInputError(
-        path, lines.front().number,
-        "unsupported log version (this program reads version " + std::to_string(kVersion) + ")");
+  const int version = parse_int(path, lines.front(), 1);
+  if (version < kOldestVersion || version > kVersion) {
+    throw ReplayInputError(path, lines.front().number,
+                           "unsupported log version " + std::to_string(version) +
+                               " (this program reads versions " + std::to_string(kOldestVersion) +
+                               " to " + std::to_string(kVersion) + ")");
   }
 
   ReplayInput log;
@@ -72,20 +153,40 @@ ReplayInput read_slamlab_log(const std::string& path) {
   log.name = "log";
   NoiseModel noise;
   bool has_noise = false;
+  AssociationParams association;
+  int association_line = 0;  // the last line that set an association setting
+  ParticleParams particles;
+  std::map<std::string, int> seen_at;  // keys that may appear once: their line
+  std::map<int, int> landmark_at;      // landmark id: its line
+  auto once = [&](const TextLine& l) {
+    const auto [at, fresh] = seen_at.emplace(l.fields.front(), l.number);
+    if (!fresh) {
+      throw ReplayInputError(path, l.number,
+                             "'" + l.fields.front() + "' given twice (first at line " +
+                                 std::to_string(at->second) + ")");
+    }
+  };
+  auto positive = [](double v) { return v > 0.0; };
+  auto non_negative = [](double v) { return v >= 0.0; };
   for (std::size_t i = 1; i < lines.size(); ++i) {
     const TextLine& l = lines[i];
-    const std::string_view key = l.fields.front();
+    const std::string& key = l.fields.front();
     if (key == "u") {
       expect_columns(path, l, 4);
       log.controls.push_back(
           {parse_double(path, l, 1), Control{parse_double(path, l, 2), parse_double(path, l, 3)}});
     } else if (key == "z") {
-      expect_columns(path, l, 5);
+      if (l.fields.size() < 5 || l.fields.size() > 7) expect_columns(path, l, 5);
       SightingEvent e;
       e.t_s = parse_double(path, l, 1);
       e.z.landmark_id = parse_int(path, l, 2);
-      e.z.range_m = parse_double(path, l, 3);
+      e.z.range_m = checked<double>(path, l, 3, non_negative, "a range >= 0");
       e.z.bearing_rad = parse_double(path, l, 4);
+      if (l.fields.size() > 5) e.z.signature = parse_signature(path, l, 5);
+      if (l.fields.size() > 6) {
+        e.truth = l.fields[6] == kClutter ? SightingTruth{true, -1}
+                                          : SightingTruth{false, parse_int(path, l, 6)};
+      }
       log.sightings.push_back(e);
     } else if (key == "x") {
       expect_columns(path, l, 5);
@@ -93,22 +194,37 @@ ReplayInput read_slamlab_log(const std::string& path) {
           {parse_double(path, l, 1),
            Pose2(parse_double(path, l, 2), parse_double(path, l, 3), parse_double(path, l, 4))});
     } else if (key == "landmark") {
-      expect_columns(path, l, 4);
+      if (l.fields.size() != 5) expect_columns(path, l, 4);
       Landmark m;
       m.id = parse_int(path, l, 1);
       m.x_m = parse_double(path, l, 2);
       m.y_m = parse_double(path, l, 3);
+      if (l.fields.size() > 4) m.signature = parse_signature(path, l, 4);
+      const auto [at, fresh] = landmark_at.emplace(m.id, l.number);
+      if (!fresh) {
+        throw ReplayInputError(path, l.number,
+                               "landmark " + std::to_string(m.id) + " given twice (first at line " +
+                                   std::to_string(at->second) + ")");
+      }
       log.landmarks.push_back(m);
+    } else if (key == "waypoint") {
+      expect_columns(path, l, 3);
+      log.waypoints_m.emplace_back(parse_double(path, l, 1), parse_double(path, l, 2));
     } else if (key == "end") {
+      once(l);
       expect_columns(path, l, 2);
       log.end_s = parse_double(path, l, 1);
     } else if (key == "name") {
+      once(l);
       expect_columns(path, l, 2);
-      log.name = std::string(l.fields[1]);
+      check_name(path, l);
+      log.name = l.fields[1];
     } else if (key == "seed") {
+      once(l);
       expect_columns(path, l, 2);
       log.seed = parse_seed(path, l, 1);
     } else if (key == "mode") {
+      once(l);
       expect_columns(path, l, 2);
       if (l.fields[1] == "slam") {
         log.problem = Problem::kSlam;
@@ -117,27 +233,125 @@ ReplayInput read_slamlab_log(const std::string& path) {
       } else {
         throw ReplayInputError(path, l.number, "mode must be 'localization' or 'slam'");
       }
+    } else if (key == "filters") {
+      once(l);
+      if (l.fields.size() < 2) expect_columns(path, l, 2);
+      for (std::size_t c = 1; c < l.fields.size(); ++c) {
+        const std::string& name = parse_estimator(path, l, c);
+        if (std::find(log.filters.begin(), log.filters.end(), name) != log.filters.end()) {
+          throw ReplayInputError(path, l.number, "filters: '" + name + "' listed twice");
+        }
+        log.filters.push_back(name);
+      }
+    } else if (key == "sensor_range") {
+      once(l);
+      expect_columns(path, l, 2);
+      log.sensor_max_range_m = checked<double>(path, l, 1, positive, "a range > 0 (m)");
+    } else if (key == "dt") {
+      once(l);
+      expect_columns(path, l, 2);
+      log.dt_s = checked<double>(path, l, 1, positive, "a time step > 0 (s)");
     } else if (key == "initial_pose") {
+      once(l);
       log.initial_pose = parse_matrix<Eigen::Vector3d>(path, l);
     } else if (key == "initial_cov") {
-      log.initial_cov = parse_matrix<Eigen::Matrix3d>(path, l);
+      once(l);
+      log.initial_cov = parse_covariance<Eigen::Matrix3d>(path, l);
     } else if (key == "control_cov") {
-      noise.control_cov = parse_matrix<Eigen::Matrix2d>(path, l);
+      once(l);
+      noise.control_cov = parse_covariance<Eigen::Matrix2d>(path, l);
       has_noise = true;
     } else if (key == "process_cov") {
-      noise.process_cov = parse_matrix<Eigen::Matrix3d>(path, l);
+      once(l);
+      noise.process_cov = parse_covariance<Eigen::Matrix3d>(path, l);
       has_noise = true;
     } else if (key == "sensor_cov") {
-      noise.sensor_cov = parse_matrix<Eigen::Matrix2d>(path, l);
+      once(l);
+      noise.sensor_cov = parse_covariance<Eigen::Matrix2d>(path, l);
       has_noise = true;
     } else if (key == "unscented") {
+      once(l);
       const Eigen::Vector3d p = parse_matrix<Eigen::Vector3d>(path, l);
-      log.unscented = UnscentedParams{p(0), p(1), p(2)};
+      const UnscentedParams u{p(0), p(1), p(2)};
+      std::string why;
+      if (!u.is_valid(&why)) throw ReplayInputError(path, l.number, why);
+      log.unscented = u;
+    } else if (key == "innovation_gate") {
+      once(l);
+      expect_columns(path, l, 3);
+      const InnovationGateParams gate{parse_double(path, l, 1), parse_int(path, l, 2)};
+      std::string why;
+      if (!gate.is_valid(&why)) throw ReplayInputError(path, l.number, why);
+      log.innovation_gate = gate;
+    } else if (key == "particles") {
+      once(l);
+      expect_columns(path, l, 3);
+      particles.count = parse_int(path, l, 1);
+      particles.resample_threshold = parse_double(path, l, 2);
+      std::string why;
+      if (!particles.is_valid(&why)) throw ReplayInputError(path, l.number, why);
+      log.particles = particles;
+    } else if (key == "association") {
+      once(l);
+      expect_columns(path, l, 2);
+      association.method = parse_method(path, l, 1);
+      association_line = l.number;
+    } else if (key == "association_for") {
+      expect_columns(path, l, 3);
+      const std::string& name = parse_estimator(path, l, 1);
+      for (const auto& [other, method] : log.association_by_estimator) {
+        if (other == name) {
+          throw ReplayInputError(path, l.number, "association_for " + name + " given twice");
+        }
+      }
+      log.association_by_estimator.emplace_back(name, parse_method(path, l, 2));
+    } else if (key == "association_gates") {
+      once(l);
+      expect_columns(path, l, 3);
+      association.pairing_gate_probability = parse_double(path, l, 1);
+      association.new_landmark_probability = parse_double(path, l, 2);
+      association_line = l.number;
+    } else if (key == "use_signature") {
+      once(l);
+      expect_columns(path, l, 2);
+      association.use_signature =
+          checked<int>(
+              path, l, 1, [](int v) { return v == 0 || v == 1; }, "0 or 1") == 1;
+      association_line = l.number;
+    } else if (key == "association_ranges") {
+      once(l);
+      expect_columns(path, l, 3);
+      association.candidate_range_m = parse_double(path, l, 1);
+      association.sensor_range_m = parse_double(path, l, 2);
+      association_line = l.number;
+    } else if (key == "jcbb_max_nodes") {
+      once(l);
+      expect_columns(path, l, 2);
+      association.jcbb_max_nodes = parse_int(path, l, 1);
+      association_line = l.number;
+    } else if (key == "prune_misses") {
+      once(l);
+      expect_columns(path, l, 2);
+      association.prune_misses = parse_int(path, l, 1);
+      association_line = l.number;
     } else {
-      throw ReplayInputError(path, l.number, "unknown keyword '" + std::string(key) + "'");
+      throw ReplayInputError(path, l.number, "unknown keyword '" + key + "'");
     }
   }
+  // The writer ends every log with `end`: without it the file was cut short.
+  if (!log.end_s) {
+    throw ReplayInputError(path, 0,
+                           "truncated after line " + std::to_string(lines.back().number) +
+                               ": no 'end' record (every log ends with 'end T')");
+  }
   if (log.controls.empty()) throw ReplayInputError(path, 0, "no control events ('u' lines)");
+  if (association_line > 0) {
+    std::string why;
+    if (!association.is_valid(&why)) throw ReplayInputError(path, association_line, why);
+    log.association = association;
+  } else if (!log.association_by_estimator.empty()) {
+    log.association = association;
+  }
   if (has_noise) log.noise = noise;
   // Events may come in any order; equal times keep the order of the file.
   stable_sort_by_time(&log.controls);
@@ -160,11 +374,19 @@ std::string slamlab_log_text(const ReplayInput& log) {
   out += std::string(kMagic) + " " + std::to_string(kVersion) + "\n";
   out +=
       "# slamlab log (src/replay/README.md): u T V OMEGA = command held from T; "
-      "z T ID RANGE BEARING = sighting at T; x T X Y THETA = true pose at T\n";
+      "z T ID RANGE BEARING [SIGNATURE [SOURCE]] = sighting at T; x T X Y THETA = true pose "
+      "at T\n";
   if (!log.name.empty()) out += "name " + log.name + "\n";
   if (log.seed) out += "seed " + std::to_string(*log.seed) + "\n";
   if (log.problem)
     out += std::string("mode ") + (*log.problem == Problem::kSlam ? "slam" : "localization") + "\n";
+  if (!log.filters.empty()) {
+    out += "filters";
+    for (const std::string& f : log.filters) out += " " + f;
+    out += "\n";
+  }
+  if (log.sensor_max_range_m) out += "sensor_range " + num(*log.sensor_max_range_m) + "\n";
+  if (log.dt_s) out += "dt " + num(*log.dt_s) + "\n";
   if (log.initial_pose) line("initial_pose", *log.initial_pose);
   if (log.initial_cov) line("initial_cov", *log.initial_cov);
   if (log.noise) {
@@ -176,8 +398,33 @@ std::string slamlab_log_text(const ReplayInput& log) {
     line("unscented",
          Eigen::Vector3d(log.unscented->alpha, log.unscented->beta, log.unscented->kappa));
   }
+  if (log.innovation_gate) {
+    out += "innovation_gate " + num(log.innovation_gate->probability) + " " +
+           std::to_string(log.innovation_gate->reopen_after) + "\n";
+  }
+  if (log.association) {
+    const AssociationParams& a = *log.association;
+    out += std::string("association ") + association_method_name(a.method) + "\n";
+    out += "association_gates " + num(a.pairing_gate_probability) + " " +
+           num(a.new_landmark_probability) + "\n";
+    out += std::string("use_signature ") + (a.use_signature ? "1" : "0") + "\n";
+    out += "association_ranges " + num(a.candidate_range_m) + " " + num(a.sensor_range_m) + "\n";
+    out += "jcbb_max_nodes " + std::to_string(a.jcbb_max_nodes) + "\n";
+    out += "prune_misses " + std::to_string(a.prune_misses) + "\n";
+  }
+  for (const auto& [name, method] : log.association_by_estimator) {
+    out += "association_for " + name + " " + association_method_name(method) + "\n";
+  }
+  if (log.particles) {
+    out += "particles " + std::to_string(log.particles->count) + " " +
+           num(log.particles->resample_threshold) + "\n";
+  }
   for (const Landmark& l : log.landmarks) {
-    out += "landmark " + std::to_string(l.id) + " " + num(l.x_m) + " " + num(l.y_m) + "\n";
+    out += "landmark " + std::to_string(l.id) + " " + num(l.x_m) + " " + num(l.y_m) + " " +
+           std::to_string(l.signature) + "\n";
+  }
+  for (const Eigen::Vector2d& w : log.waypoints_m) {
+    out += "waypoint " + num(w.x()) + " " + num(w.y()) + "\n";
   }
   // Events merged in time order; at equal times: truth, command, sightings.
   std::size_t c = 0, z = 0, x = 0;
@@ -196,7 +443,12 @@ std::string slamlab_log_text(const ReplayInput& log) {
     } else {
       const SightingEvent& e = log.sightings[z++];
       out += "z " + num(e.t_s) + " " + std::to_string(e.z.landmark_id) + " " + num(e.z.range_m) +
-             " " + num(e.z.bearing_rad) + "\n";
+             " " + num(e.z.bearing_rad) + " " + std::to_string(e.z.signature);
+      if (e.truth) {
+        out +=
+            " " + (e.truth->clutter ? std::string(kClutter) : std::to_string(e.truth->landmark_id));
+      }
+      out += "\n";
     }
   }
   if (log.end_s) out += "end " + num(*log.end_s) + "\n";
@@ -212,12 +464,31 @@ ReplayInput log_from_record(const RunRecord& record, const EstimatorSetup& setup
   log.initial_cov = setup.initial_cov;
   log.noise = setup.noise;
   log.unscented = setup.unscented;
+  log.innovation_gate = setup.innovation_gate;
+  log.association = setup.association;
+  log.particles = setup.particles;
+  log.sensor_max_range_m = record.sensor_max_range_m;
+  log.dt_s = record.dt_s;
+  log.waypoints_m = record.waypoints_m;
+  for (const FilterTrack& track : record.filters) {
+    log.filters.push_back(track.name);
+    for (AssociationMethod m :
+         {AssociationMethod::kKnown, AssociationMethod::kNearest, AssociationMethod::kJcbb}) {
+      if (track.association_method == association_method_name(m) && m != setup.association.method)
+        log.association_by_estimator.emplace_back(track.name, m);
+    }
+  }
   log.landmarks = record.true_landmarks;
   if (log.landmarks.empty()) log.landmarks = setup.known_map;
   const std::size_t n = record.t_s.size();
+  const bool scan_truth = record.scan_truth.size() == n;
   for (std::size_t k = 0; k < n; ++k) {
     if (k > 0) log.controls.push_back({record.t_s[k - 1], record.command[k]});
-    for (const Sighting& o : record.scan[k]) log.sightings.push_back({record.t_s[k], o});
+    for (std::size_t j = 0; j < record.scan[k].size(); ++j) {
+      SightingEvent e{record.t_s[k], record.scan[k][j], std::nullopt};
+      if (scan_truth && j < record.scan_truth[k].size()) e.truth = record.scan_truth[k][j];
+      log.sightings.push_back(e);
+    }
     if (record.has_truth) log.truth.push_back({record.t_s[k], record.true_pose[k]});
   }
   if (n > 0) log.end_s = record.t_s.back();

@@ -100,7 +100,7 @@ ReplayInput lost_robot(int steps = 100) {
       // One landmark per scan, in turn: a scan is either accepted or rejected as a whole.
       const Landmark& l = in.landmarks[static_cast<std::size_t>(i) % in.landmarks.size()];
       in.sightings.push_back(
-          {t, Sighting{l.id, std::hypot(l.x_m, l.y_m), std::atan2(l.y_m, l.x_m), 0}});
+          {t, Sighting{l.id, std::hypot(l.x_m, l.y_m), std::atan2(l.y_m, l.x_m), 0}, {}});
     }
   }
   return in;
@@ -132,7 +132,7 @@ TEST(Gate, LockOutProtectionLetsALostFilterRecover) {
 TEST(Gate, RejectsAnOutlierThatWouldPullTheFilter) {
   ReplayInput in = lost_robot();
   in.initial_pose = Pose2::Zero();
-  in.sightings.push_back({5.05, Sighting{1, 4.5, 0.0, 0}});  // 1.5 m off
+  in.sightings.push_back({5.05, Sighting{1, 4.5, 0.0, 0}, {}});  // 1.5 m off
   std::stable_sort(in.sightings.begin(), in.sightings.end(),
                    [](const SightingEvent& a, const SightingEvent& b) { return a.t_s < b.t_s; });
   const RunRecord gated = replay_run(in, lost_options(0.999, 5));
