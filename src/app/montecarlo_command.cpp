@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "app/commands.hpp"
+#include "app/outputs.hpp"
 #include "app/scenario_setup.hpp"
 #include "metrics/montecarlo.hpp"
 #include "results/results.hpp"
@@ -43,6 +44,11 @@ std::vector<FilterMetrics> one_run(const Scenario& scenario, std::uint64_t seed)
 int montecarlo_command(const MonteCarloArgs& args) {
   const Scenario scenario = load_with_overrides(args.scenario_path, args.filters, args.seed);
   const std::string out_dir = output_dir_for(scenario, args.out_dir);
+  OutputFolder folder(out_dir);
+  // The folder may hold a run's results too (the same default folder): they stay.
+  folder.keep([](const std::filesystem::path& relative) {
+    return relative != "montecarlo.json" && relative != "montecarlo_nees.csv";
+  });
   const std::uint64_t first_seed = scenario.sim.seed;
 
   // Each run depends on its seed only and lands in its own slot, so the summary is the same
@@ -108,9 +114,11 @@ int montecarlo_command(const MonteCarloArgs& args) {
   }
   j["per_run"] = per_run;
 
+  const std::filesystem::path staging(folder.staging());
+  write_file_atomically((staging / "montecarlo.json").string(), j.dump(2) + "\n");
+  write_file_atomically((staging / "montecarlo_nees.csv").string(), nees_csv);
+  folder.commit();
   const std::filesystem::path dir(out_dir);
-  write_file_atomically((dir / "montecarlo.json").string(), j.dump(2) + "\n");
-  write_file_atomically((dir / "montecarlo_nees.csv").string(), nees_csv);
   for (const MonteCarloFilterSummary& s : summary) {
     std::printf("%s: position RMSE %.4f +- %.4f m, ANEES %s (95%% band %.3f..%.3f)%s\n",
                 s.name.c_str(), s.position_rmse_m.mean, s.position_rmse_m.std,

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,38 @@ struct OutputOptions {
   ProgressMode progress = ProgressMode::kAuto;
   bool view3d = false;           // also the OSMesa 3-D frames and figure
   std::string camera = "fixed";  // 3-D camera: fixed or follow
+};
+
+// The output folder of one command, written whole. Everything is written into a staging
+// folder beside it (`.NAME.staging-PID` in the same parent), which takes the folder's place
+// in one rename when commit() is called: until then the folder keeps the previous results,
+// and it never holds files of two runs. A command that fails leaves the previous folder as
+// it was and removes its staging folder; one killed leaves only its staging folder, which
+// the next command on the same folder removes.
+class OutputFolder {
+ public:
+  // Creates the parent and the staging folder: a UsageError naming out_dir when it cannot be
+  // written (or is a file), so a command checks this before any work.
+  explicit OutputFolder(const std::string& out_dir);
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+
+  const std::string& staging() const { return staging_; }
+  // Carries the files of the current folder for which `wanted` (given the path relative to
+  // the folder) is true into the staging folder (hard links, else copies; the writers
+  // replace files by renaming, so the previous folder is never changed through a link):
+  // `render OUT` keeps the results (top-level *.json and *.csv: keep_results) and draws anew
+  // beside them; `montecarlo` keeps whatever a run wrote into the same folder.
+  void keep(const std::function<bool(const std::filesystem::path& relative)>& wanted) const;
+  void keep_results() const;
+  // The staging folder becomes out_dir (exchanged with the previous one, which is removed).
+  void commit();
+
+ private:
+  std::string out_dir_;
+  std::string staging_;
+  bool committed_ = false;
 };
 
 // Everything a finished run writes into out_dir: metrics.json, landmarks.csv,

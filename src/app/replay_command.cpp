@@ -185,9 +185,11 @@ int replay_mrclam(const ReplayArgs& args) {
                                  : inputs.front().name))
                .string();
   }
+  OutputFolder folder(base);
   if (robots.size() == 1) {
     const Replayed r = replay_and_score(inputs.front(), options, args, "replaying");
-    write_outputs(r, args, base);
+    write_outputs(r, args, folder.staging());
+    folder.commit();
     std::printf("%s: %d steps, results in %s\n", r.record.scenario_name.c_str(),
                 r.record.step_count(), base.c_str());
     for (const ReplayScores& s : r.scores) {
@@ -215,7 +217,7 @@ int replay_mrclam(const ReplayArgs& args) {
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const std::string robot = "robot" + std::to_string(robots[i]);
     const Replayed r = replay_and_score(inputs[i], options, args, "replaying " + robot);
-    write_outputs(r, args, (std::filesystem::path(base) / robot).string());
+    write_outputs(r, args, (std::filesystem::path(folder.staging()) / robot).string());
     for (const ReplayScores& s : r.scores) {
       const FilterMetrics& m = s.metrics;
       auto opt = [](const std::optional<double>& v) {
@@ -242,9 +244,10 @@ int replay_mrclam(const ReplayArgs& args) {
                   fmt(m.landmark_rmse_m).c_str(), fmt(s.landmark_rmse_aligned_m).c_str());
     }
   }
-  write_file_atomically((std::filesystem::path(base) / "summary.json").string(),
+  write_file_atomically((std::filesystem::path(folder.staging()) / "summary.json").string(),
                         summary.dump(2) + "\n");
-  write_file_atomically((std::filesystem::path(base) / "summary.csv").string(), csv);
+  write_file_atomically((std::filesystem::path(folder.staging()) / "summary.csv").string(), csv);
+  folder.commit();
   std::printf("results in %s\n", base.c_str());
   return 0;
 }
@@ -267,10 +270,12 @@ int replay_log(const ReplayArgs& args) {
   if (!log.filters.empty() && args.filters.empty()) options.dead_reckoning = false;
   const std::string out_dir =
       args.out_dir.empty() ? (std::filesystem::path("out") / log.name).string() : args.out_dir;
+  OutputFolder folder(out_dir);
   const Replayed r = replay_and_score(log, options, args, "replaying");
   // Without true poses (x lines) the errors in the results are against zero poses;
   // metrics.json says "has_truth": false.
-  write_outputs(r, args, out_dir);
+  write_outputs(r, args, folder.staging());
+  folder.commit();
   std::printf("%s: %d steps, results in %s\n", r.record.scenario_name.c_str(),
               r.record.step_count(), out_dir.c_str());
   return 0;

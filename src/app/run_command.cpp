@@ -45,7 +45,11 @@ int render_command(const RenderArgs& args) {
   out.every_steps = args.every > 0 ? args.every : record.snapshot_every;
   out.jobs = args.jobs;
   out.progress = args.progress;
-  render_outputs(record, metrics, out, args.out_dir);
+  // Drawn beside copies of the folder's results, then exchanged with the folder whole.
+  OutputFolder folder(args.out_dir);
+  folder.keep_results();
+  render_outputs(record, metrics, out, folder.staging());
+  folder.commit();
   std::printf("%s: drawn again from %s\n", record.scenario_name.c_str(), path.c_str());
   return 0;
 }
@@ -53,6 +57,7 @@ int render_command(const RenderArgs& args) {
 int run_command(const RunArgs& args) {
   const Scenario scenario = load_with_overrides(args.scenario_path, args.filters, args.seed);
   const std::string out_dir = output_dir_for(scenario, args.out_dir);
+  OutputFolder folder(out_dir);
 
   const SimulatedRun sim = simulate(scenario.sim);
   FilterRunOptions options;
@@ -88,7 +93,8 @@ int run_command(const RunArgs& args) {
   out.progress = args.progress;
   out.view3d = args.view3d || scenario.render.view3d;
   out.camera = args.camera;
-  write_run_outputs(record, metrics, out, out_dir);
+  write_run_outputs(record, metrics, out, folder.staging());
+  folder.commit();
 
   for (const FilterMetrics& m : metrics) {
     if (m.status != TrackStatus::kOk) {

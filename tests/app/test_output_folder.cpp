@@ -1,0 +1,154 @@
+// The output folder through the real executable: a run killed (SIGKILL) at several points
+// leaves the folder as the previous run wrote it or as the new run finished it, never a mix,
+// and no temporaries in it; an --out that cannot be written is refused before any work.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "support/cli.hpp"
+#include "support/temp_dir.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using slamlab::testing::read_file;
+using slamlab::testing::run_slamlab;
+
+const std::string kScenario = std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/seed-localization.json";
+
+class OutputFolder : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = slamlab::testing::fresh_test_dir("slamlab_out_folder_"); }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+// Every file of a folder, relative to it.
+std::set<std::string> files_of(const fs::path& folder) {
+  std::set<std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(folder))
+    if (!e.is_directory()) files.insert(fs::relative(e.path(), folder).string());
+  return files;
+}
+
+// A folder's files and their bytes; the measured runtimes (in metrics.json, run.json and
+// the report, the only bytes that differ between two runs of one seed) left out.
+std::map<std::string, std::string> contents_of(const fs::path& folder) {
+  std::map<std::string, std::string> contents;
+  const std::regex runtime("\"runtime_us_per_step\": ?[-+.0-9eE]*");
+  for (const std::string& f : files_of(folder)) {
+    if (f == "report.html") {
+      contents[f] = "";
+    } else if (f == "metrics.json" || f == "run.json") {
+      contents[f] = std::regex_replace(read_file(folder / f), runtime, "");
+    } else {
+      contents[f] = read_file(folder / f);
+    }
+  }
+  return contents;
+}
+
+std::vector<std::string> run_args(const std::string& seed, const fs::path& out) {
+  return {"run", kScenario, "--filters", "ekf",        "--every", "30",    "--seed",
+          seed,  "--jobs",  "1",         "--progress", "never",   "--out", out.string()};
+}
+
+// Starts slamlab with args, kills it with SIGKILL after `after`, and waits for it.
+void run_and_kill(const std::vector<std::string>& args, std::chrono::milliseconds after) {
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::vector<char*> argv{const_cast<char*>(SLAMLAB_EXE)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    ::execv(SLAMLAB_EXE, argv.data());
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(after);
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+}
+
+TEST_F(OutputFolder, AKilledRunLeavesTheOldResultsOrTheNewWhole) {
+  // The two complete results: seed 1 (the folder's first content) and seed 2.
+  ASSERT_EQ(run_slamlab(run_args("2", dir_ / "reference2"), dir_).status, 0);
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_EQ(run_slamlab(run_args("1", dir_ / "out"), dir_).status, 0);
+  const auto full = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::steady_clock::now() - start);
+  const std::map<std::string, std::string> run1 = contents_of(dir_ / "out");
+  const std::map<std::string, std::string> run2 = contents_of(dir_ / "reference2");
+  const std::string trajectory1 = run1.at("trajectory.csv");
+  const std::string trajectory2 = run2.at("trajectory.csv");
+  ASSERT_NE(trajectory1, trajectory2);
+  ASSERT_TRUE(run1.count("report.html") && run1.count("run.json") && run1.count("figures/ekf.png"));
+
+  // Killed while simulating, drawing frames, encoding the animation, writing the report.
+  int replaced = 0;
+  for (const double fraction : {0.1, 0.35, 0.6, 0.85}) {
+    run_and_kill(run_args("2", dir_ / "out"),
+                 std::chrono::milliseconds(static_cast<long>(fraction * full.count())));
+    const std::map<std::string, std::string> now = contents_of(dir_ / "out");
+    EXPECT_TRUE(now == run1 || now == run2)
+        << "killed at " << fraction << " of the run, the folder holds files of two runs";
+    if (now == run2) {
+      ++replaced;
+      ASSERT_EQ(run_slamlab(run_args("1", dir_ / "out"), dir_).status, 0);
+    }
+  }
+  EXPECT_LT(replaced, 4) << "no kill came before the end of the run";
+  // A finished command removes the staging folders the killed ones left beside the folder.
+  ASSERT_EQ(run_slamlab(run_args("2", dir_ / "out"), dir_).status, 0);
+  EXPECT_EQ(read_file(dir_ / "out/trajectory.csv"), trajectory2);
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".out.staging-"), std::string::npos) << e.path();
+}
+
+TEST_F(OutputFolder, AnOutThatCannotBeWrittenIsRefusedBeforeTheRun) {
+  const fs::path file = dir_ / "a-file";
+  std::ofstream(file) << "x";
+  for (const fs::path& out : {file, file / "below"}) {
+    const auto r = run_slamlab(run_args("1", out), dir_);
+    EXPECT_EQ(r.status, 2) << out;
+    EXPECT_NE(r.err.find(out.string()), std::string::npos) << r.err;
+    EXPECT_EQ(r.out, "") << "the run started before the output folder was checked";
+  }
+  EXPECT_EQ(read_file(file), "x");
+}
+
+TEST_F(OutputFolder, RenderRedrawsTheFolderAndKeepsItsResults) {
+  ASSERT_EQ(run_slamlab(run_args("1", dir_ / "out"), dir_).status, 0);
+  const std::string metrics = read_file(dir_ / "out/metrics.json");
+  const std::set<std::string> files = files_of(dir_ / "out");
+  const auto r =
+      run_slamlab({"render", (dir_ / "out").string(), "--no-frames", "--progress", "never"}, dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(read_file(dir_ / "out/metrics.json"), metrics);
+  const std::set<std::string> redrawn = files_of(dir_ / "out");
+  // Without frames: the results, the figures and the report; the frames and animations of
+  // the earlier drawing are gone with it.
+  EXPECT_TRUE(redrawn.count("run.json") && redrawn.count("report.html") &&
+              redrawn.count("trajectory.csv"));
+  for (const std::string& f : redrawn) {
+    EXPECT_TRUE(files.count(f)) << f;
+    EXPECT_EQ(f.rfind("frames/", 0), std::string::npos) << f;
+    EXPECT_EQ(f.find("animation"), std::string::npos) << f;
+  }
+}
+
+}  // namespace
