@@ -10,6 +10,7 @@
 
 #include "core/angles.hpp"
 #include "core/estimator_registry.hpp"
+#include "io/input_checks.hpp"
 #include "record/number_text.hpp"
 #include "replay/input_error.hpp"
 #include "replay/text_lines.hpp"
@@ -18,7 +19,10 @@ namespace slamlab {
 
 namespace {
 
+using input_checks::quoted;
 using replay_detail::expect_columns;
+using replay_detail::parse_coordinate;
+using replay_detail::parse_distance;
 using replay_detail::parse_double;
 using replay_detail::parse_int;
 using replay_detail::TextLine;
@@ -62,7 +66,7 @@ std::uint64_t parse_seed(const std::string& path, const TextLine& l, std::size_t
   if (ec != std::errc() || end != f.data() + f.size()) {
     throw ReplayInputError(
         path, l.number,
-        "column " + std::to_string(column + 1) + ": '" + f + "' is not an integer >= 0");
+        "column " + std::to_string(column + 1) + ": expected an integer >= 0, found " + quoted(f));
   }
   return value;
 }
@@ -79,8 +83,8 @@ Number checked(const std::string& path, const TextLine& l, std::size_t column, C
   }
   if (!ok(value)) {
     throw ReplayInputError(path, l.number,
-                           l.fields.front() + ": column " + std::to_string(column + 1) + ": '" +
-                               l.fields[column] + "' is not " + expected);
+                           l.fields.front() + ": column " + std::to_string(column + 1) +
+                               ": expected " + expected + ", found " + quoted(l.fields[column]));
   }
   return value;
 }
@@ -96,30 +100,36 @@ AssociationMethod parse_method(const std::string& path, const TextLine& l, std::
     if (l.fields.at(column) == association_method_name(m)) return m;
   }
   throw ReplayInputError(path, l.number,
-                         l.fields.front() + ": '" + l.fields[column] +
-                             "' is not an association method (known, nearest or jcbb)");
+                         l.fields.front() +
+                             ": expected an association method (known, nearest or jcbb), found " +
+                             quoted(l.fields[column]));
 }
 
 const std::string& parse_estimator(const std::string& path, const TextLine& l, std::size_t column) {
   const std::vector<std::string> names = estimator_names();
   if (std::find(names.begin(), names.end(), l.fields.at(column)) == names.end()) {
-    throw ReplayInputError(path, l.number,
-                           l.fields.front() + ": '" + l.fields[column] + "' is not an estimator");
+    throw ReplayInputError(
+        path, l.number,
+        l.fields.front() + ": expected an estimator name, found " + quoted(l.fields[column]));
   }
   return l.fields[column];
 }
 
 // The same rule as the scenario's name: it names the output folder, so one path component.
 void check_name(const std::string& path, const TextLine& l) {
-  const std::string& name = l.fields.at(1);
-  const bool bad =
-      name == "." || name == ".." || std::any_of(name.begin(), name.end(), [](char c) {
-        return c == '/' || c == '\\' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
-      });
-  if (bad) {
+  if (const auto problem = input_checks::path_component_problem(l.fields.at(1))) {
     throw ReplayInputError(path, l.number,
-                           "name must be one folder name: not '.' or '..', without '/', '\\' "
-                           "or control characters");
+                           std::string("name: expected ") + input_checks::kPathComponentRule +
+                               ", found " + quoted(l.fields[1]) + " (" + *problem + ")");
+  }
+}
+
+// Sizes the input decides, checked against the shared limits before any work.
+void check_count(const std::string& path, std::size_t count, std::size_t limit, const char* what) {
+  if (count > limit) {
+    throw ReplayInputError(path, 0,
+                           std::string("expected at most ") + std::to_string(limit) + " " + what +
+                               ", found " + std::to_string(count));
   }
 }
 
@@ -162,12 +172,17 @@ ReplayInput read_slamlab_log(const std::string& path) {
     const auto [at, fresh] = seen_at.emplace(l.fields.front(), l.number);
     if (!fresh) {
       throw ReplayInputError(path, l.number,
-                             "'" + l.fields.front() + "' given twice (first at line " +
+                             quoted(l.fields.front()) + " given twice (first at line " +
                                  std::to_string(at->second) + ")");
     }
   };
+  // The association settings, each given once; checked together at the end.
+  auto association_setting = [&](const TextLine& l, std::size_t columns) {
+    once(l);
+    expect_columns(path, l, columns);
+    association_line = l.number;
+  };
   auto positive = [](double v) { return v > 0.0; };
-  auto non_negative = [](double v) { return v >= 0.0; };
   for (std::size_t i = 1; i < lines.size(); ++i) {
     const TextLine& l = lines[i];
     const std::string& key = l.fields.front();
@@ -180,7 +195,7 @@ ReplayInput read_slamlab_log(const std::string& path) {
       SightingEvent e;
       e.t_s = parse_double(path, l, 1);
       e.z.landmark_id = parse_int(path, l, 2);
-      e.z.range_m = checked<double>(path, l, 3, non_negative, "a range >= 0");
+      e.z.range_m = parse_distance(path, l, 3);
       e.z.bearing_rad = parse_double(path, l, 4);
       if (l.fields.size() > 5) e.z.signature = parse_signature(path, l, 5);
       if (l.fields.size() > 6) {
@@ -197,8 +212,8 @@ ReplayInput read_slamlab_log(const std::string& path) {
       if (l.fields.size() != 5) expect_columns(path, l, 4);
       Landmark m;
       m.id = parse_int(path, l, 1);
-      m.x_m = parse_double(path, l, 2);
-      m.y_m = parse_double(path, l, 3);
+      m.x_m = parse_coordinate(path, l, 2);
+      m.y_m = parse_coordinate(path, l, 3);
       if (l.fields.size() > 4) m.signature = parse_signature(path, l, 4);
       const auto [at, fresh] = landmark_at.emplace(m.id, l.number);
       if (!fresh) {
@@ -209,7 +224,7 @@ ReplayInput read_slamlab_log(const std::string& path) {
       log.landmarks.push_back(m);
     } else if (key == "waypoint") {
       expect_columns(path, l, 3);
-      log.waypoints_m.emplace_back(parse_double(path, l, 1), parse_double(path, l, 2));
+      log.waypoints_m.emplace_back(parse_coordinate(path, l, 1), parse_coordinate(path, l, 2));
     } else if (key == "end") {
       once(l);
       expect_columns(path, l, 2);
@@ -239,14 +254,16 @@ ReplayInput read_slamlab_log(const std::string& path) {
       for (std::size_t c = 1; c < l.fields.size(); ++c) {
         const std::string& name = parse_estimator(path, l, c);
         if (std::find(log.filters.begin(), log.filters.end(), name) != log.filters.end()) {
-          throw ReplayInputError(path, l.number, "filters: '" + name + "' listed twice");
+          throw ReplayInputError(path, l.number, "filters: " + quoted(name) + " listed twice");
         }
         log.filters.push_back(name);
       }
     } else if (key == "sensor_range") {
       once(l);
       expect_columns(path, l, 2);
-      log.sensor_max_range_m = checked<double>(path, l, 1, positive, "a range > 0 (m)");
+      log.sensor_max_range_m = checked<double>(
+          path, l, 1, [](double r) { return r > 0.0 && input_checks::coordinate_in_range(r); },
+          "a range from 0 to 1e6 (m), not 0");
     } else if (key == "dt") {
       once(l);
       expect_columns(path, l, 2);
@@ -286,16 +303,16 @@ ReplayInput read_slamlab_log(const std::string& path) {
     } else if (key == "particles") {
       once(l);
       expect_columns(path, l, 3);
-      particles.count = parse_int(path, l, 1);
+      particles.count = checked<int>(
+          path, l, 1, [](int n) { return n <= input_checks::kMaxParticles; },
+          ("at most " + std::to_string(input_checks::kMaxParticles) + " particles").c_str());
       particles.resample_threshold = parse_double(path, l, 2);
       std::string why;
       if (!particles.is_valid(&why)) throw ReplayInputError(path, l.number, why);
       log.particles = particles;
     } else if (key == "association") {
-      once(l);
-      expect_columns(path, l, 2);
+      association_setting(l, 2);
       association.method = parse_method(path, l, 1);
-      association_line = l.number;
     } else if (key == "association_for") {
       expect_columns(path, l, 3);
       const std::string& name = parse_estimator(path, l, 1);
@@ -306,36 +323,26 @@ ReplayInput read_slamlab_log(const std::string& path) {
       }
       log.association_by_estimator.emplace_back(name, parse_method(path, l, 2));
     } else if (key == "association_gates") {
-      once(l);
-      expect_columns(path, l, 3);
+      association_setting(l, 3);
       association.pairing_gate_probability = parse_double(path, l, 1);
       association.new_landmark_probability = parse_double(path, l, 2);
-      association_line = l.number;
     } else if (key == "use_signature") {
-      once(l);
-      expect_columns(path, l, 2);
+      association_setting(l, 2);
       association.use_signature =
           checked<int>(
               path, l, 1, [](int v) { return v == 0 || v == 1; }, "0 or 1") == 1;
-      association_line = l.number;
     } else if (key == "association_ranges") {
-      once(l);
-      expect_columns(path, l, 3);
+      association_setting(l, 3);
       association.candidate_range_m = parse_double(path, l, 1);
       association.sensor_range_m = parse_double(path, l, 2);
-      association_line = l.number;
     } else if (key == "jcbb_max_nodes") {
-      once(l);
-      expect_columns(path, l, 2);
+      association_setting(l, 2);
       association.jcbb_max_nodes = parse_int(path, l, 1);
-      association_line = l.number;
     } else if (key == "prune_misses") {
-      once(l);
-      expect_columns(path, l, 2);
+      association_setting(l, 2);
       association.prune_misses = parse_int(path, l, 1);
-      association_line = l.number;
     } else {
-      throw ReplayInputError(path, l.number, "unknown keyword '" + key + "'");
+      throw ReplayInputError(path, l.number, "unknown keyword " + quoted(key));
     }
   }
   // The writer ends every log with `end`: without it the file was cut short.
@@ -345,6 +352,10 @@ ReplayInput read_slamlab_log(const std::string& path) {
                                ": no 'end' record (every log ends with 'end T')");
   }
   if (log.controls.empty()) throw ReplayInputError(path, 0, "no control events ('u' lines)");
+  check_count(path, log.controls.size(), input_checks::kMaxSteps, "commands ('u' lines)");
+  check_count(path, log.truth.size(), input_checks::kMaxSteps, "true poses ('x' lines)");
+  check_count(path, log.landmarks.size(), input_checks::kMaxLandmarks, "landmarks");
+  check_count(path, log.waypoints_m.size(), input_checks::kMaxWaypoints, "waypoints");
   if (association_line > 0) {
     std::string why;
     if (!association.is_valid(&why)) throw ReplayInputError(path, association_line, why);

@@ -51,10 +51,10 @@ TEST_F(SlamlabLogReader, RefusesWhatTheScenarioRefuses) {
   EXPECT_NE(refusal(kHead + "unscented 1 2 -3\n" + kEvents, 2).find("kappa"), std::string::npos);
   EXPECT_NE(refusal(kHead + "landmark 1 0 0\nlandmark 1 2 2\n" + kEvents, 3).find("twice"),
             std::string::npos);
-  EXPECT_NE(refusal(kHead + "u 0 0.1 0\nz 0.5 1 -1.0 0.1\nend 1\n", 3).find("range"),
+  EXPECT_NE(refusal(kHead + "u 0 0.1 0\nz 0.5 1 -1.0 0.1\nend 1\n", 3).find("from 0 to 1e6"),
             std::string::npos);
   for (const char* name : {"..", ".", "a/b", "a\\b", "a\x01"}) {
-    EXPECT_NE(refusal(kHead + "name " + name + "\n" + kEvents, 2).find("folder name"),
+    EXPECT_NE(refusal(kHead + "name " + name + "\n" + kEvents, 2).find("names a folder"),
               std::string::npos)
         << name;
   }
@@ -66,7 +66,7 @@ TEST_F(SlamlabLogReader, RefusesWhatTheScenarioRefuses) {
   EXPECT_NE(refusal(kHead + "association wild\n" + kEvents, 2).find("association method"),
             std::string::npos);
   EXPECT_NE(refusal(kHead + "filters ekf ekf\n" + kEvents, 2).find("twice"), std::string::npos);
-  EXPECT_NE(refusal(kHead + "filters ekf kalman\n" + kEvents, 2).find("not an estimator"),
+  EXPECT_NE(refusal(kHead + "filters ekf kalman\n" + kEvents, 2).find("expected an estimator name"),
             std::string::npos);
   EXPECT_NE(refusal(kHead + "sensor_cov 1 0.5 0 1\n" + kEvents, 2).find("symmetric"),
             std::string::npos);
