@@ -70,8 +70,11 @@ int main(int argc, char** argv) {
                       "(read back by 'slamlab replay log FILE')");
   run_cmd->add_flag("--view3d", run.view3d,
                     "Also draw the 3-D view (OSMesa): frames3d/, figures/<filter>_3d.png, report");
-  run_cmd->add_option("--camera", run.camera, "3-D camera: fixed (whole workspace) or follow")
-      ->check(CLI::IsMember({"fixed", "follow"}));
+  CLI::Option* camera =
+      run_cmd
+          ->add_option("--camera", run.camera,
+                       "3-D camera: fixed (whole workspace) or follow; with --view3d")
+          ->check(CLI::IsMember({"fixed", "follow"}));
   run_cmd->add_option("--jobs", run.jobs, "Threads for encoding frames")->check(CLI::Range(1, 256));
   run_cmd->add_option("--progress", run.progress, "Progress on stderr: auto, always or never")
       ->transform(CLI::CheckedTransformer(kProgressModes, CLI::ignore_case));
@@ -142,6 +145,7 @@ int main(int argc, char** argv) {
   try {
     if (*run_cmd) {
       run.command_line = command_line;
+      run.camera_given = camera->count() > 0;
       return run_command(run);
     }
     if (*validate_cmd) return validate_command(validate_path);

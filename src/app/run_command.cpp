@@ -61,6 +61,11 @@ int render_command(const RenderArgs& args) {
 
 int run_command(const RunArgs& args) {
   const Scenario scenario = load_with_overrides(args.scenario_path, args.filters, args.seed);
+  if (args.camera_given && !(args.view3d || scenario.render.view3d)) {
+    throw UsageError("--camera " + args.camera +
+                     " places the 3-D view's camera: give --view3d too (or render.view3d in " +
+                     args.scenario_path + ")");
+  }
   const std::string out_dir = output_dir_for(scenario, args.out_dir);
   if (!args.no_frames) {
     check_frame_count(*input_checks::step_count(scenario.sim.duration_s, scenario.sim.dt_s),

@@ -121,12 +121,14 @@ TEST_F(UserCommands, EverySetsTheFrameInterval) {
             0);
   const int steps = steps_of(out);
   // Steps 0, 40, 80, ... and the last.
-  const std::size_t expected = static_cast<std::size_t>((steps - 1) / 40 + 1 + ((steps - 1) % 40 != 0));
+  const std::size_t expected =
+      static_cast<std::size_t>((steps - 1) / 40 + 1 + ((steps - 1) % 40 != 0));
   EXPECT_EQ(count_files(out / "frames/ekf", ".png"), expected);
 }
 
 TEST_F(UserCommands, BenchPrintsItsTimes) {
-  const auto r = run_slamlab({"bench", "--landmarks", "30", "--visible", "5", "--steps", "40"}, dir_);
+  const auto r =
+      run_slamlab({"bench", "--landmarks", "30", "--visible", "5", "--steps", "40"}, dir_);
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   for (const char* key : {"us_per_step", "us_per_predict", "us_per_update"}) {
@@ -156,8 +158,8 @@ TEST_F(UserCommands, ReplayMrclamCutBeatsDeadReckoning) {
   EXPECT_TRUE(fs::is_regular_file(out / "report.html"));
   EXPECT_TRUE(fs::is_regular_file(out / "figures/ekf.png"));
   // A robot that is not there is a usage error, and nothing is written.
-  const auto bad = run_slamlab({"replay", "mrclam", SLAMLAB_TEST_DATA_DIR "/mrclam_cut",
-                                "--robot", "9", "--out", (dir_ / "bad").string()},
+  const auto bad = run_slamlab({"replay", "mrclam", SLAMLAB_TEST_DATA_DIR "/mrclam_cut", "--robot",
+                                "9", "--out", (dir_ / "bad").string()},
                                dir_);
   EXPECT_EQ(bad.status, 2);
   EXPECT_FALSE(fs::exists(dir_ / "bad"));

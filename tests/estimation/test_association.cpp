@@ -571,28 +571,37 @@ std::map<std::string, Outcome> run_shipped(
   options.filters = s.filters;
   options.unscented = s.unscented;
   const RunRecord record = run_filters(sim, simulate(sim), options);
+  // The sightings of the run and how many of them were clutter, from the record itself.
+  int sightings = 0, clutter = 0;
+  for (std::size_t k = 0; k < record.scan.size(); ++k) {
+    sightings += static_cast<int>(record.scan[k].size());
+    for (const SightingTruth& t : record.scan_truth[k]) clutter += t.clutter ? 1 : 0;
+  }
   std::map<std::string, Outcome> out;
   for (const FilterTrack& t : record.filters) {
     FilterMetrics m = compute_metrics(record, t);
     EXPECT_EQ(m.status, TrackStatus::kOk) << t.name;
     if (!m.association) return {};  // the filter does not report its association
     const AssociationOutcomes counts = *m.association;
+    // Every sighting has exactly one outcome: the real ones and the false ones apart.
+    EXPECT_EQ(counts.sightings, sightings) << t.name;
+    EXPECT_EQ(counts.correct + counts.wrong + counts.missed + counts.new_landmarks +
+                  counts.duplicate_landmarks,
+              sightings - clutter)
+        << t.name;
+    EXPECT_EQ(counts.clutter_rejected + counts.clutter_matched + counts.clutter_landmarks, clutter)
+        << t.name;
     out[t.name] = Outcome{std::move(m), counts};
   }
   return out;
 }
-
-// Until the Gaussian filters report what they made of each sighting (and so associate by
-// themselves), there is nothing to count.
-#define SLAMLAB_SKIP_UNLESS_REPORTED(runs) \
-  if ((runs).empty()) GTEST_SKIP() << "the Gaussian filters do not report association"
 
 // The counts scenarios/README.md states for close-landmarks.json (seed 2, 0.2 clutter
 // sightings per scan): nearest neighbour takes neighbouring posts and loses the robot,
 // JCBB pairs none wrongly; both leave every false sighting out.
 TEST(ShippedScenarios, CloseLandmarksNearestFailsAndJcbbHolds) {
   const auto r = run_shipped("close-landmarks");
-  SLAMLAB_SKIP_UNLESS_REPORTED(r);
+  ASSERT_FALSE(r.empty()) << "an estimator did not report its association";
   const Outcome& nearest = r.at("ekf");
   const Outcome& jcbb = r.at("ukf");
   EXPECT_EQ(nearest.metrics.association_method, "nearest");
@@ -624,7 +633,7 @@ TEST(ShippedScenarios, CloseLandmarksNearestFailsAndJcbbHolds) {
 // misidentified.json: one sighting in twenty misread, 0.1 clutter sightings per scan.
 TEST(ShippedScenarios, MisidentifiedKnownIdentitiesGoAstrayAndTheGateHolds) {
   const auto r = run_shipped("misidentified");
-  SLAMLAB_SKIP_UNLESS_REPORTED(r);
+  ASSERT_FALSE(r.empty()) << "an estimator did not report its association";
   const Outcome& known = r.at("ekf");
   const Outcome& nearest = r.at("ukf");
   EXPECT_EQ(known.counts.sightings, 743);
@@ -651,7 +660,7 @@ TEST(ShippedScenarios, MisidentifiedKnownIdentitiesGoAstrayAndTheGateHolds) {
 // since the estimators number their landmarks themselves).
 TEST(ShippedScenarios, SeedSlamWithoutIdentitiesMapsEveryLandmarkOnce) {
   const auto known = run_shipped("seed-slam");
-  SLAMLAB_SKIP_UNLESS_REPORTED(known);
+  ASSERT_FALSE(known.empty()) << "an estimator did not report its association";
   const auto r = run_shipped(
       "seed-slam", {{"ekf", AssociationMethod::kNearest}, {"ukf", AssociationMethod::kJcbb}});
   for (const char* f : {"ekf", "ukf"}) {
