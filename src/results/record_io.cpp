@@ -232,9 +232,14 @@ RunRecord read_record(const std::string& text, const Reader& in) {
   }
   RunRecord r;
   r.scenario_name = in.string(in.at(j, "scenario_name", ""), "scenario_name");
-  if (const auto problem = input_checks::path_component_problem(r.scenario_name)) {
-    in.fail("scenario_name",
-            std::string("expected ") + input_checks::kPathComponentRule + ", found " + *problem);
+  // Empty: a record made without a scenario (the library's own runs); any other name must be
+  // one that could name its folder.
+  const std::optional<std::string> name_problem =
+      r.scenario_name.empty() ? std::nullopt
+                              : input_checks::path_component_problem(r.scenario_name);
+  if (name_problem) {
+    in.fail("scenario_name", std::string("expected ") + input_checks::kPathComponentRule +
+                                 ", found " + *name_problem);
   }
   r.description = in.string(in.at(j, "description", ""), "description");
   const std::optional<Problem> problem = problem_from_name(in.string(in.at(j, "mode", ""), "mode"));

@@ -49,6 +49,9 @@ std::string refusal(const std::string& text) {
 
 TEST(RecordReader, TheGoodTextIsRead) {
   EXPECT_EQ(record_from_json(good_text(), "run.json").filters.size(), 1u);
+  // A record made without a scenario has no name, which names no folder either.
+  EXPECT_EQ(record_from_json(replaced(good_text(), "\"tiny\"", "\"\""), "run.json").scenario_name,
+            "");
 }
 
 TEST(RecordReader, DeepNestingIsRefusedBeforeTheParserRecurses) {
