@@ -89,6 +89,12 @@ std::string integer(long value) {
          "</td>";
 }
 std::string empty_cell() { return "<td class=\"n\">\u2014</td>"; }
+std::string band(const std::optional<ChiSquareBand>& b, int decimals) {
+  if (!b) return empty_cell();
+  char shown[96];
+  std::snprintf(shown, sizeof shown, "%.*f \u2013 %.*f", decimals, b->lower, decimals, b->upper);
+  return std::string("<td class=\"n\">") + shown + "</td>";
+}
 
 std::string image_tag(const ReportImage& image, const std::string& css_class) {
   std::string uri;
@@ -220,6 +226,15 @@ const MetricRow kMetricRows[] = {
     {"landmarks mapped", [](const FilterMetrics& m) { return integer(m.landmarks_mapped); }},
     {"ANEES (3 dof, expect 3)", [](const FilterMetrics& m) { return num(m.anees, 3); }},
     {"NEES in 95% band", [](const FilterMetrics& m) { return num(m.nees_in_95_band, 3); }},
+    {"ANEES 95% band, steps as if independent",
+     [](const FilterMetrics& m) { return band(m.anees_band, 3); }},
+    {"steps with NEES undefined",
+     [](const FilterMetrics& m) { return integer(m.nees_undefined_steps); }},
+    {"ANIS (NIS per update step)", [](const FilterMetrics& m) { return num(m.nis.anis(), 3); }},
+    {"ANIS expected (mean dof)",
+     [](const FilterMetrics& m) { return num(m.nis.anis_expected(), 3); }},
+    {"ANIS 95% band", [](const FilterMetrics& m) { return band(m.nis.anis_band(), 3); }},
+    {"NIS in 95% band", [](const FilterMetrics& m) { return num(m.nis.in_95_band(), 3); }},
     {"runtime [\u00b5s/step]",
      [](const FilterMetrics& m) { return num(m.runtime_us_per_step, 2); }},
 };

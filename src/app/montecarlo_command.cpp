@@ -83,6 +83,17 @@ int montecarlo_command(const MonteCarloArgs& args) {
     f["anees_band_95"] = {s.band.lower, s.band.upper};
     f["anees_in_band"] = s.anees ? nlohmann::ordered_json(s.band.contains(*s.anees)) : nullptr;
     f["steps_in_band"] = s.steps_in_band ? nlohmann::ordered_json(*s.steps_in_band) : nullptr;
+    f["nees_undefined_steps"] = s.nees_undefined_steps;
+    auto number = [](const std::optional<double>& v) {
+      return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
+    };
+    f["anis"] = number(s.nis.anis());
+    f["anis_expected"] = number(s.nis.anis_expected());
+    const std::optional<ChiSquareBand> anis_band = s.nis.anis_band();
+    f["anis_band_95"] = anis_band ? nlohmann::ordered_json{anis_band->lower, anis_band->upper}
+                                  : nlohmann::ordered_json(nullptr);
+    f["nis_in_95_band"] = number(s.nis.in_95_band());
+    f["nis_steps"] = s.nis.steps;
     filters[s.name] = f;
     for (std::size_t k = 0; k < s.nees_by_step.size(); ++k) {
       if (s.runs_by_step[k] == 0) continue;
@@ -102,7 +113,9 @@ int montecarlo_command(const MonteCarloArgs& args) {
                    {"position_rmse_m", m.position_rmse_m},
                    {"landmark_rmse_m",
                     m.landmark_rmse_m ? nlohmann::ordered_json(*m.landmark_rmse_m) : nullptr},
-                   {"anees", m.anees ? nlohmann::ordered_json(*m.anees) : nullptr}};
+                   {"anees", m.anees ? nlohmann::ordered_json(*m.anees) : nullptr},
+                   {"nees_undefined_steps", m.nees_undefined_steps},
+                   {"anis", m.nis.anis() ? nlohmann::ordered_json(*m.nis.anis()) : nullptr}};
     }
     per_run.push_back(r);
   }

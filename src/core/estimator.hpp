@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,19 @@ struct SightingAssociation {
   int landmark_id = -1;
 };
 
+// The innovation of an update's correction: nu = z - z_hat stacked as (range [m], bearing
+// [rad]) over the sightings that corrected the state, and its covariance S (2 rows and
+// columns per sighting). Empty (size 0) when nothing corrected the state.
+struct Innovation {
+  Eigen::VectorXd nu;
+  Eigen::MatrixXd S;
+  int dof() const { return static_cast<int>(nu.size()); }
+  // Normalized innovation squared nu^T S^-1 nu, chi-square with dof() degrees of freedom
+  // for a consistent filter (Bar-Shalom, Li, Kirubarajan 2001, section 5.4.2). Empty when
+  // there is no innovation or S is not positive definite.
+  std::optional<double> nis() const;
+};
+
 // The one interface of every estimator: predict with a control over dt, update with the
 // sightings of one scan, read the mean and covariance. Sample-based filters report
 // their weighted sample mean and covariance here.
@@ -81,6 +95,9 @@ class Estimator {
   // One entry per sighting of the last update's scan, in scan order (for counting
   // association outcomes against the simulation's truth). Empty if not tracked.
   virtual std::vector<SightingAssociation> last_association() const { return {}; }
+  // The Gaussian filters: the innovation of the last update's correction, after the
+  // innovation gate. Others (sample-based: no one Gaussian innovation): empty.
+  virtual Innovation last_innovation() const { return {}; }
   // SLAM with landmark pruning: the ids of the landmarks removed from the map so
   // far, in the order removed (sample-based: those of the highest-weight particle). Empty
   // when nothing was removed or the estimator never removes.

@@ -21,6 +21,7 @@ GaussianFilter::GaussianFilter(const EstimatorSetup& setup)
 Status GaussianFilter::update(const Scan& scan) {
   using Kind = SightingAssociation::Kind;
   last_association_.assign(scan.size(), SightingAssociation{Kind::kRejected, -1});
+  last_innovation_ = Innovation{};
   std::vector<PairedSighting> sightings;
   std::vector<NewLandmark> new_landmarks;
   std::unordered_set<int> starting;
@@ -226,7 +227,10 @@ Eigen::MatrixXd GaussianFilter::stacked_sensor_cov(std::size_t sightings) const 
 Status GaussianFilter::gated_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
                                     const Eigen::MatrixXd& S, const Eigen::VectorXd& nu,
                                     const std::vector<PairedSighting>& sightings_in) {
-  if (!(setup_.innovation_gate.probability > 0.0)) return state_.update(idx, H, S, nu);
+  if (!(setup_.innovation_gate.probability > 0.0)) {
+    last_innovation_ = Innovation{nu, S};
+    return state_.update(idx, H, S, nu);
+  }
   // Chi-square gate per sighting (Bar-Shalom, Li, Kirubarajan 2001, section 5.3.4 on
   // validation regions); for 2 degrees of freedom the quantile is closed form,
   // -2 ln(1 - p).
@@ -281,7 +285,10 @@ Status GaussianFilter::gated_update(const std::vector<int>& idx, const Eigen::Ma
   rejected_in_row_ = keep.empty() ? rejected_in_row_ + rejected : 0;
   if (keep.empty() && std::isfinite(best_inflation)) reopen_inflation_ = best_inflation;
   if (keep.empty()) return Status::ok();
-  if (static_cast<Eigen::Index>(keep.size()) == sightings) return state_.update(idx, H, S, nu);
+  if (static_cast<Eigen::Index>(keep.size()) == sightings) {
+    last_innovation_ = Innovation{nu, S};
+    return state_.update(idx, H, S, nu);
+  }
 
   const auto m = static_cast<Eigen::Index>(2 * keep.size());
   Eigen::MatrixXd H_kept(m, H.cols()), S_kept(m, m);
@@ -295,6 +302,7 @@ Status GaussianFilter::gated_update(const std::vector<int>& idx, const Eigen::Ma
           S.block<2, 2>(2 * keep[a], 2 * keep[b]);
     }
   }
+  last_innovation_ = Innovation{nu_kept, S_kept};
   return state_.update(idx, H_kept, S_kept, nu_kept);
 }
 

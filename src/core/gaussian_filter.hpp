@@ -33,6 +33,9 @@ class GaussianFilter : public Estimator {
   // What the last update made of each sighting, for every association method.
   std::vector<SightingAssociation> last_association() const final { return last_association_; }
 
+  // What the last update's correction applied (empty when it corrected nothing).
+  Innovation last_innovation() const final { return last_innovation_; }
+
   // Landmarks removed so far by the existence test, in the order removed.
   std::vector<int> removed_landmarks() const final { return removed_ids_; }
 
@@ -86,6 +89,7 @@ class GaussianFilter : public Estimator {
 
   std::unordered_map<int, Eigen::Vector2d> known_map_;
   std::vector<SightingAssociation> last_association_;
+  Innovation last_innovation_;
   std::unordered_map<int, int> signature_of_;  // SLAM, own ids: the founding sighting's class
   int next_own_id_ = 1;                        // ids of landmarks started by association
   std::unordered_map<int, int> sighting_count_;

@@ -69,10 +69,14 @@ double chi_square_quantile(double probability, double dof) {
 }
 
 ChiSquareBand chi_square_band(int dof, int runs, double probability) {
-  const double total_dof = static_cast<double>(dof) * runs;
+  return chi_square_sum_band(static_cast<long>(dof) * runs, runs, probability);
+}
+
+ChiSquareBand chi_square_sum_band(long total_dof, long count, double probability) {
   const double tail = 0.5 * (1.0 - probability);
-  return ChiSquareBand{chi_square_quantile(tail, total_dof) / runs,
-                       chi_square_quantile(1.0 - tail, total_dof) / runs};
+  const double dof = static_cast<double>(total_dof), n = static_cast<double>(count);
+  return ChiSquareBand{chi_square_quantile(tail, dof) / n,
+                       chi_square_quantile(1.0 - tail, dof) / n};
 }
 
 }  // namespace slamlab

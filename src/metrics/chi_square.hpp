@@ -21,4 +21,9 @@ struct ChiSquareBand {
 };
 ChiSquareBand chi_square_band(int dof, int runs = 1, double probability = 0.95);
 
+// The same for the average of `count` independent chi-square values whose degrees of
+// freedom sum to total_dof (their sum is chi-square with total_dof):
+// [q((1-p)/2, total_dof), q((1+p)/2, total_dof)] / count.
+ChiSquareBand chi_square_sum_band(long total_dof, long count, double probability = 0.95);
+
 }  // namespace slamlab

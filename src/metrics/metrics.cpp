@@ -1,6 +1,7 @@
 #include "metrics/metrics.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
@@ -10,16 +11,71 @@
 
 namespace slamlab {
 
+double correlation_condition_number(const Eigen::Matrix3d& cov) {
+  const Eigen::Vector3d variance = cov.diagonal();
+  if (!(variance.minCoeff() > 0.0) || !cov.allFinite()) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const Eigen::Vector3d inv_std = variance.cwiseSqrt().cwiseInverse();
+  const Eigen::Matrix3d correlation = inv_std.asDiagonal() * cov * inv_std.asDiagonal();
+  const Eigen::Vector3d eigenvalues =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(correlation, Eigen::EigenvaluesOnly)
+          .eigenvalues();  // ascending
+  if (!(eigenvalues(0) > 0.0)) return std::numeric_limits<double>::infinity();
+  return eigenvalues(2) / eigenvalues(0);
+}
+
 std::optional<double> pose_nees(const Pose2& truth, const Pose2& mean, const Eigen::Matrix3d& cov) {
+  if (!(correlation_condition_number(cov) <= kMaxNeesConditionNumber)) return std::nullopt;
   Eigen::LLT<Eigen::Matrix3d> llt(cov);
   if (llt.info() != Eigen::Success) return std::nullopt;
-  // A factor that exists but is numerically singular would give a meaningless huge value.
-  const Eigen::Vector3d diag = llt.matrixL().toDenseMatrix().diagonal();
-  if (diag.minCoeff() <= 1e-12 * diag.maxCoeff()) return std::nullopt;
   Eigen::Vector3d e = truth - mean;
   e(2) = angle_diff(truth(2), mean(2));
   const Eigen::Vector3d whitened = llt.matrixL().solve(e);
   return whitened.squaredNorm();
+}
+
+void NisSummary::add(double nis, int dof) {
+  if (dof <= 0 || std::isnan(nis)) return;
+  // Inside [q(0.025), q(0.975)] of chi2(dof), by the CDF: one evaluation, no quantile.
+  const double p = chi_square_cdf(nis, dof);
+  if (p >= 0.025 && p <= 0.975) ++inside;
+  ++steps;
+  sum += nis;
+  dof_sum += dof;
+}
+
+void NisSummary::add(const NisSummary& other) {
+  steps += other.steps;
+  sum += other.sum;
+  dof_sum += other.dof_sum;
+  inside += other.inside;
+}
+
+std::optional<double> NisSummary::anis() const {
+  if (steps == 0) return std::nullopt;
+  return sum / static_cast<double>(steps);
+}
+
+std::optional<double> NisSummary::anis_expected() const {
+  if (steps == 0) return std::nullopt;
+  return static_cast<double>(dof_sum) / static_cast<double>(steps);
+}
+
+std::optional<ChiSquareBand> NisSummary::anis_band() const {
+  if (steps == 0) return std::nullopt;
+  return chi_square_sum_band(dof_sum, steps);
+}
+
+std::optional<double> NisSummary::in_95_band() const {
+  if (steps == 0) return std::nullopt;
+  return static_cast<double>(inside) / static_cast<double>(steps);
+}
+
+NisSummary summarize_nis(const std::vector<double>& nis, const std::vector<int>& dof) {
+  NisSummary s;
+  for (std::size_t k = 0; k < nis.size() && k < dof.size(); ++k) s.add(nis[k], dof[k]);
+  return s;
 }
 
 namespace {
@@ -133,6 +189,8 @@ FilterMetrics compute_metrics(const RunRecord& record, const FilterTrack& track)
       nees_sum += *nees;
       ++nees_count;
       if (band.contains(*nees)) ++nees_inside;
+    } else {
+      ++m.nees_undefined_steps;
     }
   }
   if (steps > 0) {
@@ -144,7 +202,9 @@ FilterMetrics compute_metrics(const RunRecord& record, const FilterTrack& track)
   if (nees_count > 0) {
     m.anees = nees_sum / nees_count;
     m.nees_in_95_band = static_cast<double>(nees_inside) / nees_count;
+    m.anees_band = chi_square_band(3, nees_count);
   }
+  m.nis = summarize_nis(track.nis, track.nis_dof);
 
   m.association_method = track.association_method;
   m.association = association_outcomes(record, track);

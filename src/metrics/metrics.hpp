@@ -6,14 +6,22 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "metrics/chi_square.hpp"
 #include "record/run_record.hpp"
 
 namespace slamlab {
 
 // Normalized estimation error squared of a pose, e^T P^-1 e with the heading error wrapped
-// (Bar-Shalom et al. 2001, section 5.4.2). Empty when P is not positive definite (for
-// example at a start with zero initial covariance).
+// (Bar-Shalom et al. 2001, section 5.4.2). Undefined (empty) when P is singular or nearly
+// so: an eigenvalue not positive, or the condition number of the correlation matrix of P
+// (P scaled to unit variances, so that the units of x, y and theta do not matter) above
+// kMaxNeesConditionNumber. There the value would measure rounding in a direction the filter
+// claims to know exactly, not the filter (see the README, "Metric definitions").
+inline constexpr double kMaxNeesConditionNumber = 1e10;
 std::optional<double> pose_nees(const Pose2& truth, const Pose2& mean, const Eigen::Matrix3d& cov);
+// The condition number of the correlation matrix of cov, infinity when a variance or an
+// eigenvalue is not positive.
+double correlation_condition_number(const Eigen::Matrix3d& cov);
 
 // One landmark of the true map against a filter's final map.
 struct LandmarkError {
@@ -54,6 +62,26 @@ struct AssociationOutcomes {
 std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
                                                         const FilterTrack& track);
 
+// Normalized innovation squared (Innovation::nis) over update steps, those whose
+// correction applied at least one sighting. Counts and sums, so that the summaries of
+// several runs add up exactly.
+struct NisSummary {
+  long steps = 0;
+  double sum = 0.0;  // of the NIS
+  long dof_sum = 0;  // 2 per sighting applied
+  long inside = 0;   // steps whose NIS lies in the two-sided 95% band of its dof
+
+  void add(double nis, int dof);  // skips a step without an innovation (dof 0 or NaN)
+  void add(const NisSummary& other);
+  std::optional<double> anis() const;           // mean NIS per update step
+  std::optional<double> anis_expected() const;  // its expected value: the mean dof
+  // 95% band of anis, chi2(dof_sum) / steps: exact for a consistent filter, whose
+  // innovations are white (Bar-Shalom et al. 2001, section 5.4.2).
+  std::optional<ChiSquareBand> anis_band() const;
+  std::optional<double> in_95_band() const;  // share of update steps inside their band
+};
+NisSummary summarize_nis(const std::vector<double>& nis, const std::vector<int>& dof);
+
 struct FilterMetrics {
   std::string name;
   TrackStatus status = TrackStatus::kOk;
@@ -66,6 +94,12 @@ struct FilterMetrics {
   int landmarks_mapped = 0;
   std::optional<double> anees;            // mean of the defined per-step pose NEES
   std::optional<double> nees_in_95_band;  // fraction of those inside the 3-dof 95% band
+  int nees_undefined_steps = 0;           // steps that ran with an undefined NEES (pose_nees)
+  // The 95% band of anees were the K defined steps' NEES independent, chi2(3K) / K. They are
+  // not (the error of a step carries into the next), so a consistent filter falls outside
+  // it more often than 5% of the time: a scale for the reader, not a test.
+  std::optional<ChiSquareBand> anees_band;
+  NisSummary nis;  // over the update steps; none for estimators without an innovation
   double runtime_us_per_step = 0.0;
 
   std::string association_method;                  // "known", "nearest", "jcbb"; "" unknown

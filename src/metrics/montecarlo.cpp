@@ -50,6 +50,8 @@ std::vector<MonteCarloFilterSummary> summarize_monte_carlo(
       heading.push_back(m.heading_rmse_rad);
       final_error.push_back(m.final_position_error_m);
       if (m.landmark_rmse_m) landmark.push_back(*m.landmark_rmse_m);
+      s.nees_undefined_steps += m.nees_undefined_steps;
+      s.nis.add(m.nis);
       if (nees_sum.size() < m.nees.size()) {
         nees_sum.resize(m.nees.size(), 0.0);
         nees_count.resize(m.nees.size(), 0);

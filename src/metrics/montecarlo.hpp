@@ -31,6 +31,8 @@ struct MonteCarloFilterSummary {
   std::optional<double> steps_in_band;  // fraction of steps whose N-run average lies in it
   std::vector<double> nees_by_step;     // NaN where no run defined it
   std::vector<int> runs_by_step;
+  long nees_undefined_steps = 0;  // over the runs summarized (FilterMetrics)
+  NisSummary nis;                 // over every update step of the runs summarized
 };
 
 // Runs are given in seed order; each inner vector has one FilterMetrics per filter, in the

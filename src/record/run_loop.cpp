@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -79,6 +80,10 @@ void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam, in
     track->mean.push_back(estimator->pose_mean());
     track->pose_cov.push_back(estimator->pose_covariance());
     track->association.push_back(estimator->last_association());
+    const Innovation innovation = estimator->last_innovation();
+    const std::optional<double> nis = innovation.nis();
+    track->nis.push_back(nis.value_or(std::numeric_limits<double>::quiet_NaN()));
+    track->nis_dof.push_back(nis ? innovation.dof() : 0);
     const bool last = k + 1 == steps;
     if (k % every == 0 || last) {
       std::vector<PoseSample> samples = estimator->pose_samples();  // empty: not sample-based
@@ -104,6 +109,10 @@ void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam, in
       track->snapshots.push_back(LandmarkSnapshot{last_good, estimator->landmarks()});
       track->first_seen_step.resize(track->snapshots.back().landmarks.size(), last_good);
     }
+  }
+  if (std::all_of(track->nis_dof.begin(), track->nis_dof.end(), [](int d) { return d == 0; })) {
+    track->nis.clear();
+    track->nis_dof.clear();
   }
   if (slam) track->removed_landmarks = estimator->removed_landmarks();
   if (slam && !track->snapshots.empty()) {

@@ -58,6 +58,11 @@ struct FilterTrack {
   std::string reason;  // why it diverged
   int diverged_step = -1;
   double runtime_us_per_step = 0.0;  // estimator work only
+  // Per step that ran (or empty when the estimator never reported an innovation): the
+  // normalized innovation squared of the update's correction (Innovation::nis) and its
+  // degrees of freedom, 2 per sighting applied; NaN and 0 at a step that corrected nothing.
+  std::vector<double> nis;
+  std::vector<int> nis_dof;
   // Particle filters: their particles every snapshot_every steps and at the last step run
   // (ascending step; empty for the Gaussian filters).
   std::vector<SampleSnapshot> samples;

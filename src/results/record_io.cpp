@@ -2,6 +2,7 @@
 #include "core/estimator_registry.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -179,6 +180,10 @@ std::string record_to_json(const RunRecord& r) {
       f["association"] = association;
     }
     if (!t.removed_landmarks.empty()) f["removed_landmarks"] = t.removed_landmarks;
+    if (!t.nis.empty()) {  // estimators with an innovation; NaN is written as null
+      f["nis"] = t.nis;
+      f["nis_dof"] = t.nis_dof;
+    }
     if (!t.samples.empty()) {
       // Particles: [x, y, theta, weight] rows per recorded step.
       Json samples = Json::array();
@@ -344,6 +349,16 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
       for (std::size_t i = 0; i < removed.size(); ++i) {
         t.removed_landmarks.push_back(
             in.integer(removed[i], p + "removed_landmarks[" + std::to_string(i) + "]"));
+      }
+    }
+    if (fj.contains("nis")) {  // estimators with an innovation
+      const Json& nis = in.array(fj.at("nis"), p + "nis", t.mean.size());
+      const Json& dof = in.array(in.at(fj, "nis_dof", p), p + "nis_dof", t.mean.size());
+      for (std::size_t k = 0; k < nis.size(); ++k) {
+        const std::string i = "[" + std::to_string(k) + "]";
+        t.nis.push_back(nis[k].is_null() ? std::numeric_limits<double>::quiet_NaN()
+                                         : in.number(nis[k], p + "nis" + i));
+        t.nis_dof.push_back(in.integer(dof[k], p + "nis_dof" + i));
       }
     }
     if (fj.contains("samples")) {  // particle filters only

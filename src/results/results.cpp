@@ -18,6 +18,10 @@ nlohmann::json optional_number(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 
+nlohmann::json optional_band(const std::optional<ChiSquareBand>& b) {
+  return b ? nlohmann::json::array({b->lower, b->upper}) : nlohmann::json(nullptr);
+}
+
 }  // namespace
 
 std::string metrics_json(const RunRecord& record, const std::vector<FilterMetrics>& metrics) {
@@ -43,6 +47,13 @@ std::string metrics_json(const RunRecord& record, const std::vector<FilterMetric
     f["landmarks_mapped"] = m.landmarks_mapped;
     f["anees"] = optional_number(m.anees);
     f["nees_in_95_band"] = optional_number(m.nees_in_95_band);
+    f["nees_undefined_steps"] = m.nees_undefined_steps;
+    f["anees_band_95"] = optional_band(m.anees_band);
+    f["anis"] = optional_number(m.nis.anis());
+    f["anis_expected"] = optional_number(m.nis.anis_expected());
+    f["anis_band_95"] = optional_band(m.nis.anis_band());
+    f["nis_in_95_band"] = optional_number(m.nis.in_95_band());
+    f["nis_steps"] = m.nis.steps;
     f["runtime_us_per_step"] = m.runtime_us_per_step;
     // The association method and, with the sightings' truth, what became of them.
     if (!m.association_method.empty() || m.association) {

@@ -85,6 +85,65 @@ TEST(PoseNees, UndefinedForASingularCovariance) {
                    .has_value());
 }
 
+TEST(PoseNees, UndefinedPastTheConditionLimitWhateverTheUnits) {
+  // x and y correlated to 1 - 1e-12: the correlation matrix has eigenvalues 2 and 1e-12 (and
+  // 1 for theta), condition number 2e12, past the limit; at 1 - 1e-6 it is 2e6, inside.
+  auto correlated = [](double rho, double std_x_m, double std_y_m) {
+    Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+    P(0, 0) = std_x_m * std_x_m;
+    P(1, 1) = std_y_m * std_y_m;
+    P(0, 1) = P(1, 0) = rho * std_x_m * std_y_m;
+    P(2, 2) = 0.01;
+    return P;
+  };
+  const Pose2 truth(0.01, -0.01, 0.0);
+  EXPECT_FALSE(pose_nees(truth, Pose2::Zero(), correlated(1.0 - 1e-12, 1.0, 1.0)).has_value());
+  EXPECT_TRUE(pose_nees(truth, Pose2::Zero(), correlated(1.0 - 1e-6, 1.0, 1.0)).has_value());
+  // The same shapes in other units of x and y (a covariance of millimetres and kilometres):
+  // the same decisions, which a limit on the condition number of P itself would not give.
+  EXPECT_FALSE(pose_nees(truth, Pose2::Zero(), correlated(1.0 - 1e-12, 1e-3, 1e3)).has_value());
+  EXPECT_TRUE(pose_nees(truth, Pose2::Zero(), correlated(1.0 - 1e-6, 1e-3, 1e3)).has_value());
+  EXPECT_NEAR(correlation_condition_number(correlated(0.5, 1e-3, 1e3)), 1.5 / 0.5, 1e-9);
+  // Small is not singular: a covariance of a micrometre in every direction has a NEES.
+  const Eigen::Matrix3d tiny = Eigen::Matrix3d::Identity() * 1e-12;
+  ASSERT_TRUE(pose_nees(Pose2(1e-6, 0, 0), Pose2::Zero(), tiny).has_value());
+  EXPECT_NEAR(*pose_nees(Pose2(1e-6, 0, 0), Pose2::Zero(), tiny), 1.0, 1e-9);
+  EXPECT_EQ(correlation_condition_number(Eigen::Matrix3d::Zero()),
+            std::numeric_limits<double>::infinity());
+}
+
+TEST(ChiSquare, SumBandForManyDegreesOfFreedomMatchesWilsonHilferty) {
+  // For k = 3e5 the Wilson-Hilferty cube q = k (1 - 2/(9k) + z sqrt(2/(9k)))^3 is accurate
+  // to far better than 1e-6 relative (its error falls like 1/k).
+  const long k = 300000;
+  const double z = 1.959963984540054;  // standard normal 0.975 quantile
+  const double c = 2.0 / (9.0 * k);
+  const double upper = k * std::pow(1.0 - c + z * std::sqrt(c), 3);
+  const double lower = k * std::pow(1.0 - c - z * std::sqrt(c), 3);
+  const ChiSquareBand band = chi_square_sum_band(k, 100000);
+  EXPECT_NEAR(band.upper, upper / 100000, 1e-6 * upper / 100000);
+  EXPECT_NEAR(band.lower, lower / 100000, 1e-6 * lower / 100000);
+  EXPECT_DOUBLE_EQ(chi_square_band(3, 50).upper, chi_square_sum_band(150, 50).upper);
+}
+
+TEST(Nis, SummaryByHand) {
+  NisSummary s = summarize_nis({3.0, kNaN, 100.0, 1.0, 0.0}, {2, 0, 2, 4, 0});
+  // Two-sided 95% bands: chi2(2) [0.0506, 7.378] holds 3 but not 100; chi2(4) [0.484, 11.14]
+  // holds 1. The steps with dof 0 corrected nothing.
+  EXPECT_EQ(s.steps, 3);
+  EXPECT_EQ(s.dof_sum, 8);
+  EXPECT_EQ(s.inside, 2);
+  EXPECT_NEAR(*s.anis(), 104.0 / 3, 1e-12);
+  EXPECT_NEAR(*s.anis_expected(), 8.0 / 3, 1e-15);
+  EXPECT_NEAR(*s.in_95_band(), 2.0 / 3, 1e-15);
+  EXPECT_DOUBLE_EQ(s.anis_band()->lower, chi_square_sum_band(8, 3).lower);
+  s.add(summarize_nis({2.0}, {2}));
+  EXPECT_EQ(s.steps, 4);
+  EXPECT_NEAR(*s.anis(), 106.0 / 4, 1e-12);
+  EXPECT_FALSE(NisSummary{}.anis().has_value());
+  EXPECT_FALSE(NisSummary{}.anis_band().has_value());
+}
+
 RunRecord two_step_record() {
   RunRecord r;
   r.has_truth = true;
@@ -113,6 +172,10 @@ TEST(ComputeMetrics, ScoresATrackByHand) {
   ASSERT_TRUE(m.anees.has_value());  // step 1 has no NEES (zero covariance)
   EXPECT_NEAR(*m.anees, (0.09 + 0.16 + 0.0004) / 0.25, 1e-12);
   EXPECT_TRUE(std::isnan(m.nees[1]));
+  EXPECT_EQ(m.nees_undefined_steps, 1);
+  ASSERT_TRUE(m.anees_band.has_value());  // one defined step: the one-step band
+  EXPECT_DOUBLE_EQ(m.anees_band->upper, chi_square_band(3).upper);
+  EXPECT_EQ(m.nis.steps, 0);  // the track has no innovations
   EXPECT_EQ(m.landmarks_mapped, 2);
   ASSERT_TRUE(m.landmark_rmse_m.has_value());
   EXPECT_NEAR(*m.landmark_rmse_m, std::sqrt((0.01 + 0.25) / 2), 1e-12);
@@ -130,6 +193,8 @@ FilterMetrics fake_metrics(const std::string& name, std::vector<double> nees,
   m.name = name;
   m.status = status;
   m.nees = std::move(nees);
+  for (double v : m.nees) m.nees_undefined_steps += std::isnan(v) ? 1 : 0;
+  m.nis = summarize_nis({static_cast<double>(m.nees.size())}, {2});
   m.position_rmse_m = 0.1;
   return m;
 }
@@ -151,6 +216,9 @@ TEST(MonteCarlo, AveragesOverRunsAndStepsAndSkipsDivergedRuns) {
   // Judged: step 1 only (all three runs); 3.0 is inside the 3-run band.
   ASSERT_TRUE(s[0].steps_in_band.has_value());
   EXPECT_EQ(*s[0].steps_in_band, 1.0);
+  EXPECT_EQ(s[0].nees_undefined_steps, 3);
+  EXPECT_EQ(s[0].nis.steps, 3);                                 // one update step per run
+  EXPECT_NEAR(*s[0].nis.anis(), (3.0 + 3.0 + 2.0) / 3, 1e-15);  // NIS = steps, see fake_metrics
 
   EXPECT_EQ(s[1].diverged, 1);
   EXPECT_NEAR(*s[1].anees, 10.0 / 4, 1e-15);  // the diverged run's 100 is left out

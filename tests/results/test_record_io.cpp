@@ -2,6 +2,8 @@
 // track's status) read as text accepts its own words only, naming the file and the key.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -48,6 +50,27 @@ TEST(RecordIo, RoundTripKeepsProblemStatusAndNumbers) {
   EXPECT_EQ(back.filters[0].reason, r.filters[0].reason);
   EXPECT_EQ(back.filters[0].mean[1], r.filters[0].mean[1]);  // bit for bit
   EXPECT_EQ(record_to_json(back), record_to_json(r));
+}
+
+TEST(RecordIo, RoundTripKeepsTheNisAndItsUndefinedSteps) {
+  RunRecord r = small_record();
+  r.filters[0].nis = {std::numeric_limits<double>::quiet_NaN(), 2.0000000000000004};
+  r.filters[0].nis_dof = {0, 4};
+  const std::string text = record_to_json(r);
+  const RunRecord back = record_from_json(text, "run.json");
+  ASSERT_EQ(back.filters[0].nis.size(), 2u);
+  EXPECT_TRUE(std::isnan(back.filters[0].nis[0]));  // written as null
+  EXPECT_EQ(back.filters[0].nis[1], r.filters[0].nis[1]);
+  EXPECT_EQ(back.filters[0].nis_dof, r.filters[0].nis_dof);
+  EXPECT_EQ(record_to_json(back), text);
+  // One entry per step that ran, or the file is refused naming the key.
+  try {
+    record_from_json(replaced(text, "\"nis_dof\":[0,4]", "\"nis_dof\":[0]"), "run.json");
+    ADD_FAILURE() << "a short nis_dof was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("run.json: filters[0].nis_dof"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(RecordIo, WritesTheSpecsWords) {
