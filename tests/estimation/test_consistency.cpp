@@ -16,8 +16,10 @@
 // not (least of all in SLAM, where an error of the map stays): over 4 sets of 50 SLAM runs
 // the consistent filters' share of steps in band ranged from 0.76 to 0.99, so there its
 // allowance of one failing set is used, and the NIS carries the power.
+// Also the NEES rule on a run whose covariance starts singular, and the seed SLAM map.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -25,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "core/angles.hpp"
 #include "metrics/chi_square.hpp"
 #include "metrics/metrics.hpp"
 #include "metrics/montecarlo.hpp"
@@ -294,14 +297,50 @@ TEST(ConsistencyTestsHavePower, UnderconfidentByAQuarterFails) {
   expect_inconsistent(slam_from_zero_covariance()[2]);
 }
 
-TEST(SeedSlam, LandmarkErrorsAreAboutACentimetre) {
-  // The lab report's Table 2: every landmark mapped to about a centimetre.
-  const Scenario s = load("seed-slam.json");
+RunRecord run_ekf_and_ukf(const Scenario& s) {
   FilterRunOptions options;
   options.problem = s.problem;
   options.filters = {"ekf", "ukf"};
   options.unscented = s.unscented;
-  const RunRecord record = run_filters(s.sim, simulate(s.sim), options);
+  return run_filters(s.sim, simulate(s.sim), options);
+}
+
+TEST(NeesRule, ASingularStartIsUndefinedNotHuge) {
+  // Zero initial covariance and no additive process noise: P is zero at step 0 and, with
+  // two control noises driving three pose coordinates, of rank 2 at step 1. Its NEES there
+  // would be e^T P^-1 e over a direction P holds only by rounding.
+  Scenario s = load("seed-slam.json");
+  s.sim.robot.initial_cov.setZero();
+  s.sim.robot.process_noise_cov.setZero();
+  const RunRecord record = run_ekf_and_ukf(s);
+  for (const FilterTrack& t : record.filters) {
+    SCOPED_TRACE(t.name);
+    ASSERT_EQ(t.status, TrackStatus::kOk);
+    const FilterMetrics m = compute_metrics(record, t);
+    EXPECT_EQ(m.nees_undefined_steps, 2);
+    EXPECT_TRUE(std::isnan(m.nees[0]));
+    EXPECT_TRUE(std::isnan(m.nees[1]));
+    EXPECT_GT(correlation_condition_number(t.pose_cov[1]), kMaxNeesConditionNumber);
+    EXPECT_FALSE(std::isnan(m.nees[2]));
+    ASSERT_TRUE(m.anees.has_value());
+    EXPECT_LT(*m.anees, 10.0);
+    // What the rule leaves out: where a Cholesky factor exists, a value no consistent
+    // filter gives (the EKF's step 1 gives about 3e10).
+    const Eigen::LLT<Eigen::Matrix3d> llt(t.pose_cov[1]);
+    if (llt.info() == Eigen::Success) {
+      Eigen::Vector3d e = record.true_pose[1] - t.mean[1];
+      e(2) = angle_diff(record.true_pose[1](2), t.mean[1](2));
+      std::cout << "[ measured ] " << t.name << ": step 1 NEES without the rule "
+                << llt.matrixL().solve(e).squaredNorm() << ", ANEES with it " << *m.anees << "\n";
+    }
+    EXPECT_GT(m.nis.steps, 0);
+  }
+}
+
+TEST(SeedSlam, LandmarkErrorsAreAboutACentimetre) {
+  // The lab report's Table 2: every landmark mapped to about a centimetre.
+  const Scenario s = load("seed-slam.json");
+  const RunRecord record = run_ekf_and_ukf(s);
   for (const FilterTrack& t : record.filters) {
     SCOPED_TRACE(t.name);
     ASSERT_EQ(t.status, TrackStatus::kOk);

@@ -1,21 +1,14 @@
 // The innovation the Gaussian filters expose (the seam of the NIS metric) against the
-// Kalman innovation written out, through the gate and for the estimators without one; and
-// the NEES rule on a run whose covariance starts singular.
+// Kalman innovation written out, through the gate and for the estimators without one.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
 #include <cmath>
-#include <iostream>
 #include <memory>
-#include <string>
 
 #include "core/angles.hpp"
 #include "core/estimator.hpp"
 #include "core/range_bearing.hpp"
-#include "metrics/metrics.hpp"
-#include "scenario/scenario.hpp"
-#include "sim/run_filters.hpp"
-#include "sim/simulation.hpp"
 
 namespace slamlab {
 namespace {
@@ -91,42 +84,6 @@ TEST(Innovation, SampleBasedEstimatorsHaveNone) {
     ASSERT_TRUE(f);
     ASSERT_TRUE(f->update(Scan{Sighting{1, 0.95, 0.05, 0}}));
     EXPECT_EQ(f->last_innovation().dof(), 0);
-  }
-}
-
-TEST(NeesRule, ASingularStartIsUndefinedNotHuge) {
-  // Zero initial covariance and no additive process noise: P is zero at step 0 and, with
-  // two control noises driving three pose coordinates, of rank 2 at step 1. Its NEES there
-  // would be e^T P^-1 e over a direction P holds only by rounding.
-  Scenario s = load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/seed-slam.json");
-  s.sim.robot.initial_cov.setZero();
-  s.sim.robot.process_noise_cov.setZero();
-  FilterRunOptions options;
-  options.problem = s.problem;
-  options.filters = {"ekf", "ukf"};
-  options.unscented = s.unscented;
-  const RunRecord record = run_filters(s.sim, simulate(s.sim), options);
-  for (const FilterTrack& t : record.filters) {
-    SCOPED_TRACE(t.name);
-    ASSERT_EQ(t.status, TrackStatus::kOk);
-    const FilterMetrics m = compute_metrics(record, t);
-    EXPECT_EQ(m.nees_undefined_steps, 2);
-    EXPECT_TRUE(std::isnan(m.nees[0]));
-    EXPECT_TRUE(std::isnan(m.nees[1]));
-    EXPECT_GT(correlation_condition_number(t.pose_cov[1]), kMaxNeesConditionNumber);
-    EXPECT_FALSE(std::isnan(m.nees[2]));
-    ASSERT_TRUE(m.anees.has_value());
-    EXPECT_LT(*m.anees, 10.0);
-    // What the rule leaves out: where a Cholesky factor exists, a value no consistent
-    // filter gives (the EKF's step 1 gives about 3e10).
-    const Eigen::LLT<Eigen::Matrix3d> llt(t.pose_cov[1]);
-    if (llt.info() == Eigen::Success) {
-      Eigen::Vector3d e = record.true_pose[1] - t.mean[1];
-      e(2) = angle_diff(record.true_pose[1](2), t.mean[1](2));
-      std::cout << "[ measured ] " << t.name << ": step 1 NEES without the rule "
-                << llt.matrixL().solve(e).squaredNorm() << ", ANEES with it " << *m.anees << "\n";
-    }
-    EXPECT_GT(m.nis.steps, 0);
   }
 }
 
