@@ -219,10 +219,11 @@ std::vector<Judged> judge_sets(const Scenario& scenario, int sets,
 }
 
 // Failures allowed among n judged sets: more happen to a consistent filter with
-// probability below 1e-3 (each set failing with probability at most kAlpha).
+// probability below 0.2 % (each set failing with probability at most kAlpha): 0 of 1 set,
+// 1 of 4.
 int allowed_failures(int n) {
   int f = 0;
-  while (binomial_upper_tail(n, f, kAlpha) > 1e-3) ++f;
+  while (binomial_upper_tail(n, f, kAlpha) > 2e-3) ++f;
   return f;
 }
 
