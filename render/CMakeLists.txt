@@ -3,6 +3,7 @@ find_package(ZLIB REQUIRED)
 
 slamlab_library(render INCLUDE_ROOT ${PROJECT_SOURCE_DIR}
   SOURCES animation.cpp cairo_util.cpp draw_scene.cpp legend.cpp plot.cpp plots.cpp png_writer.cpp
+          polyline.cpp
           render.cpp report.cpp run_view.cpp scene.cpp stage_animation.cpp stage_figures.cpp
           stage_frames.cpp style.cpp surfaces.cpp view.cpp
   PUBLIC_DEPS slamlab::core slamlab::record slamlab::metrics

@@ -6,6 +6,7 @@
 
 #include "render/legend.hpp"
 #include "render/plot.hpp"
+#include "render/polyline.hpp"
 
 namespace slamlab::render {
 
@@ -28,17 +29,17 @@ WorldToPixel frame_view(const Scene& scene, const FrameLayout& layout) {
 
 namespace {
 
+// Thinned to what the pixels show: a trajectory of a long run has far more points than
+// pixels along it.
 void polyline(cairo_t* cr, const WorldToPixel& view, const std::vector<Eigen::Vector2d>& points_m) {
-  bool first = true;
+  std::vector<PixelPoint> points;
+  points.reserve(points_m.size());
   for (const Eigen::Vector2d& p : points_m) {
     if (!p.allFinite()) continue;
     const Eigen::Vector2d q = view(p);
-    if (first)
-      cairo_move_to(cr, q.x(), q.y());
-    else
-      cairo_line_to(cr, q.x(), q.y());
-    first = false;
+    points.push_back({q.x(), q.y()});
   }
+  append_polyline(cr, thin_for_drawing(points));
 }
 
 void ellipse_path(cairo_t* cr, const WorldToPixel& view, const Ellipse& e) {

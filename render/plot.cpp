@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "render/cairo_util.hpp"
+#include "render/polyline.hpp"
 
 namespace slamlab::render {
 
@@ -161,65 +162,111 @@ PlotLayout layout_plot(const PlotSpec& spec, const PixelRect& panel, double font
 
 namespace {
 
-void path_polyline(cairo_t* cr, const Axis& ax, const Axis& ay, const std::vector<double>& x,
-                   const std::vector<double>& y) {
-  bool pen_down = false;
-  const std::size_t n = std::min(x.size(), y.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || (ay.log && y[i] <= 0)) {
-      pen_down = false;  // gaps where the value is undefined (NaN NEES)
-      continue;
-    }
-    const double px = ax.to_pixel(x[i]), py = ay.to_pixel(y[i]);
-    if (pen_down) {
-      cairo_line_to(cr, px, py);
-    } else {
-      cairo_move_to(cr, px, py);
-      pen_down = true;
-    }
-  }
+bool drawable(double x, double y, const Axis& y_axis) {
+  return std::isfinite(x) && std::isfinite(y) && !(y_axis.log && y <= 0);
 }
 
-void draw_series(cairo_t* cr, const Series& s, const PlotLayout& layout) {
+// Thinned as pictures are drawn, or (thin false) every point as it is: the reference.
+std::vector<PixelPoint> thinned(const std::vector<PixelPoint>& points, bool thin) {
+  return thin ? thin_for_drawing(points) : points;
+}
+
+}  // namespace
+
+std::vector<std::size_t> m4_indices(const double* x, const double* y, std::size_t n,
+                                    const Axis& x_axis, const Axis& y_axis) {
+  std::vector<std::size_t> kept;
+  std::size_t i = 0;
+  while (i < n) {
+    if (!drawable(x[i], y[i], y_axis)) {
+      if (kept.empty() || drawable(x[kept.back()], y[kept.back()], y_axis)) kept.push_back(i);
+      ++i;
+      continue;
+    }
+    const double column = std::floor(x_axis.to_pixel(x[i]));
+    std::size_t lowest = i, highest = i, last = i;
+    std::size_t j = i + 1;
+    for (; j < n && drawable(x[j], y[j], y_axis) && std::floor(x_axis.to_pixel(x[j])) == column;
+         ++j) {
+      if (y[j] < y[lowest]) lowest = j;
+      if (y[j] > y[highest]) highest = j;
+      last = j;
+    }
+    std::size_t group[4] = {i, lowest, highest, last};
+    std::sort(group, group + 4);
+    for (std::size_t k = 0; k < 4; ++k) {
+      if (k == 0 || group[k] != group[k - 1]) kept.push_back(group[k]);
+    }
+    i = j;
+  }
+  return kept;
+}
+
+namespace {
+
+// The polyline through the points `indices` picks; a point the axes cannot show lifts the pen.
+void path_polyline(cairo_t* cr, const Axis& ax, const Axis& ay, const double* x, const double* y,
+                   const std::vector<std::size_t>& indices, bool thin) {
+  std::vector<PixelPoint> run;
+  for (std::size_t i : indices) {
+    if (!drawable(x[i], y[i], ay)) {
+      append_polyline(cr, thinned(run, thin));  // gaps where the value is undefined (NaN NEES)
+      run.clear();
+      continue;
+    }
+    run.push_back({ax.to_pixel(x[i]), ay.to_pixel(y[i])});
+  }
+  append_polyline(cr, thinned(run, thin));
+}
+
+// Every index of n, for a plot drawn undecimated.
+std::vector<std::size_t> all_indices(std::size_t n) {
+  std::vector<std::size_t> indices(n);
+  for (std::size_t i = 0; i < n; ++i) indices[i] = i;
+  return indices;
+}
+
+void draw_series(cairo_t* cr, const Series& s, const PlotLayout& layout, bool decimate) {
+  auto pick = [&](const double* x, const double* y, std::size_t n) {
+    return decimate ? m4_indices(x, y, n, layout.x, layout.y) : all_indices(n);
+  };
   const Axis& ax = layout.x;
   const Axis& ay = layout.y;
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   switch (s.kind) {
     case Series::Kind::kBand: {
-      // Fill contiguous finite runs between y_lo and y_hi.
+      // Fill contiguous finite runs between y_lo and y_hi; each edge decimated on its own.
       const std::size_t n = std::min({s.x.size(), s.y_lo.size(), s.y_hi.size()});
+      // On a log axis the band is clamped to the bottom of the axis, not cut.
+      std::vector<double> lo(n), hi(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        lo[k] = ay.log ? std::max(s.y_lo[k], ay.data_lo) : s.y_lo[k];
+        hi[k] = ay.log ? std::max(s.y_hi[k], ay.data_lo) : s.y_hi[k];
+      }
       std::size_t i = 0;
       while (i < n) {
         while (i < n && !(std::isfinite(s.y_lo[i]) && std::isfinite(s.y_hi[i]))) ++i;
         std::size_t j = i;
         while (j < n && std::isfinite(s.y_lo[j]) && std::isfinite(s.y_hi[j])) ++j;
         if (j > i) {
-          for (std::size_t k = i; k < j; ++k) {
-            const double py = ay.to_pixel(ay.log ? std::max(s.y_hi[k], ay.data_lo) : s.y_hi[k]);
-            if (k == i)
-              cairo_move_to(cr, ax.to_pixel(s.x[k]), py);
-            else
-              cairo_line_to(cr, ax.to_pixel(s.x[k]), py);
-          }
-          for (std::size_t k = j; k-- > i;) {
-            cairo_line_to(cr, ax.to_pixel(s.x[k]),
-                          ay.to_pixel(ay.log ? std::max(s.y_lo[k], ay.data_lo) : s.y_lo[k]));
-          }
+          const double* x = s.x.data() + i;
+          const std::vector<std::size_t> upper = pick(x, hi.data() + i, j - i);
+          const std::vector<std::size_t> lower = pick(x, lo.data() + i, j - i);
+          std::vector<PixelPoint> outline;
+          for (std::size_t k : upper)
+            outline.push_back({ax.to_pixel(x[k]), ay.to_pixel(hi[i + k])});
+          std::vector<PixelPoint> bottom;
+          for (std::size_t k : lower) bottom.push_back({ax.to_pixel(x[k]), ay.to_pixel(lo[i + k])});
+          append_polyline(cr, thinned(outline, decimate));
+          std::reverse(bottom.begin(), bottom.end());
+          for (const PixelPoint& p : thinned(bottom, decimate)) cairo_line_to(cr, p.x_px, p.y_px);
           cairo_close_path(cr);
           set_colour(cr, s.colour, 0.16);
           cairo_fill(cr);
           set_colour(cr, s.colour, 0.55);
           cairo_set_line_width(cr, 0.8);
-          path_polyline(cr, ax, ay,
-                        std::vector<double>(s.x.begin() + static_cast<long>(i),
-                                            s.x.begin() + static_cast<long>(j)),
-                        std::vector<double>(s.y_hi.begin() + static_cast<long>(i),
-                                            s.y_hi.begin() + static_cast<long>(j)));
-          path_polyline(cr, ax, ay,
-                        std::vector<double>(s.x.begin() + static_cast<long>(i),
-                                            s.x.begin() + static_cast<long>(j)),
-                        std::vector<double>(s.y_lo.begin() + static_cast<long>(i),
-                                            s.y_lo.begin() + static_cast<long>(j)));
+          path_polyline(cr, ax, ay, x, s.y_hi.data() + i, upper, decimate);
+          path_polyline(cr, ax, ay, x, s.y_lo.data() + i, lower, decimate);
           cairo_stroke(cr);
         }
         i = j;
@@ -227,7 +274,8 @@ void draw_series(cairo_t* cr, const Series& s, const PlotLayout& layout) {
       break;
     }
     case Series::Kind::kLine: {
-      path_polyline(cr, ax, ay, s.x, s.y);
+      const std::size_t n = std::min(s.x.size(), s.y.size());
+      path_polyline(cr, ax, ay, s.x.data(), s.y.data(), pick(s.x.data(), s.y.data(), n), decimate);
       set_colour(cr, s.colour);
       cairo_set_line_width(cr, s.line_width_px);
       if (s.dashed) {
@@ -352,10 +400,10 @@ void draw_plot(cairo_t* cr, const PlotSpec& spec, const PlotLayout& layout, doub
   cairo_rectangle(cr, d.x_px, d.y_px, d.width_px, d.height_px);
   cairo_clip(cr);
   for (const Series& s : spec.series) {
-    if (s.kind == Series::Kind::kBand) draw_series(cr, s, layout);
+    if (s.kind == Series::Kind::kBand) draw_series(cr, s, layout, spec.decimate);
   }
   for (const Series& s : spec.series) {
-    if (s.kind != Series::Kind::kBand) draw_series(cr, s, layout);
+    if (s.kind != Series::Kind::kBand) draw_series(cr, s, layout, spec.decimate);
   }
   cairo_restore(cr);
   // Frame and ticks.

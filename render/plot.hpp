@@ -54,6 +54,7 @@ struct PlotSpec {
   std::optional<double> x_min, x_max, y_min, y_max;
   std::string note;  // small text at the top right of the panel, e.g. "band: 95% chi2(3)"
   bool legend = true;
+  bool decimate = true;  // false: every point is drawn (the reference decimation is checked on)
 };
 
 // Where a plot goes and how its data map to pixels (computed once, testable).
@@ -64,6 +65,15 @@ struct PlotLayout {
   std::vector<double> x_ticks, y_ticks;
   double x_step = 1.0, y_step = 1.0;
 };
+
+// M4 aggregation (Jugel et al., "M4: A Visualization-Oriented Time Series Data Aggregation",
+// VLDB 2014): of consecutive points that fall into one pixel column of x_axis, keep the
+// first, the last, the lowest and the highest, in their order. A line through those
+// rasterizes like the line through all of them, so a plot costs its pixels, not its steps.
+// Points the plot cannot show (non-finite, or y <= 0 on a log axis) are kept as gaps.
+// Returns the indices kept, ascending.
+std::vector<std::size_t> m4_indices(const double* x, const double* y, std::size_t n,
+                                    const Axis& x_axis, const Axis& y_axis);
 
 PlotLayout layout_plot(const PlotSpec& spec, const PixelRect& panel, double font_px = 14.0);
 void draw_plot(cairo_t* cr, const PlotSpec& spec, const PlotLayout& layout, double font_px = 14.0);

@@ -41,7 +41,10 @@ bool save_png(const DrawFunction& draw, int width_px, int height_px, const std::
     ContextPtr cr = make_context(surface.get());
     draw(cr.get(), width_px, height_px);
   }
-  return write_png(surface.get(), path, error);
+  // A figure or plot is written once, a frame hundreds of times: compress it harder.
+  PngSettings settings;
+  settings.zlib_level = 9;
+  return write_png(surface.get(), path, error, settings);
 }
 
 bool save_svg(const DrawFunction& draw, double width_pt, double height_pt, const std::string& path,
