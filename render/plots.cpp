@@ -29,7 +29,7 @@ std::string names_of(const RunRecord& record, const std::vector<int>& filters) {
 
 PlotPage error_page(const RunRecord& record, const std::vector<int>& filters) {
   PlotPage page;
-  page.title = record.scenario_name + " \u2014 pose error of " + names_of(record, filters) +
+  page.title = display_title(record) + " \u2014 pose error of " + names_of(record, filters) +
                " with \u00b13\u03c3 envelope";
   const char* labels[3] = {"x error [m]", "y error [m]", "heading error [rad]"};
   const bool several = filters.size() > 1;
@@ -95,7 +95,7 @@ PlotPage error_page(const RunRecord& record, const std::vector<int>& filters) {
 PlotPage nees_page(const RunRecord& record, const std::vector<int>& filters,
                    const std::vector<const FilterMetrics*>& metrics) {
   PlotPage page;
-  page.title = record.scenario_name + " \u2014 pose NEES of " + names_of(record, filters);
+  page.title = display_title(record) + " \u2014 pose NEES of " + names_of(record, filters);
   PlotSpec spec;
   spec.x_label = "time [s]";
   spec.y_label = "NEES (3 dof)";
@@ -158,7 +158,7 @@ PlotPage landmark_page(const RunRecord& record, const std::vector<int>& filters,
                        const std::vector<const FilterMetrics*>& metrics) {
   PlotPage page;
   page.title =
-      record.scenario_name + " \u2014 final landmark error of " + names_of(record, filters);
+      display_title(record) + " \u2014 final landmark error of " + names_of(record, filters);
   PlotSpec spec;
   spec.x_label = "time of first sight [s]";
   spec.y_label = "landmark error [m]";

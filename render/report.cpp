@@ -296,9 +296,9 @@ std::string report_html(const ReportInput& input) {
          "data:; "
          "media-src data:; style-src 'unsafe-inline'; script-src 'unsafe-inline'\">\n"
          "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-      << "<title>slamlab report: " << html_escape(record.scenario_name) << "</title>\n<style>"
+      << "<title>slamlab report: " << html_escape(display_title(record)) << "</title>\n<style>"
       << report_assets::kStyle << "</style></head><body>\n";
-  out << "<h1>" << html_escape(record.scenario_name)
+  out << "<h1>" << html_escape(display_title(record))
       << " <span class=\"muted\" style=\"font-weight:normal\">("
       << html_escape(problem_name(record.problem)) << ")</span></h1>\n";
   if (!record.description.empty()) out << "<p>" << html_escape(record.description) << "</p>\n";

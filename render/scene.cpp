@@ -82,6 +82,11 @@ WorldBounds run_workspace(const RunRecord& record, bool include_sensor) {
 
 namespace {
 
+// " (slam)" after a scenario name; a run's own title says its mode already.
+std::string mode_suffix(const RunRecord& record) {
+  return record.title.empty() ? " (" + std::string(problem_name(record.problem)) + ")" : "";
+}
+
 std::string format_time(double t_s) {
   char text[64];
   std::snprintf(text, sizeof text, "%.2f s", t_s);
@@ -165,8 +170,7 @@ Scene frame_scene(const RunRecord& record, int filter_index, int step,
   scene.t_s = static_cast<std::size_t>(k) < record.t_s.size()
                   ? record.t_s[static_cast<std::size_t>(k)]
                   : 0.0;
-  scene.title =
-      record.scenario_name + " \u2014 " + track.name + " (" + problem_name(record.problem) + ")";
+  scene.title = display_title(record) + " \u2014 " + track.name + mode_suffix(record);
   scene.subtitle = "step " + std::to_string(k) + " of " + std::to_string(record.step_count() - 1) +
                    ",  t = " + format_time(scene.t_s);
   fill_truth(record, k, &scene);
@@ -234,9 +238,8 @@ Scene final_scene(const RunRecord& record, const std::vector<int>& filter_indice
     names += (names.empty() ? "" : ", ") + track.name;
     scene.estimates.push_back(make_estimate(record, track, index, k, options));
   }
-  scene.title = record.scenario_name + " \u2014 " +
-                (filter_indices.size() > 1 ? "comparison: " : "") + names + " (" +
-                problem_name(record.problem) + ")";
+  scene.title = display_title(record) + " \u2014 " +
+                (filter_indices.size() > 1 ? "comparison: " : "") + names + mode_suffix(record);
   scene.subtitle = "final state, step " + std::to_string(k) + ",  t = " + format_time(scene.t_s);
   fill_truth(record, k, &scene);
   return scene;

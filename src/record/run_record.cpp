@@ -4,6 +4,10 @@
 
 namespace slamlab {
 
+const std::string& display_title(const RunRecord& record) {
+  return record.title.empty() ? record.scenario_name : record.title;
+}
+
 const LandmarkSnapshot* snapshot_at(const FilterTrack& track, int step) {
   auto after =
       std::upper_bound(track.snapshots.begin(), track.snapshots.end(), step,

@@ -75,6 +75,9 @@ struct FilterTrack {
 struct RunRecord {
   // What was run, for the report.
   std::string scenario_name;
+  // What pictures and the report are headed with ("MRCLAM dataset 6, robot 2, SLAM"); empty:
+  // the scenario name and the mode (see display_title).
+  std::string title;
   std::string description;
   Problem problem = Problem::kSlam;
   std::uint64_t seed = 0;
@@ -106,6 +109,9 @@ struct RunRecord {
 }  // namespace slamlab
 
 namespace slamlab {
+
+// The heading of the run's pictures: its title, or the scenario name when it has none.
+const std::string& display_title(const RunRecord& record);
 
 // The snapshot a picture of `step` shows: the latest one taken at or before it; null when
 // there is none yet.

@@ -86,6 +86,14 @@ ReplayInput read_mrclam(const std::string& dataset_dir, int robot, MrclamReadSta
   ReplayInput in;
   in.name = "mrclam-" + dir.filename().string() + "-robot" + std::to_string(robot);
   if (dir.filename().empty()) in.name = "mrclam-robot" + std::to_string(robot);
+  // "MRCLAM_Dataset6" is dataset 6; a folder named otherwise is named as it is.
+  const std::string folder = (dir.filename().empty() ? dir.parent_path() : dir).filename().string();
+  const std::string stem = "MRCLAM_Dataset";
+  const std::string dataset = folder.rfind(stem, 0) == 0 && folder.size() > stem.size()
+                                  ? folder.substr(stem.size())
+                                  : folder;
+  in.title = "MRCLAM dataset " + (dataset.empty() ? dir.string() : dataset) + ", robot " +
+             std::to_string(robot);
   in.source_path = dataset_dir;
   {
     const Lines f = load(dir, "Landmark_Groundtruth.dat");

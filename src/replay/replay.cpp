@@ -144,6 +144,8 @@ RunInputs replay_inputs(const ReplayInput& input, const ReplayOptions& options) 
   RunInputs inputs;
   RunRecord& record = inputs.record;
   record.scenario_name = input.name;
+  if (!input.title.empty())
+    record.title = input.title + (options.problem == Problem::kSlam ? ", SLAM" : ", localization");
   record.description = "Replay of " + input.source_path;
   record.seed = input.seed.value_or(0);
   record.true_landmarks = input.landmarks;

@@ -35,6 +35,7 @@ struct TruthSample {
 // order of the file. Times are in seconds from time_origin_s.
 struct ReplayInput {
   std::string name;            // e.g. "mrclam6-robot3"; for the report and metrics.json
+  std::string title;           // e.g. "MRCLAM dataset 6, robot 3"; empty: the name
   std::string source_path;     // folder or file it was read from
   double time_origin_s = 0.0;  // what t = 0 is (MRCLAM: Unix time of the start)
   std::vector<ControlEvent> controls;

@@ -102,6 +102,7 @@ std::string record_to_json(const RunRecord& r) {
   j["format"] = "slamlab run record";
   j["version"] = kFormatVersion;
   j["scenario_name"] = r.scenario_name;
+  if (!r.title.empty()) j["title"] = r.title;
   j["description"] = r.description;
   j["mode"] = problem_name(r.problem);
   j["seed"] = r.seed;
@@ -214,6 +215,7 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
   }
   RunRecord r;
   r.scenario_name = in.string(in.at(j, "scenario_name", ""), "scenario_name");
+  if (j.contains("title")) r.title = in.string(j.at("title"), "title");
   r.description = in.string(in.at(j, "description", ""), "description");
   const std::optional<Problem> problem = problem_from_name(in.string(in.at(j, "mode", ""), "mode"));
   if (!problem) in.fail("mode", "expected \"localization\" or \"slam\"");

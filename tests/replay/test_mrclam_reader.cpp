@@ -215,3 +215,29 @@ TEST_F(FakeMrclam, MissingFileIsNamed) {
 }
 
 }  // namespace
+
+namespace {
+
+// The folder of the fake dataset renamed as UTIAS names its folders.
+TEST_F(FakeMrclam, TitleNamesTheDatasetTheRobotAndTheMode) {
+  const fs::path named = dir_.parent_path() / (dir_.filename().string() + "_MRCLAM_Dataset6");
+  const fs::path dataset = named / "MRCLAM_Dataset6";
+  fs::create_directories(dataset);
+  for (const fs::directory_entry& e : fs::directory_iterator(dir_))
+    fs::copy_file(e.path(), dataset / e.path().filename());
+  const ReplayInput in = slamlab::read_mrclam(dataset.string() + "/", 1);
+  EXPECT_EQ(in.title, "MRCLAM dataset 6, robot 1");
+  const slamlab::ReplayOptions slam =
+      slamlab::mrclam_replay_options(slamlab::Problem::kSlam, slamlab::mrclam_noise_defaults());
+  EXPECT_EQ(replay(in, slam).title, "MRCLAM dataset 6, robot 1, SLAM");
+  const slamlab::ReplayOptions localization = slamlab::mrclam_replay_options(
+      slamlab::Problem::kLocalization, slamlab::mrclam_noise_defaults());
+  const slamlab::RunRecord record = replay(in, localization);
+  EXPECT_EQ(record.title, "MRCLAM dataset 6, robot 1, localization");
+  EXPECT_EQ(slamlab::display_title(record), record.title);
+  // A folder named otherwise is named as it is.
+  EXPECT_EQ(read().title, "MRCLAM dataset " + dir_.filename().string() + ", robot 1");
+  fs::remove_all(named);
+}
+
+}  // namespace
