@@ -7,6 +7,8 @@ option(SLAMLAB_NATIVE "Optimize for this machine's CPU (-march=native)" ON)
 option(SLAMLAB_BUILD_APP "Build the slamlab command and its renderers" ON)
 option(SLAMLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SLAMLAB_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(SLAMLAB_FUZZ "Build the libFuzzer targets of fuzz/ (clang) and only the libraries they need"
+       OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
@@ -43,11 +45,31 @@ if(SLAMLAB_SANITIZE)
          "${CMAKE_CXX_FLAGS_RELWITHDEBINFO}")
 endif()
 
+if(SLAMLAB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SLAMLAB_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  # The readers get libFuzzer's coverage and ASan + UBSan (fuzz/CMakeLists.txt); the
+  # libraries below them (core, sim, metrics) are built plainly at -O1: instrumenting their
+  # Eigen code would make this second cold build several times longer, and the readers'
+  # inputs reach them only as option structs. The renderers, the app, the tests and the
+  # bench are not built.
+  string(REGEX REPLACE "-O[23s]" "-O1" CMAKE_CXX_FLAGS_RELWITHDEBINFO
+         "${CMAKE_CXX_FLAGS_RELWITHDEBINFO}")
+  set(SLAMLAB_BUILD_TESTS OFF)
+  set(SLAMLAB_BUILD_BENCH OFF)
+  set(fuzz_skipped_dirs render src/app)
+endif()
+
 add_subdirectory(src/core)
 if(SLAMLAB_BUILD_APP)
   find_package(nlohmann_json 3.10 REQUIRED)
   find_package(PkgConfig REQUIRED)
-  foreach(dir src/io src/sim src/record src/metrics src/scenario src/results src/replay render src/app)
+  foreach(dir src/io src/sim src/record src/metrics src/scenario src/results src/replay render src/app
+              fuzz)
+    if(dir IN_LIST fuzz_skipped_dirs)
+      continue()
+    endif()
     if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
       add_subdirectory(${dir})
     endif()

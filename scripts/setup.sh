@@ -10,6 +10,8 @@ packages=(
   libcairo2-dev zlib1g-dev libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   fonts-dejavu-core ffmpeg chromium poppler-utils clang-format
+  # clang with its libFuzzer and sanitizer runtimes, and llvm-symbolizer: scripts/fuzz.sh
+  clang libclang-rt-14-dev llvm
 )
 
 missing=()

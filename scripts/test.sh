@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The whole test suite: set-up (packages, build), the formatting check, the tests of the normal build, then the
-# same tests under AddressSanitizer + UndefinedBehaviorSanitizer, then the install of
-# slamlab::core into a prefix and a small consumer project built against it.
+# The whole test suite: set-up (packages, build), the formatting check, the tests of the normal build, the
+# install of slamlab::core into a prefix and a small consumer project built against it, then the same tests
+# under AddressSanitizer + UndefinedBehaviorSanitizer and 30 s of each fuzz target (scripts/fuzz.sh).
 # Usage: scripts/test.sh [--no-sanitize]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,4 +20,6 @@ if [ "${1:-}" != "--no-sanitize" ]; then
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
   ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 1800 -LE no_sanitize
+  # Each fuzz target briefly (ASan + UBSan too); by hand for longer: fuzz/README.md.
+  bash scripts/fuzz.sh 30
 fi

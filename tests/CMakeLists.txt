@@ -35,6 +35,23 @@ slamlab_test_group(render LIBS slamlab::render)
 # written by results. These test how the libraries work together, so they link them all.
 slamlab_test_group(estimation LIBS slamlab::sim slamlab::scenario slamlab::metrics
                                    slamlab::results slamlab::replay)
+# The inputs the fuzz targets once crashed on, through the targets' own checks (fuzz/).
+slamlab_test_group(fuzz LIBS slamlab::fuzz_checks)
+# Long simulated runs, every step checked and the memory watched: 10^5 localization steps
+# per estimator here; with SLAMLAB_SOAK, 10^6 localization and 10^5 SLAM steps per
+# estimator, labelled soak (ctest -L soak), minutes each.
+slamlab_test_group(soak LIBS slamlab::sim slamlab::scenario)
+option(SLAMLAB_SOAK "Build and register the long soak tests (ctest label soak)" OFF)
+if(SLAMLAB_SOAK AND TARGET slamlab_soak_tests)
+  add_executable(slamlab_soak_long_tests soak/test_soak.cpp)
+  target_link_libraries(slamlab_soak_long_tests PRIVATE slamlab::sim slamlab::scenario
+                                                        GTest::gtest GTest::gtest_main)
+  target_compile_definitions(slamlab_soak_long_tests PRIVATE SLAMLAB_SOAK_LONG
+                             SLAMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  slamlab_target_defaults(slamlab_soak_long_tests)
+  gtest_discover_tests(slamlab_soak_long_tests TEST_PREFIX soak. DISCOVERY_TIMEOUT 120
+                       PROPERTIES LABELS soak TIMEOUT 7200)
+endif()
 # The slamlab executable, run as a user runs it.
 slamlab_test_group(app LIBS nlohmann_json::nlohmann_json)
 if(TARGET slamlab_app_tests)

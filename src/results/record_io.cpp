@@ -206,7 +206,8 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
   } catch (const Json::exception& e) {
     in.fail("(file)", std::string("not valid JSON: ") + e.what());
   }
-  if (!j.is_object() || j.value("format", "") != "slamlab run record") {
+  // Compared as JSON: a "format" of any other type is a mismatch, not a type error.
+  if (!j.is_object() || !j.contains("format") || j.at("format") != "slamlab run record") {
     in.fail("format", "not a slamlab run record");
   }
   if (in.integer(in.at(j, "version", ""), "version") != kFormatVersion) {
