@@ -76,7 +76,7 @@ ReplayInput synthetic(const Truth& truth, double duration_s, std::uint64_t seed)
       s.range_m = c.range_bias_m + z(0) * (c.range_scale + c.range_off_axis_per_rad2 * b * b) +
                   truth.range_std_m * rng.normal();
       s.bearing_rad = wrap_angle(b + c.bearing_bias_rad + truth.bearing_std_rad * rng.normal());
-      in.sightings.push_back({t + c.sighting_delay_s, s});
+      in.sightings.push_back({t + c.sighting_delay_s, s, std::nullopt});
     }
   }
   return in;
