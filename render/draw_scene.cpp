@@ -342,6 +342,17 @@ void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout,
       cairo_set_line_width(cr, 1.6 * unit);
       cairo_stroke(cr);
     }
+    // Tentative landmarks: a small ring each, no ellipse (they are not in the state).
+    for (const Eigen::Vector2d& t : e.provisional_m) {
+      const Eigen::Vector2d q = view(t);
+      cairo_new_sub_path(cr);
+      cairo_arc(cr, q.x(), q.y(), 2.2 * unit, 0, 2 * M_PI);
+    }
+    if (!e.provisional_m.empty()) {
+      set_colour(cr, e.colour, 0.9);
+      cairo_set_line_width(cr, 1.0 * unit);
+      cairo_stroke(cr);
+    }
     if (e.has_pose_ellipse) {
       ellipse_path(cr, view, e.pose_ellipse);
       set_colour(cr, e.colour, 0.14);

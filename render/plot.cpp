@@ -315,6 +315,12 @@ void draw_legend(cairo_t* cr, const std::vector<LegendEntry>& entries, double ri
         cairo_set_line_width(cr, 1.6);
         cairo_stroke(cr);
         break;
+      case LegendEntry::Symbol::kRing:  // small and thin: a tentative landmark
+        cairo_arc(cr, xm, y, font_px * 0.2, 0, 2 * M_PI);
+        set_colour(cr, e.colour);
+        cairo_set_line_width(cr, 1.0);
+        cairo_stroke(cr);
+        break;
     }
     set_colour(cr, colours::kInk);
     draw_text(cr, e.label, x1 + pad * 0.7, y, font_px, Align::kLeft, VAlign::kMiddle);

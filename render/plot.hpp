@@ -70,7 +70,7 @@ void draw_plot(cairo_t* cr, const PlotSpec& spec, const PlotLayout& layout, doub
 
 // Legend box: one row per (label, colour, style); top-right corner at (right_px, top_px).
 struct LegendEntry {
-  enum class Symbol { kLine, kDashed, kBand, kPoint, kSquare, kCircle, kRay };
+  enum class Symbol { kLine, kDashed, kBand, kPoint, kSquare, kCircle, kRay, kRing };
   std::string label;
   Rgba colour;
   Symbol symbol = Symbol::kLine;

@@ -166,6 +166,17 @@ void association_table(std::ostringstream& out, const RunRecord& record,
            "<b>pruned</b> estimates removed for want of sightings, by where their first sighting "
            "came from.";
   }
+  // Tentative landmarks (sensor.confirm_sightings): what the list before the state did.
+  bool tentative = false;
+  for (const FilterMetrics& m : metrics) {
+    tentative = tentative || (m.association && m.association->provisional);
+  }
+  if (tentative) {
+    out << " <b>tentative</b> sightings held outside the state, and the tentative landmarks "
+           "they made: <b>started</b>, <b>confirmed</b> (entered the state), <b>expired</b>, each "
+           "with those founded on clutter in brackets; <b>entry delay</b> the steps from the first "
+           "sighting of a real landmark to its entry (mean, max).";
+  }
   out << "</p>\n";
   out << "<table class=\"association\"><thead><tr><th>filter</th><th>method</th>"
          "<th class=\"n\">sightings</th><th class=\"n\">correct</th><th class=\"n\">wrong</th>"
@@ -175,6 +186,11 @@ void association_table(std::ostringstream& out, const RunRecord& record,
   if (slam) {
     out << "<th class=\"n\">spurious</th><th class=\"n\">pruned clutter</th>"
            "<th class=\"n\">pruned real</th>";
+  }
+  if (tentative) {
+    out << "<th class=\"n\">tentative</th><th class=\"n\">started</th>"
+           "<th class=\"n\">confirmed</th><th class=\"n\">expired</th>"
+           "<th class=\"n\">entry delay</th>";
   }
   out << "</tr></thead><tbody>\n";
   for (std::size_t i = 0; i < record.filters.size(); ++i) {
@@ -194,6 +210,25 @@ void association_table(std::ostringstream& out, const RunRecord& record,
             << integer(a->pruned_real());
     } else {
       for (int c = 0; c < (slam ? 11 : 8); ++c) out << empty_cell();
+    }
+    if (tentative) {
+      const auto& a = m->association;
+      if (a && a->provisional) {
+        const AssociationOutcomes::Provisional& h = *a->provisional;
+        const auto with_clutter = [](int all, int clutter) {
+          return "<td class=\"n\">" + std::to_string(all) + " (" + std::to_string(clutter) +
+                 ")</td>";
+        };
+        char delay[64];
+        std::snprintf(delay, sizeof delay, "%.1f, %d", h.entry_delay_steps_mean,
+                      h.entry_delay_steps_max);
+        out << integer(a->tentative + a->clutter_tentative)
+            << with_clutter(h.started, h.started_clutter)
+            << with_clutter(h.confirmed, h.confirmed_clutter)
+            << with_clutter(h.expired, h.expired_clutter) << "<td class=\"n\">" << delay << "</td>";
+      } else {
+        for (int c = 0; c < 5; ++c) out << empty_cell();
+      }
     }
     out << "</tr>\n";
   }

@@ -122,6 +122,8 @@ SceneEstimate make_estimate(const RunRecord& record, const FilterTrack& track, i
                                          options.ellipse_magnification);
       estimate.landmarks.push_back(drawn);
     }
+    for (const LandmarkEstimate& t : snapshot->provisional)
+      estimate.provisional_m.push_back(t.mean_m);
   }
   if (const SampleSnapshot* samples = slamlab::samples_at(track, k))
     estimate.particles = samples->samples;

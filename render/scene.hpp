@@ -47,6 +47,8 @@ struct SceneEstimate {
   Eigen::Matrix3d pose_cov = Eigen::Matrix3d::Zero();
   bool has_pose_cov = false;
   std::vector<SceneLandmarkEstimate> landmarks;
+  // Tentative landmarks outside the state: drawn small and hollow, without an ellipse.
+  std::vector<Eigen::Vector2d> provisional_m;
   // Particle filters: the particles recorded at (or latest before) this step.
   std::vector<PoseSample> particles;
   bool diverged = false;  // at or after the divergence step

@@ -125,6 +125,12 @@ std::vector<std::pair<std::string, std::string>> scenario_parameters(const Scena
   const AssociationParams& a = sim.estimators.association;
   rows.emplace_back("association", association + " (gates " + num(a.pairing_gate_probability) +
                                        ", new landmark " + num(a.new_landmark_probability) + ")");
+  const ProvisionalParams& pr = sim.estimators.provisional;
+  if (pr.enabled()) {
+    rows.emplace_back(
+        "tentative landmarks (confirm sightings, window [s])",
+        "(" + std::to_string(pr.confirm_sightings) + ", " + num(pr.confirm_window_s) + ")");
+  }
   // The particle settings only where an estimator of the run reads them.
   const bool particles = std::any_of(s.filters.begin(), s.filters.end(), [](const std::string& f) {
     const EstimatorInfo* info = find_estimator(f);

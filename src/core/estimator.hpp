@@ -9,6 +9,7 @@
 #include "core/association_params.hpp"
 #include "core/innovation_gate_params.hpp"
 #include "core/particle_params.hpp"
+#include "core/provisional_params.hpp"
 #include "core/status.hpp"
 #include "core/types.hpp"
 #include "core/unscented.hpp"
@@ -37,6 +38,8 @@ struct EstimatorSetup {
   AssociationParams association;
   // Sample-based estimators (pf, fastslam1, fastslam2) only.
   ParticleParams particles;
+  // SLAM estimators (ekf, ukf, fastslam1, fastslam2): tentative landmarks before the state.
+  ProvisionalParams provisional;
   // Seed of the estimator's own random numbers (particle filters); the run derives it from
   // the scenario seed and the filter's name (not its place in the list), so runs repeat bit for
   // bit.
@@ -51,10 +54,12 @@ struct PoseSample {
 
 // What an estimator made of one sighting of the last scan.
 struct SightingAssociation {
-  enum class Kind { kMatched, kNewLandmark, kRejected };
+  // kProvisional: it started, or was paired with, a tentative landmark outside the state
+  // (ProvisionalParams); kNewLandmark also for the sighting that confirms one, with its id.
+  enum class Kind { kMatched, kNewLandmark, kRejected, kProvisional };
   Kind kind = Kind::kMatched;
-  // The estimator's landmark the sighting was used as (matched or newly started); in
-  // localization the known map's id. -1 when rejected.
+  // The estimator's landmark the sighting was used as (matched, newly started or
+  // tentative); in localization the known map's id. -1 when rejected.
   int landmark_id = -1;
 };
 
@@ -85,6 +90,9 @@ class Estimator {
   // far, in the order removed (sample-based: those of the highest-weight particle). Empty
   // when nothing was removed or the estimator never removes.
   virtual std::vector<int> removed_landmarks() const { return {}; }
+  // SLAM with tentative landmarks (ProvisionalParams): those outside the state now
+  // (sample-based: the highest-weight particle's). Empty when the list is off.
+  virtual std::vector<LandmarkEstimate> provisional_landmarks() const { return {}; }
 };
 
 // Made from the table of core/estimator_registry.hpp (which says more).

@@ -30,7 +30,7 @@ std::vector<EstimatorInfo> build_registry() {
        true,
        "extended Kalman filter",
        0x0072B2u,
-       {S::kAssociation, S::kInnovationGate},
+       {S::kAssociation, S::kInnovationGate, S::kProvisional},
        make<ExtendedKalmanFilter>},
       {"ukf",
        {kLoc, kSlam},
@@ -38,7 +38,7 @@ std::vector<EstimatorInfo> build_registry() {
        true,
        "unscented Kalman filter (scaled unscented transform)",
        0xD55E00u,
-       {S::kUnscented, S::kAssociation, S::kInnovationGate},
+       {S::kUnscented, S::kAssociation, S::kInnovationGate, S::kProvisional},
        make<UnscentedKalmanFilter>},
       // Monte Carlo localization needs the known map.
       {"pf",
@@ -55,7 +55,7 @@ std::vector<EstimatorInfo> build_registry() {
        false,
        "FastSLAM 1.0 (particles, one EKF per landmark)",
        std::nullopt,
-       {S::kParticles, S::kAssociation},
+       {S::kParticles, S::kAssociation, S::kProvisional},
        [](const EstimatorSetup& s) {
          return std::make_unique<FastSlam>(s, FastSlam::Version::k1);
        }},
@@ -65,7 +65,7 @@ std::vector<EstimatorInfo> build_registry() {
        false,
        "FastSLAM 2.0 (particles drawn with the sightings, one EKF per landmark)",
        std::nullopt,
-       {S::kParticles, S::kAssociation},
+       {S::kParticles, S::kAssociation, S::kProvisional},
        [](const EstimatorSetup& s) {
          return std::make_unique<FastSlam>(s, FastSlam::Version::k2);
        }},
@@ -142,6 +142,7 @@ bool estimator_settings_valid(const EstimatorInfo& info, const EstimatorSetup& s
   if (info.reads(S::kParticles) && !setup.particles.is_valid(why)) return false;
   if (info.reads(S::kAssociation) && !setup.association.is_valid(why)) return false;
   if (info.reads(S::kInnovationGate) && !setup.innovation_gate.is_valid(why)) return false;
+  if (info.reads(S::kProvisional) && !setup.provisional.is_valid(why)) return false;
   return true;
 }
 

@@ -18,7 +18,7 @@ namespace slamlab {
 
 // The settings families of EstimatorSetup; an estimator reads only the ones its entry lists,
 // and only those are checked (is_valid) when it is made.
-enum class EstimatorSetting { kUnscented, kParticles, kAssociation, kInnovationGate };
+enum class EstimatorSetting { kUnscented, kParticles, kAssociation, kInnovationGate, kProvisional };
 
 struct EstimatorInfo {
   std::string name;               // as the scenario, the command line and the outputs spell it
@@ -68,13 +68,14 @@ AssociationMethod association_method_for(
     const std::string& estimator, AssociationMethod fallback);
 
 // The estimator settings a run is given beyond its noise model (scenario keys
-// sensor.association*, sensor.prune_landmarks, particles.*), read by the scenario loader
-// straight into core's settings structs.
+// sensor.association*, sensor.prune_landmarks, sensor.confirm_*, particles.*), read by the scenario
+// loader straight into core's settings structs.
 struct EstimatorOptions {
   AssociationParams association;  // method, gates; the method of every estimator not named below
   // Per-estimator methods (the scenario's sensor.association given as an object).
   std::vector<std::pair<std::string, AssociationMethod>> association_by_filter;
   ParticleParams particles;
+  ProvisionalParams provisional;  // sensor.confirm_sightings, sensor.confirm_window_s
 
   AssociationMethod method_for(const std::string& estimator) const {
     return association_method_for(association_by_filter, estimator, association.method);

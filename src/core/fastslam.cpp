@@ -75,7 +75,8 @@ FastSlam::FastSlam(const EstimatorSetup& setup, Version version)
       version_(version),
       rng_(setup.random_seed, version == Version::k1 ? 1 : 2),
       control_sqrt_(psd_sqrt(setup.noise.control_cov)),
-      process_sqrt_(psd_sqrt(setup.noise.process_cov)) {
+      process_sqrt_(psd_sqrt(setup.noise.process_cov)),
+      provisional_rules_(setup.provisional, setup.association, setup.noise.sensor_cov) {
   const bool known = setup.association.method == AssociationMethod::kKnown;
   log_p0_ = gate_log_density(setup.noise.sensor_cov,
                              known ? 0.9999 : setup.association.new_landmark_probability);
@@ -95,6 +96,7 @@ FastSlam::FastSlam(const EstimatorSetup& setup, Version version)
 
 Status FastSlam::predict(const Control& u, double dt_s) {
   if (resample_pending_) resample();
+  clock_s_ += dt_s;
   for (Particle& p : particles_) {
     p.pending = false;  // an unresolved earlier prediction keeps its draw
     if (version_ == Version::k1) {
@@ -199,7 +201,8 @@ std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p, const Scan& 
 }
 
 double FastSlam::update_particle(Particle* p, const Scan& scan,
-                                 const std::vector<Decision>& decisions) {
+                                 const std::vector<Decision>& decisions,
+                                 std::vector<ProvisionalOutcome>* held) {
   const Eigen::Matrix2d& Q = setup_.noise.sensor_cov;
   const bool known = setup_.association.method == AssociationMethod::kKnown;
   std::vector<std::size_t> matched;
@@ -257,26 +260,84 @@ double FastSlam::update_particle(Particle* p, const Scan& scan,
     p->grid.move(slot, filed_at_m, l.mean_m);
   }
   if (!known) prune(p, decisions);  // before new landmarks, which have not had a chance yet
+  const bool hold = setup_.provisional.enabled();
+  if (hold) hold_provisional(p, scan, decisions, held);
   for (std::size_t j = 0; j < scan.size(); ++j) {
     const Decision& d = decisions[j];
     if (d.start) {
-      // New landmark: the pose is known per particle, so only Q maps through J_m_z.
-      const Eigen::Vector2d z(scan[j].range_m, scan[j].bearing_rad);
-      Eigen::Matrix2d J_m_z;
-      ParticleLandmark l;
-      l.id = new_landmark_id(scan[j], j);
-      l.signature = scan[j].signature;
-      l.mean_m = landmark_from_sighting(p->pose, z, nullptr, &J_m_z);
-      l.cov_m2 = symmetric(J_m_z * Q * J_m_z.transpose());
-      l.observations = 1;
-      p->grid.insert(p->map.size(), l.mean_m);
-      p->map.push_back(l);
+      // Held or not, the sighting weighs as a new landmark's (p0); one that confirms a
+      // tentative landmark adds no more than that on entry.
+      if (!hold) {
+        ParticleLandmark l;
+        l.id = new_landmark_id(scan[j], j);
+        l.signature = scan[j].signature;
+        start_landmark(p, l, p->pose, Eigen::Vector2d(scan[j].range_m, scan[j].bearing_rad));
+      }
       log_weight += log_p0_;
     } else if (d.slot < 0 && !known) {
       log_weight += log_p0_;  // left out: weighed as an outlier of density p0
     }
   }
   return log_weight;
+}
+
+void FastSlam::start_landmark(Particle* p, ParticleLandmark l, const Pose2& pose,
+                              const Eigen::Vector2d& z) const {
+  // The pose is known per particle, so only Q maps through J_m_z.
+  Eigen::Matrix2d J_m_z;
+  l.mean_m = landmark_from_sighting(pose, z, nullptr, &J_m_z);
+  l.cov_m2 = symmetric(J_m_z * setup_.noise.sensor_cov * J_m_z.transpose());
+  l.observations = 1;
+  p->grid.insert(p->map.size(), l.mean_m);
+  p->map.push_back(l);
+}
+
+void FastSlam::hold_provisional(Particle* p, const Scan& scan,
+                                const std::vector<Decision>& decisions,
+                                std::vector<ProvisionalOutcome>* held) {
+  p->provisional.expire(provisional_rules_, clock_s_);
+  std::vector<ProvisionalOffer> offers;
+  std::vector<std::size_t> offered;  // scan index of each offer
+  for (std::size_t j = 0; j < scan.size(); ++j) {
+    if (!decisions[j].start) continue;
+    offers.push_back(ProvisionalOffer{Eigen::Vector2d(scan[j].range_m, scan[j].bearing_rad),
+                                      p->pose, p->pose, scan[j].signature, scan[j].landmark_id});
+    offered.push_back(j);
+  }
+  std::vector<ProvisionalLandmark> entering;
+  const std::vector<ProvisionalOutcome> outcomes = p->provisional.observe(
+      provisional_rules_, clock_s_, offers,
+      [&](std::size_t i) { return new_landmark_id(scan[offered[i]], offered[i]); }, &entering);
+  held->assign(scan.size(), ProvisionalOutcome{});
+  for (std::size_t i = 0; i < outcomes.size(); ++i) (*held)[offered[i]] = outcomes[i];
+  const Eigen::Matrix2d& Q = setup_.noise.sensor_cov;
+  for (const ProvisionalLandmark& t : entering) {
+    // The landmark EKF as if started at the first sighting and updated with the rest: each
+    // is replayed from the particle's own pose at the time.
+    ParticleLandmark l;
+    l.id = t.id;
+    l.signature = t.signature;
+    const int slot = p->map.size();
+    start_landmark(p, l, t.sightings.front().frame_pose, t.sightings.front().z);
+    l = p->map.at(slot);
+    for (std::size_t k = 1; k < t.sightings.size(); ++k) {
+      const ProvisionalSighting& s = t.sightings[k];
+      Sighting o;
+      o.range_m = s.z(0);
+      o.bearing_rad = s.z(1);
+      Eigen::Matrix2d H;
+      const Eigen::Vector2d nu = innovation(s.frame_pose, l.mean_m, o, nullptr, &H);
+      const Eigen::Matrix2d S = symmetric(H * l.cov_m2 * H.transpose() + Q);
+      Eigen::LLT<Eigen::Matrix2d> llt(S);
+      if (llt.info() != Eigen::Success || !nu.allFinite()) continue;
+      const Eigen::Matrix2d K = llt.solve(H * l.cov_m2).transpose();
+      l.mean_m += K * nu;
+      l.cov_m2 = symmetric(l.cov_m2 - K * S * K.transpose());
+      ++l.observations;
+    }
+    p->grid.move(slot, p->map.at(slot).mean_m, l.mean_m);
+    p->map.set(slot, l);
+  }
 }
 
 void FastSlam::prune(Particle* p, const std::vector<Decision>& decisions) const {
@@ -328,7 +389,10 @@ std::vector<int> FastSlam::removed_landmarks() const {
 
 Status FastSlam::update(const Scan& scan) {
   if (scan.empty()) {
-    for (Particle& p : particles_) p.pending = false;
+    for (Particle& p : particles_) {
+      p.pending = false;
+      if (setup_.provisional.enabled()) p.provisional.expire(provisional_rules_, clock_s_);
+    }
     association_.clear();
     return Status::ok();
   }
@@ -337,13 +401,19 @@ Status FastSlam::update(const Scan& scan) {
   const std::vector<Decision> shared =
       known ? decide(particles_.front(), scan) : std::vector<Decision>{};
   std::vector<std::vector<Decision>> own(known ? 0 : particles_.size());
+  std::vector<std::vector<ProvisionalOutcome>> held(particles_.size());
   std::vector<double> log_w(particles_.size());
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     if (!known) own[i] = decide(particles_[i], scan);
-    log_w[i] = log_w_[i] + update_particle(&particles_[i], scan, known ? shared : own[i]);
+    log_w[i] = log_w_[i] + update_particle(&particles_[i], scan, known ? shared : own[i], &held[i]);
   }
+  const bool hold = setup_.provisional.enabled();
   for (std::size_t j = 0; j < shared.size(); ++j) {
-    if (!shared[j].start) continue;
+    // Held: every particle confirms the same identities at the same scan.
+    if (!shared[j].start ||
+        (hold && held.front()[j].kind != ProvisionalOutcome::Kind::kConfirmed)) {
+      continue;
+    }
     slot_of_id_[scan[j].landmark_id] = static_cast<int>(id_of_slot_.size());
     id_of_slot_.push_back(scan[j].landmark_id);
   }
@@ -359,8 +429,10 @@ Status FastSlam::update(const Scan& scan) {
   const Particle& best = particles_[static_cast<std::size_t>(best_)];
   const std::vector<Decision>& chosen_decisions =
       known ? shared : own[static_cast<std::size_t>(best_)];
+  const std::vector<ProvisionalOutcome>& best_held = held[static_cast<std::size_t>(best_)];
   for (std::size_t j = 0; j < scan.size(); ++j) {
-    association_.push_back(to_association(best, new_landmark_id(scan[j], j), chosen_decisions[j]));
+    association_.push_back(to_association(best, new_landmark_id(scan[j], j), chosen_decisions[j],
+                                          hold ? best_held[j] : ProvisionalOutcome{}));
   }
   sightings_fed_ += static_cast<int>(scan.size());
 
@@ -380,9 +452,21 @@ void FastSlam::resample() {
   ++resample_count_;
 }
 
-SightingAssociation FastSlam::to_association(const Particle& p, int new_id,
-                                             const Decision& d) const {
-  if (d.slot >= 0) return {SightingAssociation::Kind::kMatched, p.map.at(d.slot).id};
+SightingAssociation FastSlam::to_association(const Particle& p, int new_id, const Decision& d,
+                                             const ProvisionalOutcome& held) const {
+  using Kind = SightingAssociation::Kind;
+  if (d.slot >= 0) return {Kind::kMatched, p.map.at(d.slot).id};
+  if (d.start && setup_.provisional.enabled()) {
+    switch (held.kind) {
+      case ProvisionalOutcome::Kind::kStarted:
+      case ProvisionalOutcome::Kind::kPaired:
+        return {Kind::kProvisional, held.id};
+      case ProvisionalOutcome::Kind::kConfirmed:
+        return {Kind::kNewLandmark, held.id};
+      case ProvisionalOutcome::Kind::kIgnored:
+        return {Kind::kRejected, -1};
+    }
+  }
   if (d.start) return {SightingAssociation::Kind::kNewLandmark, new_id};
   return {SightingAssociation::Kind::kRejected, -1};
 }
@@ -390,6 +474,10 @@ SightingAssociation FastSlam::to_association(const Particle& p, int new_id,
 int FastSlam::new_landmark_id(const Sighting& o, std::size_t j) const {
   if (setup_.association.method == AssociationMethod::kKnown) return o.landmark_id;
   return sightings_fed_ + static_cast<int>(j) + 1;
+}
+
+std::vector<LandmarkEstimate> FastSlam::provisional_landmarks() const {
+  return particles_[static_cast<std::size_t>(best_)].provisional.estimates();
 }
 
 std::vector<LandmarkEstimate> FastSlam::landmarks() const {

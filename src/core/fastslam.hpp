@@ -7,6 +7,7 @@
 #include "core/estimator.hpp"
 #include "core/landmark_grid.hpp"
 #include "core/landmark_tree.hpp"
+#include "core/provisional_landmarks.hpp"
 #include "core/random.hpp"
 
 namespace slamlab {
@@ -87,6 +88,11 @@ class FastSlam final : public Estimator {
   std::vector<SightingAssociation> last_association() const override { return association_; }
   // The highest-weight particle's tombstones, in slot order (pruning).
   std::vector<int> removed_landmarks() const override;
+  // The highest-weight particle's tentative landmarks (setup.provisional).
+  std::vector<LandmarkEstimate> provisional_landmarks() const override;
+  const ProvisionalList& best_provisional() const {
+    return particles_[static_cast<std::size_t>(best_)].provisional;
+  }
 
   int weight_recoveries() const { return weight_recoveries_; }
   int resample_count() const { return resample_count_; }
@@ -105,8 +111,9 @@ class FastSlam final : public Estimator {
     Eigen::Matrix3d motion_cov = Eigen::Matrix3d::Zero();
     bool pending = false;
     LandmarkTree map;
-    int removed = 0;    // tombstones in map (pruning)
-    LandmarkGrid grid;  // map slots by the cell of their mean; off with known identities
+    int removed = 0;              // tombstones in map (pruning)
+    LandmarkGrid grid;            // map slots by the cell of their mean; off with known identities
+    ProvisionalList provisional;  // tentative landmarks, seen from this particle's path
   };
   // What one particle makes of one sighting: a mapped slot, a new landmark, or nothing.
   struct Decision {
@@ -115,14 +122,24 @@ class FastSlam final : public Estimator {
   };
 
   std::vector<Decision> decide(const Particle& p, const Scan& scan) const;
-  double update_particle(Particle* p, const Scan& scan, const std::vector<Decision>& d);
+  // *held: per sighting, what the tentative list made of it (kIgnored: not offered).
+  double update_particle(Particle* p, const Scan& scan, const std::vector<Decision>& d,
+                         std::vector<ProvisionalOutcome>* held);
+  // The sightings that would start landmarks go to the particle's tentative list; those it
+  // confirms enter its map, replayed from the poses they were seen from.
+  void hold_provisional(Particle* p, const Scan& scan, const std::vector<Decision>& decisions,
+                        std::vector<ProvisionalOutcome>* held);
+  // A new landmark from sighting z at pose, appended to the particle's map.
+  void start_landmark(Particle* p, ParticleLandmark l, const Pose2& pose,
+                      const Eigen::Vector2d& z) const;
   // The existence counter (association.prune_misses) of the particle's landmarks in view
   // at its pose that no sighting was paired with; those that fail it become tombstones and
   // leave the grid.
   void prune(Particle* p, const std::vector<Decision>& decisions) const;
   void refresh_statistics();
   void resample();
-  SightingAssociation to_association(const Particle& p, int new_id, const Decision& d) const;
+  SightingAssociation to_association(const Particle& p, int new_id, const Decision& d,
+                                     const ProvisionalOutcome& held) const;
   // The id a landmark started from sighting j of the scan gets: with known identities the
   // sensor's; otherwise the sighting's ordinal in the run, the same in every particle that
   // starts one from it (the sensor's ids, which clutter reports too, would name several).
@@ -149,6 +166,8 @@ class FastSlam final : public Estimator {
   int resample_count_ = 0;
   bool resample_pending_ = false;  // decided by the last update, done by the next step
   bool full_candidate_pass_ = false;
+  ProvisionalRules provisional_rules_;
+  double clock_s_ = 0.0;  // the sum of the predictions' dt (tentative landmarks)
 };
 
 }  // namespace slamlab

@@ -6,13 +6,18 @@
 #include <limits>
 #include <unordered_set>
 
+#include "core/angles.hpp"
 #include "core/association.hpp"
+#include "core/motion_model.hpp"
 #include "core/range_bearing.hpp"
 
 namespace slamlab {
 
 GaussianFilter::GaussianFilter(const EstimatorSetup& setup)
-    : setup_(setup), state_(setup.initial_pose, setup.initial_cov) {
+    : setup_(setup),
+      state_(setup.initial_pose, setup.initial_cov),
+      provisional_rules_(setup.provisional, setup.association, setup.noise.sensor_cov),
+      odometry_(setup.initial_pose) {
   if (setup.problem == Problem::kLocalization) {
     for (const Landmark& l : setup.known_map) known_map_[l.id] = Eigen::Vector2d(l.x_m, l.y_m);
   }
@@ -53,6 +58,10 @@ Status GaussianFilter::update(const Scan& scan) {
       last_association_[i] = SightingAssociation{Kind::kMatched, o.landmark_id};
     }
   }
+  std::vector<ProvisionalLandmark> entering;
+  if (setup_.problem == Problem::kSlam && setup_.provisional.enabled()) {
+    hold_provisional(scan, &new_landmarks, &entering);
+  }
   if (!sightings.empty()) {
     // Gate lock-out protection, second stage: when a reopened scan (taken whole)
     // has not brought the filter back, the next reopen first inflates the pose covariance
@@ -76,6 +85,69 @@ Status GaussianFilter::update(const Scan& scan) {
     if (Status st = add_landmark(n.id, Eigen::Vector2d(o.range_m, o.bearing_rad)); !st) return st;
     sighting_count_[n.id] = 1;
     signature_of_[n.id] = o.signature;
+  }
+  for (const ProvisionalLandmark& l : entering) {
+    if (Status st = enter_provisional(l); !st) return st;
+  }
+  return Status::ok();
+}
+
+void GaussianFilter::advance_provisional(const Control& u, double dt_s) {
+  if (setup_.problem != Problem::kSlam || !setup_.provisional.enabled()) return;
+  clock_s_ += dt_s;
+  odometry_ = motion_step(odometry_, u, dt_s);
+  odometry_(2) = wrap_angle(odometry_(2));
+}
+
+void GaussianFilter::hold_provisional(const Scan& scan, std::vector<NewLandmark>* new_landmarks,
+                                      std::vector<ProvisionalLandmark>* entering) {
+  provisional_.expire(provisional_rules_, clock_s_);
+  std::vector<ProvisionalOffer> offers;
+  offers.reserve(new_landmarks->size());
+  const Pose2 pose = state_.pose();
+  for (const NewLandmark& n : *new_landmarks) {
+    const Sighting& o = scan[n.index];
+    offers.push_back(ProvisionalOffer{Eigen::Vector2d(o.range_m, o.bearing_rad), odometry_, pose,
+                                      o.signature, o.landmark_id});
+  }
+  const std::vector<ProvisionalOutcome> outcomes = provisional_.observe(
+      provisional_rules_, clock_s_, offers, [&](std::size_t i) { return (*new_landmarks)[i].id; },
+      entering);
+  using Kind = SightingAssociation::Kind;
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    SightingAssociation& a = last_association_[(*new_landmarks)[i].index];
+    switch (outcomes[i].kind) {
+      case ProvisionalOutcome::Kind::kStarted:
+      case ProvisionalOutcome::Kind::kPaired:
+        a = SightingAssociation{Kind::kProvisional, outcomes[i].id};
+        break;
+      case ProvisionalOutcome::Kind::kConfirmed:
+        a = SightingAssociation{Kind::kNewLandmark, outcomes[i].id};
+        break;
+      case ProvisionalOutcome::Kind::kIgnored:
+        a = SightingAssociation{Kind::kRejected, -1};
+        break;
+    }
+  }
+  new_landmarks->clear();
+}
+
+Status GaussianFilter::enter_provisional(const ProvisionalLandmark& landmark) {
+  const std::vector<ProvisionalSighting>& seen = landmark.sightings;
+  if (Status st = add_landmark(landmark.id, provisional_sighting_from(seen.front(), odometry_));
+      !st) {
+    return st;
+  }
+  sighting_count_[landmark.id] = 1;
+  signature_of_[landmark.id] = landmark.signature;
+  const int slot = state_.slot_of(landmark.id);
+  for (std::size_t k = 1; k < seen.size(); ++k) {
+    PairedSighting s;
+    s.z = provisional_sighting_from(seen[k], odometry_);
+    s.slot = slot;
+    if (!(s.z(0) > 1e-9)) continue;  // at the robot's centre: no bearing to correct with
+    if (Status st = correct({s}); !st) return st;
+    ++sighting_count_[landmark.id];
   }
   return Status::ok();
 }

@@ -5,6 +5,7 @@
 
 #include "core/estimator.hpp"
 #include "core/gaussian_state.hpp"
+#include "core/provisional_landmarks.hpp"
 
 namespace slamlab {
 
@@ -39,6 +40,12 @@ class GaussianFilter : public Estimator {
   // Sightings the innovation gate has left out so far (0 with the gate off).
   int gated_out_count() const { return gated_out_count_; }
 
+  // Tentative landmarks (setup.provisional): those outside the state now, and the counts.
+  std::vector<LandmarkEstimate> provisional_landmarks() const final {
+    return provisional_.estimates();
+  }
+  const ProvisionalList& provisional() const { return provisional_; }
+
  protected:
   // A sighting of a landmark whose position is either in the state (slot >= 0) or known
   // (localization: slot = -1, known_position_m set).
@@ -49,6 +56,9 @@ class GaussianFilter : public Estimator {
   };
 
   virtual Status correct(const std::vector<PairedSighting>& sightings) = 0;
+  // The clock and the odometry frame of the tentative landmarks: every prediction calls it
+  // with its control (nothing when the list is off).
+  void advance_provisional(const Control& u, double dt_s);
   virtual Status add_landmark(int landmark_id, const Eigen::Vector2d& z) = 0;
 
   // State indices a correction touches: the robot, then each sighted in-state landmark once.
@@ -83,6 +93,13 @@ class GaussianFilter : public Estimator {
                       std::vector<NewLandmark>* new_landmarks, std::vector<int>* to_remove);
   // Marginalizes these landmarks out of the state and forgets their bookkeeping.
   Status remove_landmarks(const std::vector<int>& ids);
+  // The tentative list instead of the state: the landmarks to start become sightings of
+  // tentative ones; those confirmed now go to *entering.
+  void hold_provisional(const Scan& scan, std::vector<NewLandmark>* new_landmarks,
+                        std::vector<ProvisionalLandmark>* entering);
+  // A confirmed landmark enters: started from its first sighting and corrected with each
+  // later one in turn, every one as it reads from the current odometry pose.
+  Status enter_provisional(const ProvisionalLandmark& landmark);
 
   std::unordered_map<int, Eigen::Vector2d> known_map_;
   std::vector<SightingAssociation> last_association_;
@@ -97,6 +114,10 @@ class GaussianFilter : public Estimator {
   bool inflated_for_reopen_ = false;
   int reopens_in_row_ = 0;  // reopened scans with no sighting passing the gate since
   int gated_out_count_ = 0;
+  ProvisionalRules provisional_rules_;
+  ProvisionalList provisional_;
+  double clock_s_ = 0.0;            // the sum of the predictions' dt
+  Pose2 odometry_ = Pose2::Zero();  // the prediction means composed, never corrected
 };
 
 }  // namespace slamlab

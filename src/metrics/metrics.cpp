@@ -1,6 +1,7 @@
 #include "metrics/metrics.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
@@ -43,7 +44,9 @@ std::unordered_map<int, SightingTruth> landmark_founders(const RunRecord& record
   for (std::size_t k = 0; k < track.mean.size(); ++k) {
     for (std::size_t i = 0; i < track.association[k].size(); ++i) {
       const SightingAssociation& a = track.association[k][i];
-      if (a.kind == SightingAssociation::Kind::kNewLandmark) {
+      // A tentative landmark was founded by its first sighting, not by the one confirming it.
+      if (a.kind == SightingAssociation::Kind::kNewLandmark ||
+          a.kind == SightingAssociation::Kind::kProvisional) {
         founders.try_emplace(a.landmark_id, record.scan_truth[k][i]);
       }
     }
@@ -60,6 +63,9 @@ std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
   AssociationOutcomes out;
   std::unordered_map<int, SightingTruth> founders;  // grows in step order
   std::unordered_map<int, int> estimates_of;        // true landmark id -> estimates started
+  std::unordered_map<int, int> tentative_since;     // tentative landmark id -> founding step
+  AssociationOutcomes::Provisional held;
+  double delay_sum = 0.0;
   using Kind = SightingAssociation::Kind;
   for (std::size_t k = 0; k < track.mean.size(); ++k) {
     for (std::size_t i = 0; i < track.association[k].size(); ++i) {
@@ -68,8 +74,27 @@ std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
       ++out.sightings;
       if (a.kind == Kind::kRejected) {
         ++(t.clutter ? out.clutter_rejected : out.missed);
+      } else if (a.kind == Kind::kProvisional) {
+        ++(t.clutter ? out.clutter_tentative : out.tentative);
+        if (founders.try_emplace(a.landmark_id, t).second) {
+          tentative_since[a.landmark_id] = static_cast<int>(k);
+          ++held.started;
+          if (t.clutter) ++held.started_clutter;
+        }
       } else if (a.kind == Kind::kNewLandmark) {
         founders.try_emplace(a.landmark_id, t);
+        if (const auto since = tentative_since.find(a.landmark_id);
+            since != tentative_since.end()) {
+          ++held.confirmed;
+          if (founders.at(a.landmark_id).clutter) {
+            ++held.confirmed_clutter;
+          } else {
+            const int delay = static_cast<int>(k) - since->second;
+            delay_sum += delay;
+            held.entry_delay_steps_max = std::max(held.entry_delay_steps_max, delay);
+          }
+          tentative_since.erase(since);
+        }
         if (t.clutter) {
           ++out.clutter_landmarks;
         } else {
@@ -91,6 +116,24 @@ std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
   }
   out.slam = slam;
   if (!slam) return out;
+  if (held.started > 0) {
+    const int real_confirmed = held.confirmed - held.confirmed_clutter;
+    if (real_confirmed > 0) held.entry_delay_steps_mean = delay_sum / real_confirmed;
+    // Whatever is neither confirmed nor in the final list expired.
+    int pending_clutter = 0;
+    if (!track.snapshots.empty()) {
+      for (const LandmarkEstimate& e : track.snapshots.back().provisional) {
+        if (tentative_since.count(e.id) == 0) continue;
+        ++held.pending;
+        const auto f = founders.find(e.id);
+        if (f != founders.end() && f->second.clutter) ++pending_clutter;
+      }
+    }
+    held.expired = std::max(0, held.started - held.confirmed - held.pending);
+    held.expired_clutter =
+        std::max(0, held.started_clutter - held.confirmed_clutter - pending_clutter);
+    out.provisional = held;
+  }
   for (int id : track.removed_landmarks) {
     ++out.landmarks_pruned;
     const auto f = founders.find(id);

@@ -44,6 +44,22 @@ struct AssociationOutcomes {
   int spurious_landmarks = 0;  // final estimates standing for no true landmark (clutter, duplicate)
   int landmarks_pruned = 0;    // estimates the filter removed ...
   int pruned_clutter = 0;      // ... of them started from a false sighting
+  // Tentative landmarks (sensor.confirm_sightings > 1): the sightings held in the list (they
+  // started or were paired with a tentative landmark) ...
+  int tentative = 0;          // ... real ones
+  int clutter_tentative = 0;  // ... false ones
+  // ... and what became of the tentative landmarks, by the truth of their founding sighting;
+  // present when the filter held any.
+  struct Provisional {
+    int started = 0, started_clutter = 0;
+    int confirmed = 0, confirmed_clutter = 0;  // entered the state
+    int expired = 0, expired_clutter = 0;      // window closed unconfirmed
+    int pending = 0;                           // still tentative at the end
+    // Steps from the first sighting of a real landmark to its entry, over the confirmed ones.
+    double entry_delay_steps_mean = 0.0;
+    int entry_delay_steps_max = 0;
+  };
+  std::optional<Provisional> provisional;
   int pruned_real() const { return landmarks_pruned - pruned_clutter; }
   int false_new_landmarks() const { return duplicate_landmarks + clutter_landmarks; }
   int clutter_accepted() const { return clutter_matched + clutter_landmarks; }

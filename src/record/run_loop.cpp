@@ -95,13 +95,17 @@ void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam, in
       for (const LandmarkEstimate& e : map) first_seen_by_id.try_emplace(e.id, k);
       mapped = count;
       removed = removed_now;
-      if (k % every == 0 || last) track->snapshots.push_back(LandmarkSnapshot{k, std::move(map)});
+      if (k % every == 0 || last) {
+        track->snapshots.push_back(
+            LandmarkSnapshot{k, std::move(map), estimator->provisional_landmarks()});
+      }
     }
   }
   if (slam && track->status != TrackStatus::kOk && !track->mean.empty()) {
     const int last_good = static_cast<int>(track->mean.size()) - 1;
     if (track->snapshots.empty() || track->snapshots.back().step != last_good) {
-      track->snapshots.push_back(LandmarkSnapshot{last_good, estimator->landmarks()});
+      track->snapshots.push_back(
+          LandmarkSnapshot{last_good, estimator->landmarks(), estimator->provisional_landmarks()});
       track->first_seen_step.resize(track->snapshots.back().landmarks.size(), last_good);
     }
   }

@@ -31,6 +31,8 @@ inline std::optional<TrackStatus> track_status_from_name(const std::string& name
 struct LandmarkSnapshot {
   int step = 0;
   std::vector<LandmarkEstimate> landmarks;
+  // The tentative landmarks outside the state (Estimator::provisional_landmarks).
+  std::vector<LandmarkEstimate> provisional;
 };
 
 // Where a simulated sighting really came from. Metrics only: never an estimator.

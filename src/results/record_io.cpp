@@ -152,22 +152,28 @@ std::string record_to_json(const RunRecord& r) {
     f["mean"] = mean;
     f["pose_cov"] = cov;
     Json snapshots = Json::array();
-    for (const LandmarkSnapshot& s : t.snapshots) {
+    const auto marks_json = [](const std::vector<LandmarkEstimate>& estimates) {
       Json marks = Json::array();
-      for (const LandmarkEstimate& e : s.landmarks) {
+      for (const LandmarkEstimate& e : estimates) {
         marks.push_back({{"id", e.id},
                          {"mean", Json::array({e.mean_m.x(), e.mean_m.y()})},
                          {"cov", matrix_json(e.cov_m2)},
                          {"observations", e.observations}});
       }
-      snapshots.push_back({{"step", s.step}, {"landmarks", marks}});
+      return marks;
+    };
+    for (const LandmarkSnapshot& s : t.snapshots) {
+      Json snapshot = {{"step", s.step}, {"landmarks", marks_json(s.landmarks)}};
+      // Tentative landmarks (sensor.confirm_sightings): only where there are some.
+      if (!s.provisional.empty()) snapshot["provisional"] = marks_json(s.provisional);
+      snapshots.push_back(std::move(snapshot));
     }
     f["snapshots"] = snapshots;
     f["first_seen_step"] = t.first_seen_step;
     if (!t.association_method.empty()) f["association_method"] = t.association_method;
     if (std::any_of(t.association.begin(), t.association.end(),
                     [](const auto& scan) { return !scan.empty(); })) {
-      // Per step, per sighting [kind (0 matched, 1 new landmark, 2 rejected), id].
+      // Per step, per sighting [kind (0 matched, 1 new landmark, 2 rejected, 3 tentative), id].
       Json association = Json::array();
       for (const auto& scan : t.association) {
         Json row = Json::array();
@@ -299,18 +305,22 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
       const std::string sp = p + "snapshots[" + std::to_string(s) + "].";
       LandmarkSnapshot snapshot;
       snapshot.step = in.integer(in.at(snapshots[s], "step", sp), sp + "step");
-      const Json& marks = in.array(in.at(snapshots[s], "landmarks", sp), sp + "landmarks");
-      for (std::size_t m = 0; m < marks.size(); ++m) {
-        const std::string mp = sp + "landmarks[" + std::to_string(m) + "].";
-        LandmarkEstimate e;
-        e.id = in.integer(in.at(marks[m], "id", mp), mp + "id");
-        const Json& mm = in.array(in.at(marks[m], "mean", mp), mp + "mean", 2);
-        e.mean_m =
-            Eigen::Vector2d(in.number(mm[0], mp + "mean[0]"), in.number(mm[1], mp + "mean[1]"));
-        e.cov_m2 = in.matrix(in.at(marks[m], "cov", mp), 2, mp + "cov");
-        e.observations = in.integer(in.at(marks[m], "observations", mp), mp + "observations");
-        snapshot.landmarks.push_back(e);
-      }
+      const auto read_marks = [&](const char* key, std::vector<LandmarkEstimate>* out) {
+        const Json& marks = in.array(in.at(snapshots[s], key, sp), sp + key);
+        for (std::size_t m = 0; m < marks.size(); ++m) {
+          const std::string mp = sp + key + "[" + std::to_string(m) + "].";
+          LandmarkEstimate e;
+          e.id = in.integer(in.at(marks[m], "id", mp), mp + "id");
+          const Json& mm = in.array(in.at(marks[m], "mean", mp), mp + "mean", 2);
+          e.mean_m =
+              Eigen::Vector2d(in.number(mm[0], mp + "mean[0]"), in.number(mm[1], mp + "mean[1]"));
+          e.cov_m2 = in.matrix(in.at(marks[m], "cov", mp), 2, mp + "cov");
+          e.observations = in.integer(in.at(marks[m], "observations", mp), mp + "observations");
+          out->push_back(e);
+        }
+      };
+      read_marks("landmarks", &snapshot.landmarks);
+      if (snapshots[s].contains("provisional")) read_marks("provisional", &snapshot.provisional);
       t.snapshots.push_back(std::move(snapshot));
     }
     const Json& first = in.array(in.at(fj, "first_seen_step", p), p + "first_seen_step");
@@ -332,7 +342,7 @@ RunRecord record_from_json(const std::string& text, const std::string& file_labe
           const std::string ip = ap + "[" + std::to_string(i) + "]";
           in.array(row[i], ip, 2);
           const int kind = in.integer(row[i][0], ip + "[0]");
-          if (kind < 0 || kind > 2) in.fail(ip + "[0]", "expected 0, 1 or 2");
+          if (kind < 0 || kind > 3) in.fail(ip + "[0]", "expected 0, 1, 2 or 3");
           scan.push_back(SightingAssociation{static_cast<SightingAssociation::Kind>(kind),
                                              in.integer(row[i][1], ip + "[1]")});
         }

@@ -67,6 +67,21 @@ std::string metrics_json(const RunRecord& record, const std::vector<FilterMetric
           a["pruned_clutter"] = o->pruned_clutter;
           a["pruned_real"] = o->pruned_real();
         }
+        if (const auto& h = o->provisional) {  // tentative landmarks before the state
+          a["tentative"] = o->tentative;
+          a["clutter_tentative"] = o->clutter_tentative;
+          nlohmann::ordered_json pj;
+          pj["started"] = h->started;
+          pj["started_clutter"] = h->started_clutter;
+          pj["confirmed"] = h->confirmed;
+          pj["confirmed_clutter"] = h->confirmed_clutter;
+          pj["expired"] = h->expired;
+          pj["expired_clutter"] = h->expired_clutter;
+          pj["pending"] = h->pending;
+          pj["entry_delay_steps_mean"] = h->entry_delay_steps_mean;
+          pj["entry_delay_steps_max"] = h->entry_delay_steps_max;
+          a["provisional"] = pj;
+        }
       }
       f["association"] = a;
     }

@@ -15,7 +15,9 @@ const std::vector<std::string> kSensorKeys = {"max_range",
                                               "misidentification_probability",
                                               "detection_probability",
                                               "clutter_rate",
-                                              "prune_landmarks"};
+                                              "prune_landmarks",
+                                              "confirm_sightings",
+                                              "confirm_window_s"};
 // The largest clutter_rate: Poisson draws by a product of uniforms need exp(-rate) to be a
 // normal double, and a scan of a hundred false sightings is already all clutter.
 constexpr double kMaxClutterRate = 100.0;
@@ -112,6 +114,29 @@ void read_pruning(const JsonReader& reader, const json& sensor, Problem problem,
   }
 }
 
+// sensor.confirm_sightings and sensor.confirm_window_s: the tentative landmarks
+// (ProvisionalParams). Refused outside SLAM, where no landmark is ever started.
+void read_confirmation(const JsonReader& reader, const json& sensor, Problem problem,
+                       EstimatorOptions* out) {
+  const json* count = find(sensor, "confirm_sightings");
+  const json* window = find(sensor, "confirm_window_s");
+  if (count) {
+    out->provisional.confirm_sightings = reader.integer(
+        *count, "sensor.confirm_sightings",
+        "an integer from 1 to 1000 (sightings before a landmark enters the state; 1: at once)", 1,
+        1000);
+  }
+  if (window) {
+    out->provisional.confirm_window_s =
+        reader.number(*window, "sensor.confirm_window_s", "a number of seconds > 0", positive);
+  }
+  if (problem != Problem::kSlam && (count || window)) {
+    reader.fail(count ? "sensor.confirm_sightings" : "sensor.confirm_window_s",
+                "absent unless mode is \"slam\" (localization starts no landmarks)",
+                count ? *count : *window);
+  }
+}
+
 void read_sensor_failures(const JsonReader& reader, const json& sensor, SensorOptions* out) {
   auto probability = [](double p) { return p >= 0.0 && p <= 1.0; };
   if (const json* p = find(sensor, "misidentification_probability")) {
@@ -140,6 +165,7 @@ void read_sensor(const JsonReader& reader, const json& sensor, Problem problem,
   read_sensor_itself(reader, sensor, sensor_out);
   read_association(reader, sensor, filters, estimators_out);
   read_pruning(reader, sensor, problem, filters, estimators_out);
+  read_confirmation(reader, sensor, problem, estimators_out);
   read_sensor_failures(reader, sensor, sensor_out);
 }
 

@@ -31,6 +31,7 @@ RunInputs simulated_inputs(const SimulationOptions& sim, const SimulatedRun& run
   setup.unscented = unscented;
   setup.association = sim.estimators.association;
   setup.particles = sim.estimators.particles;
+  setup.provisional = sim.estimators.provisional;
   in.association_by_estimator = sim.estimators.association_by_filter;
   return in;
 }

@@ -517,7 +517,7 @@ TEST(AssociationOutcomes, CountEverySightingOnceAndScoreByTheFoundingSighting) {
   LandmarkEstimate e7{7, Eigen::Vector2d(1.1, 0.0), Eigen::Matrix2d::Identity() * 0.01, 2};
   LandmarkEstimate e9{9, Eigen::Vector2d(0.0, 0.2), Eigen::Matrix2d::Identity() * 0.01, 2};
   LandmarkEstimate e11{11, Eigen::Vector2d(5.0, 5.0), Eigen::Matrix2d::Identity() * 0.01, 1};
-  t.snapshots = {LandmarkSnapshot{2, {e7, e9, e11}}};
+  t.snapshots = {LandmarkSnapshot{2, {e7, e9, e11}, {}}};
   t.first_seen_step = {0, 0, 1};
 
   const std::optional<AssociationOutcomes> a = association_outcomes(r, t);

@@ -220,6 +220,11 @@ TEST_P(EstimatorContract, RefusesABadSettingWithAReason) {
         bad.innovation_gate.probability = -0.5;
         EXPECT_FALSE(bad.innovation_gate.is_valid(nullptr));
         break;
+      case EstimatorSetting::kProvisional:
+        EXPECT_TRUE(bad.provisional.is_valid(nullptr));
+        bad.provisional.confirm_sightings = 0;
+        EXPECT_FALSE(bad.provisional.is_valid(nullptr));
+        break;
     }
     why.clear();
     EXPECT_EQ(make_estimator(info->name, bad, &why), nullptr);

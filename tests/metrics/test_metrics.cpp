@@ -105,7 +105,7 @@ TEST(ComputeMetrics, ScoresATrackByHand) {
   t.pose_cov = {Eigen::Matrix3d::Identity() * 0.25, Eigen::Matrix3d::Zero()};
   LandmarkEstimate l1{1, Eigen::Vector2d(1.0, 1.1), Eigen::Matrix2d::Identity() * 4e-4, 2};
   LandmarkEstimate l2{2, Eigen::Vector2d(3.3, 0.4), Eigen::Matrix2d::Identity() * 1e-2, 1};
-  t.snapshots = {LandmarkSnapshot{1, {l1, l2}}};
+  t.snapshots = {LandmarkSnapshot{1, {l1, l2}, {}}};
   const FilterMetrics m = compute_metrics(r, t);
   EXPECT_NEAR(m.position_rmse_m, std::sqrt(0.25 / 2), 1e-15);          // errors 0.5 and 0
   EXPECT_NEAR(m.heading_rmse_rad, std::sqrt(0.02 * 0.02 / 2), 1e-14);  // wrapped: 0.02, 0

@@ -326,6 +326,16 @@ std::vector<BadCase> association_cases() {
        "sensor.prune_landmarks: expected false unless mode is \"slam\" and a filter associates "
        "by \"nearest\" or \"jcbb\" (known identities never start landmarks from clutter), "
        "found 2"},
+      {"ConfirmSightingsZero", in_sensor(R"("confirm_sightings": 0)"),
+       "sensor.confirm_sightings: expected an integer from 1 to 1000 (sightings before a "
+       "landmark enters the state; 1: at once), found 0"},
+      {"ConfirmWindowNegative", in_sensor(R"("confirm_sightings": 3, "confirm_window_s": -1)"),
+       "sensor.confirm_window_s: expected a number of seconds > 0, found -1"},
+      {"ConfirmInLocalization",
+       with(R"("mode": "slam")", R"("mode": "localization")",
+            in_sensor(R"("confirm_sightings": 3)")),
+       "sensor.confirm_sightings: expected absent unless mode is \"slam\" (localization starts "
+       "no landmarks), found 3"},
       {"ParticlesIsNumber", with(R"("mode")", R"("particles": 5, "mode")"),
        "particles: expected an object with count and resample_threshold, found 5"},
       {"ParticleCountZero", with(R"("mode")", R"("particles": {"count": 0}, "mode")"),
@@ -533,7 +543,8 @@ std::vector<BadCase> bad_cases() {
       {"UnknownKeyFarFromAll", with(R"("max_range": 0.5)", R"("max_range": 0.5, "colour": 1)"),
        "sensor.colour: expected one of the keys max_range, noise_std, noise_cov, association, "
        "association_gate, new_landmark_gate, use_signature, misidentification_probability, "
-       "detection_probability, clutter_rate, prune_landmarks, found unknown key \"colour\""},
+       "detection_probability, clutter_rate, prune_landmarks, confirm_sightings, "
+       "confirm_window_s, found unknown key \"colour\""},
       {"UnknownPathKey",
        with(R"("waypoints": [[1, 0]])", R"("waypoints": [[1, 0]], "tolerence": 1)"),
        "path.tolerence: expected one of the keys waypoints, tolerance, loops, found unknown key "
@@ -627,6 +638,17 @@ TEST(ScenarioLoad, PruneLandmarksTrueOrAMissCount) {
   const Scenario off =
       parse_scenario(with(R"("max_range": 0.5)", nearest + R"("prune_landmarks": false)"), kLabel);
   EXPECT_EQ(off.sim.estimators.association.prune_misses, 0);
+}
+
+TEST(ScenarioLoad, ConfirmSightingsAndWindowAreRead) {
+  const Scenario off = parse_scenario(with(R"("max_range": 0.5)", R"("max_range": 0.5)"), kLabel);
+  EXPECT_EQ(off.sim.estimators.provisional.confirm_sightings, 1);  // off unless asked for
+  const Scenario on =
+      parse_scenario(with(R"("max_range": 0.5)",
+                          R"("max_range": 0.5, "confirm_sightings": 4, "confirm_window_s": 1.5)"),
+                     kLabel);
+  EXPECT_EQ(on.sim.estimators.provisional.confirm_sightings, 4);
+  EXPECT_DOUBLE_EQ(on.sim.estimators.provisional.confirm_window_s, 1.5);
 }
 
 TEST(ScenarioLoad, AssociationPerFilterLeavesTheOthersKnown) {

@@ -1,0 +1,210 @@
+// Tentative landmarks in the estimators: the delayed entry uses every sighting, the list off
+// changes nothing, and on the shipped clutter scenarios the final maps hold (almost) no junk.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/ekf.hpp"
+#include "core/estimator_registry.hpp"
+#include "core/fastslam.hpp"
+#include "core/ukf.hpp"
+#include "metrics/metrics.hpp"
+#include "scenario/scenario.hpp"
+#include "sim/run_filters.hpp"
+#include "sim/simulation.hpp"
+#include "support/sanitizers.hpp"
+
+namespace slamlab {
+namespace {
+
+// A robot that stands still and knows it (no motion noise), one landmark ahead seen every
+// scan with a little noise.
+EstimatorSetup standing_setup(int confirm_sightings) {
+  EstimatorSetup setup;
+  setup.problem = Problem::kSlam;
+  setup.initial_cov = Eigen::Vector3d(1e-4, 2e-4, 1e-4).asDiagonal();
+  setup.noise.sensor_cov = Eigen::Vector2d(0.01 * 0.01, 0.01 * 0.01).asDiagonal();
+  setup.association.method = AssociationMethod::kNearest;
+  setup.association.candidate_range_m = 7.5;
+  setup.association.sensor_range_m = 5.0;
+  setup.particles.count = 20;
+  setup.provisional.confirm_sightings = confirm_sightings;
+  setup.provisional.confirm_window_s = 1.0;
+  return setup;
+}
+
+Scan standing_scan(int k) {
+  return Scan{Sighting{1, 2.0 + 0.01 * std::sin(k), 0.3 + 0.005 * std::cos(k), 0}};
+}
+
+void run_standing(Estimator* e, int scans) {
+  for (int k = 0; k < scans; ++k) {
+    if (k > 0) {
+      ASSERT_TRUE(e->predict(Control{0.0, 0.0}, 0.1));
+    }
+    ASSERT_TRUE(e->update(standing_scan(k)));
+  }
+}
+
+// Adding the landmark at its first sighting and updating with the rest, or holding it until
+// the third and applying all three then: the same estimate.
+void expect_delayed_equals_immediate(const std::string& name) {
+  SCOPED_TRACE(name);
+  // The particles all start at the same pose, so that they stay equal and the weights the
+  // early sightings would have given them change nothing.
+  EstimatorSetup once = standing_setup(1), held = standing_setup(3);
+  if (estimator_is_sample_based(name))
+    once.initial_cov = held.initial_cov = Eigen::Matrix3d::Zero();
+  const std::unique_ptr<Estimator> immediate = make_estimator(name, once);
+  const std::unique_ptr<Estimator> delayed = make_estimator(name, held);
+  ASSERT_TRUE(immediate && delayed);
+  run_standing(delayed.get(), 2);
+  EXPECT_EQ(delayed->landmark_count(), 0);
+  ASSERT_EQ(delayed->provisional_landmarks().size(), 1u);
+  EXPECT_EQ(delayed->last_association()[0].kind, SightingAssociation::Kind::kProvisional);
+  run_standing(immediate.get(), 6);
+  const std::unique_ptr<Estimator> rest = make_estimator(name, held);
+  run_standing(rest.get(), 6);
+  ASSERT_EQ(rest->landmark_count(), 1);
+  EXPECT_TRUE(rest->provisional_landmarks().empty());
+  const LandmarkEstimate a = immediate->landmarks().at(0), b = rest->landmarks().at(0);
+  EXPECT_EQ(b.observations, 6);
+  EXPECT_LT((a.mean_m - b.mean_m).norm(), 1e-12);
+  EXPECT_LT((a.cov_m2 - b.cov_m2).norm(), 1e-12 * a.cov_m2.norm());
+  EXPECT_LT((immediate->pose_mean() - rest->pose_mean()).norm(), 1e-12);
+  EXPECT_LE((immediate->pose_covariance() - rest->pose_covariance()).norm(),
+            1e-9 * immediate->pose_covariance().norm());
+}
+
+TEST(ProvisionalLandmarks, StandingStillDelayedEntryEqualsImmediateEntry) {
+  for (const char* name : {"ekf", "ukf", "fastslam1", "fastslam2"}) {
+    expect_delayed_equals_immediate(name);
+  }
+}
+
+// Seen twice, then never again: it expires and never enters.
+TEST(ProvisionalLandmarks, UnconfirmedLandmarkExpiresOutsideTheState) {
+  for (const char* name : {"ekf", "ukf", "fastslam2"}) {
+    SCOPED_TRACE(name);
+    const std::unique_ptr<Estimator> e = make_estimator(name, standing_setup(3));
+    ASSERT_TRUE(e);
+    run_standing(e.get(), 2);
+    for (int k = 0; k < 12; ++k) {
+      ASSERT_TRUE(e->predict(Control{0.0, 0.0}, 0.1));
+      ASSERT_TRUE(e->update(Scan{}));
+    }
+    EXPECT_EQ(e->landmark_count(), 0);
+    EXPECT_TRUE(e->provisional_landmarks().empty());
+  }
+}
+
+// The list off (one sighting confirms) leaves every bit as it was, whatever the window.
+TEST(ProvisionalLandmarks, OffIsBitIdentical) {
+  const Scenario s =
+      load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/slam-clutter.json");
+  FilterRunOptions options;
+  options.problem = s.problem;
+  options.filters = {"ekf", "fastslam2"};
+  SimulationOptions sim = s.sim;
+  sim.duration_s = 30.0;
+  ASSERT_FALSE(sim.estimators.provisional.enabled());
+  const SimulatedRun world = simulate(sim);
+  const RunRecord before = run_filters(sim, world, options);
+  sim.estimators.provisional.confirm_window_s = 0.123;
+  const RunRecord after = run_filters(sim, world, options);
+  ASSERT_EQ(after.filters.size(), before.filters.size());
+  for (std::size_t f = 0; f < before.filters.size(); ++f) {
+    const FilterTrack &a = after.filters[f], &b = before.filters[f];
+    SCOPED_TRACE(b.name);
+    ASSERT_EQ(a.mean.size(), b.mean.size());
+    for (std::size_t k = 0; k < b.mean.size(); ++k) {
+      ASSERT_EQ(a.mean[k], b.mean[k]) << "step " << k;
+      ASSERT_EQ(a.pose_cov[k], b.pose_cov[k]) << "step " << k;
+    }
+    ASSERT_EQ(a.snapshots.size(), b.snapshots.size());
+    for (std::size_t s = 0; s < b.snapshots.size(); ++s) {
+      ASSERT_EQ(a.snapshots[s].landmarks.size(), b.snapshots[s].landmarks.size());
+      EXPECT_TRUE(a.snapshots[s].provisional.empty());
+      for (std::size_t l = 0; l < b.snapshots[s].landmarks.size(); ++l) {
+        EXPECT_EQ(a.snapshots[s].landmarks[l].mean_m, b.snapshots[s].landmarks[l].mean_m);
+        EXPECT_EQ(a.snapshots[s].landmarks[l].cov_m2, b.snapshots[s].landmarks[l].cov_m2);
+      }
+    }
+  }
+}
+
+// The shipped scenario with a seed and the list on or off.
+struct Scored {
+  std::vector<FilterMetrics> metrics;
+};
+Scored run_scenario(const std::string& file, std::uint64_t seed, int confirm, double window_s) {
+  const Scenario s = load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/" + file);
+  SimulationOptions sim = s.sim;
+  sim.seed = seed;
+  sim.estimators.provisional.confirm_sightings = confirm;
+  sim.estimators.provisional.confirm_window_s = window_s;
+  FilterRunOptions options;
+  options.problem = s.problem;
+  options.filters = {"ekf", "ukf", "fastslam2"};
+  options.unscented = s.unscented;
+  const RunRecord record = run_filters(sim, simulate(sim), options);
+  Scored out;
+  for (const FilterTrack& t : record.filters) out.metrics.push_back(compute_metrics(record, t));
+  return out;
+}
+
+// At most 2 spurious landmarks in every final map, no real landmark lost, and the landmark
+// RMSE over the seeds against the list off: the Gaussian filters within 20 %, FastSLAM 2.0
+// within `fastslam_rmse_ratio` (it loses more, see scenarios/README.md).
+void expect_targets(const std::string& file, int true_landmarks, double fastslam_rmse_ratio) {
+  std::vector<double> rmse_on(3, 0.0), rmse_off(3, 0.0);
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE(file + " seed " + std::to_string(seed));
+    const Scored on = run_scenario(file, seed, 4, 1.0);
+    const Scored off = run_scenario(file, seed, 1, 1.0);
+    ASSERT_EQ(on.metrics.size(), 3u);
+    for (std::size_t f = 0; f < on.metrics.size(); ++f) {
+      const FilterMetrics& m = on.metrics[f];
+      const FilterMetrics& o = off.metrics[f];
+      SCOPED_TRACE(m.name);
+      ASSERT_EQ(m.status, TrackStatus::kOk);
+      ASSERT_TRUE(m.association && m.association->provisional);
+      const AssociationOutcomes& a = *m.association;
+      EXPECT_LE(a.spurious_landmarks, 2);
+      // No real landmark lost: every one mapped with the list off is mapped with it on.
+      EXPECT_EQ(m.landmarks_mapped, true_landmarks);
+      for (std::size_t l = 0; l < o.landmarks.size(); ++l) {
+        EXPECT_TRUE(!o.landmarks[l].mapped || m.landmarks[l].mapped) << o.landmarks[l].id;
+      }
+      // What clutter started expired in the list or is still pending, all but at most two;
+      // the real landmarks entered (FastSLAM's counts follow its best particle, which may
+      // change, so one may be counted short).
+      const AssociationOutcomes::Provisional& h = *a.provisional;
+      EXPECT_LE(h.confirmed_clutter, 2);
+      EXPECT_LE(h.started_clutter - h.confirmed_clutter - h.expired_clutter, h.pending);
+      EXPECT_GE(h.confirmed - h.confirmed_clutter, true_landmarks - 1);
+      rmse_on[f] += *m.landmark_rmse_m;
+      rmse_off[f] += *o.landmark_rmse_m;
+    }
+  }
+  EXPECT_LE(rmse_on[0], 1.2 * rmse_off[0]) << "ekf";
+  EXPECT_LE(rmse_on[1], 1.2 * rmse_off[1]) << "ukf";
+  EXPECT_LE(rmse_on[2], fastslam_rmse_ratio * rmse_off[2]) << "fastslam2";
+}
+
+TEST(ShippedScenarios, SlamHallClutterTentativeLandmarksKeepTheMapClean) {
+  SLAMLAB_SKIP_UNDER_SANITIZERS();
+  expect_targets("slam-hall-clutter.json", 18, 1.6);
+}
+
+TEST(ShippedScenarios, SlamClutterTentativeLandmarksKeepTheMapClean) {
+  SLAMLAB_SKIP_UNDER_SANITIZERS();
+  expect_targets("slam-clutter.json", 6, 1.6);
+}
+
+}  // namespace
+}  // namespace slamlab
