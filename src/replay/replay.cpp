@@ -92,6 +92,7 @@ ReplayOptions log_replay_options(const ReplayInput& log) {
   if (log.association) o.association = *log.association;
   o.association_by_estimator = log.association_by_estimator;
   if (log.particles) o.particles = *log.particles;
+  if (log.provisional) o.provisional = *log.provisional;
   if (!log.filters.empty()) {
     o.filters = log.filters;
     o.dead_reckoning = false;
@@ -281,6 +282,7 @@ RunInputs replay_inputs(const ReplayInput& recorded, const ReplayOptions& option
   setup.innovation_gate.reopen_after = options.gate_reopen_after;
   setup.association = options.association;
   setup.particles = options.particles;
+  setup.provisional = options.provisional;
   inputs.association_by_estimator = options.association_by_estimator;
 
   record.parameters = input.notes;

@@ -50,6 +50,7 @@ struct ReplayOptions {
   AssociationParams association;
   std::vector<std::pair<std::string, AssociationMethod>> association_by_estimator;
   ParticleParams particles;
+  ProvisionalParams provisional;
 
   // The estimators to run: filters, then "dr" when dead_reckoning asks for it.
   std::vector<std::string> estimators() const;

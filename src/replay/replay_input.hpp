@@ -61,6 +61,7 @@ struct ReplayInput {
   std::optional<AssociationParams> association;  // its method: of every estimator not below
   std::vector<std::pair<std::string, AssociationMethod>> association_by_estimator;
   std::optional<ParticleParams> particles;
+  std::optional<ProvisionalParams> provisional;  // tentative landmarks (SLAM)
   std::optional<InnovationGateParams> innovation_gate;
 
   // How the reader dealt with the file's quirks, as (label, value) rows for the report.

@@ -310,6 +310,15 @@ ReplayInput read_slamlab_log(const std::string& path) {
       std::string why;
       if (!particles.is_valid(&why)) throw ReplayInputError(path, l.number, why);
       log.particles = particles;
+    } else if (key == "confirm") {
+      once(l);
+      expect_columns(path, l, 3);
+      ProvisionalParams provisional;
+      provisional.confirm_sightings = parse_int(path, l, 1);
+      provisional.confirm_window_s = parse_double(path, l, 2);
+      std::string why;
+      if (!provisional.is_valid(&why)) throw ReplayInputError(path, l.number, why);
+      log.provisional = provisional;
     } else if (key == "association") {
       association_setting(l, 2);
       association.method = parse_method(path, l, 1);
@@ -430,6 +439,11 @@ std::string slamlab_log_text(const ReplayInput& log) {
     out += "particles " + std::to_string(log.particles->count) + " " +
            num(log.particles->resample_threshold) + "\n";
   }
+  // Written only when the list is on, so the logs of other runs stay as they were.
+  if (log.provisional && log.provisional->enabled()) {
+    out += "confirm " + std::to_string(log.provisional->confirm_sightings) + " " +
+           num(log.provisional->confirm_window_s) + "\n";
+  }
   for (const Landmark& l : log.landmarks) {
     out += "landmark " + std::to_string(l.id) + " " + num(l.x_m) + " " + num(l.y_m) + " " +
            std::to_string(l.signature) + "\n";
@@ -478,6 +492,7 @@ ReplayInput log_from_record(const RunRecord& record, const EstimatorSetup& setup
   log.innovation_gate = setup.innovation_gate;
   log.association = setup.association;
   log.particles = setup.particles;
+  log.provisional = setup.provisional;
   log.sensor_max_range_m = record.sensor_max_range_m;
   log.dt_s = record.dt_s;
   log.waypoints_m = record.waypoints_m;

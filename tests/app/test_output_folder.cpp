@@ -65,8 +65,23 @@ std::vector<std::string> run_args(const std::string& seed, const fs::path& out) 
           seed,  "--jobs",  "1",         "--progress", "never",   "--out", out.string()};
 }
 
-// Starts slamlab with args, kills it with SIGKILL after `after`, and waits for it.
-void run_and_kill(const std::vector<std::string>& args, std::chrono::milliseconds after) {
+// The number of files in the staging folder of process `pid` beside `out` (none before it
+// starts writing, and again once it has been renamed into place).
+std::size_t staged_files(const fs::path& out, pid_t pid) {
+  std::size_t n = 0;
+  std::error_code ec;
+  const fs::path staging =
+      out.parent_path() / ("." + out.filename().string() + ".staging-" + std::to_string(pid));
+  for (fs::recursive_directory_iterator f(staging, ec), end; !ec && f != end; f.increment(ec))
+    if (!f->is_directory(ec)) ++n;
+  return n;
+}
+
+// Starts slamlab with args and kills it with SIGKILL as soon as its staging folder beside
+// `out` holds at least `files` files (or when it has ended by itself); waits for it. Kill
+// points follow the run's progress, not a clock, so a loaded machine moves none of them past
+// the end of the run.
+void run_and_kill(const std::vector<std::string>& args, const fs::path& out, std::size_t files) {
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -78,34 +93,38 @@ void run_and_kill(const std::vector<std::string>& args, std::chrono::millisecond
     ::execv(SLAMLAB_EXE, argv.data());
     ::_exit(127);
   }
-  std::this_thread::sleep_for(after);
-  ::kill(pid, SIGKILL);
   int status = 0;
-  ::waitpid(pid, &status, 0);
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (staged_files(out, pid) >= files) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
 }
 
 TEST_F(OutputFolder, AKilledRunLeavesTheOldResultsOrTheNewWhole) {
   // The two complete results: seed 1 (the folder's first content) and seed 2.
   ASSERT_EQ(run_slamlab(run_args("2", dir_ / "reference2"), dir_).status, 0);
-  const auto start = std::chrono::steady_clock::now();
   ASSERT_EQ(run_slamlab(run_args("1", dir_ / "out"), dir_).status, 0);
-  const auto full = std::chrono::duration_cast<std::chrono::milliseconds>(
-      std::chrono::steady_clock::now() - start);
   const std::map<std::string, std::string> run1 = contents_of(dir_ / "out");
   const std::map<std::string, std::string> run2 = contents_of(dir_ / "reference2");
   const std::string trajectory1 = run1.at("trajectory.csv");
   const std::string trajectory2 = run2.at("trajectory.csv");
   ASSERT_NE(trajectory1, trajectory2);
   ASSERT_TRUE(run1.count("report.html") && run1.count("run.json") && run1.count("figures/ekf.png"));
+  ASSERT_GT(run1.size(), 8u);
 
-  // Killed while simulating, drawing frames, encoding the animation, writing the report.
+  // Killed once the staging folder exists, after the results, while drawing frames, and
+  // with all but the last file written.
   int replaced = 0;
-  for (const double fraction : {0.1, 0.35, 0.6, 0.85}) {
-    run_and_kill(run_args("2", dir_ / "out"),
-                 std::chrono::milliseconds(static_cast<long>(fraction * full.count())));
+  for (const std::size_t files :
+       {std::size_t{0}, std::size_t{3}, run1.size() / 2, run1.size() - 1}) {
+    run_and_kill(run_args("2", dir_ / "out"), dir_ / "out", files == 0 ? 1 : files);
     const std::map<std::string, std::string> now = contents_of(dir_ / "out");
     EXPECT_TRUE(now == run1 || now == run2)
-        << "killed at " << fraction << " of the run, the folder holds files of two runs";
+        << "killed with " << files << " files staged, the folder holds files of two runs";
     if (now == run2) {
       ++replaced;
       ASSERT_EQ(run_slamlab(run_args("1", dir_ / "out"), dir_).status, 0);

@@ -59,6 +59,10 @@ TEST_F(SlamlabLogReader, RefusesWhatTheScenarioRefuses) {
         << name;
   }
   EXPECT_NE(refusal(kHead + "particles 0 0.5\n" + kEvents, 2).find("particle"), std::string::npos);
+  EXPECT_NE(refusal(kHead + "confirm 0 1\n" + kEvents, 2).find("confirm_sightings"),
+            std::string::npos);
+  EXPECT_NE(refusal(kHead + "confirm 3 -1\n" + kEvents, 2).find("confirm_window_s"),
+            std::string::npos);
   EXPECT_NE(refusal(kHead + "innovation_gate 1.5 5\n" + kEvents, 2).find("gate"),
             std::string::npos);
   EXPECT_NE(refusal(kHead + "association_gates 0.99 0.5\n" + kEvents, 2).find("new_landmark"),
@@ -123,6 +127,7 @@ TEST_F(SlamlabLogReader, WrittenSettingsReadBack) {
   in.association = a;
   in.association_by_estimator = {{"fastslam2", AssociationMethod::kJcbb}};
   in.particles = ParticleParams{123, 0.25};
+  in.provisional = ProvisionalParams{4, 1.5};
   in.landmarks = {{3, 1.0, 2.0, 7}};
   in.waypoints_m = {{0.5, 0.25}};
   in.controls = {{0.0, Control{0.1, 0.2}}};
@@ -151,6 +156,9 @@ TEST_F(SlamlabLogReader, WrittenSettingsReadBack) {
   ASSERT_TRUE(out.particles);
   EXPECT_EQ(out.particles->count, 123);
   EXPECT_EQ(out.particles->resample_threshold, 0.25);
+  ASSERT_TRUE(out.provisional);
+  EXPECT_EQ(out.provisional->confirm_sightings, 4);
+  EXPECT_EQ(out.provisional->confirm_window_s, 1.5);
   EXPECT_EQ(out.landmarks.front().signature, 7);
   EXPECT_EQ(out.waypoints_m, in.waypoints_m);
   ASSERT_EQ(out.sightings.size(), 2u);
@@ -160,6 +168,7 @@ TEST_F(SlamlabLogReader, WrittenSettingsReadBack) {
   const ReplayOptions o = log_replay_options(out);
   EXPECT_EQ(o.estimators(), in.filters);  // exactly the run's: no dr added
   EXPECT_EQ(o.gate_probability, 0.95);
+  EXPECT_EQ(o.provisional.confirm_sightings, 4);
 }
 
 }  // namespace
