@@ -171,8 +171,15 @@ TEST_P(Soak, EveryStepSoundAndMemoryFlat) {
       c.estimator.c_str(), problem_name(c.problem), step, total_s, 1e6 * total_s / step,
       samples[warm].rss_kib, samples[warm].step, samples[warm].elapsed_s, peak_after_warm_kib,
       samples.back().rss_kib);
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer keeps freed blocks in quarantine (up to 256 MB by default) instead of
+  // reusing them, so resident memory grows whatever the code does: the memory figure is the
+  // normal build's; this build checks every step's soundness above.
+  static_cast<void>(growth_kib);
+#else
   EXPECT_LE(growth_kib, kRssToleranceKiB) << "resident memory grew by " << growth_kib
                                           << " KiB after " << samples[warm].step << " steps";
+#endif
 }
 
 #ifdef SLAMLAB_SOAK_LONG
