@@ -8,6 +8,7 @@
 #include "app/commands.hpp"
 #include "app/outputs.hpp"
 #include "app/scenario_setup.hpp"
+#include "core/estimator_registry.hpp"
 #include "metrics/montecarlo.hpp"
 #include "results/results.hpp"
 #include "sim/run_filters.hpp"
@@ -71,7 +72,7 @@ int montecarlo_command(const MonteCarloArgs& args) {
   const std::vector<MonteCarloFilterSummary> summary = summarize_monte_carlo(runs);
   nlohmann::ordered_json j;
   j["scenario"] = scenario.name;
-  j["mode"] = scenario.problem == Problem::kSlam ? "slam" : "localization";
+  j["mode"] = problem_name(scenario.problem);
   j["runs"] = args.runs;
   j["first_seed"] = first_seed;
   j["command_line"] = args.command_line;

@@ -11,6 +11,7 @@
 #include "app/commands.hpp"
 #include "app/noise_file.hpp"
 #include "app/outputs.hpp"
+#include "core/estimator_registry.hpp"
 #include "metrics/alignment.hpp"
 #include "metrics/chi_square.hpp"
 #include "record/run_loop.hpp"
@@ -253,7 +254,7 @@ int replay_mrclam(const ReplayArgs& args) {
   // --robot all: each robot in its own folder, and a summary beside them.
   nlohmann::ordered_json summary;
   summary["dataset"] = args.path;
-  summary["mode"] = problem == Problem::kSlam ? "slam" : "localization";
+  summary["mode"] = problem_name(problem);
   std::string csv =
       "robot,filter,status,position_rmse_m,heading_rmse_rad,landmark_rmse_m,"
       "landmark_rmse_aligned_m,position_rmse_aligned_m,anees,steps\n";

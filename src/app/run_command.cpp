@@ -7,6 +7,7 @@
 #include "app/outputs.hpp"
 #include "app/replay_command.hpp"
 #include "app/scenario_setup.hpp"
+#include "core/estimator_registry.hpp"
 #include "io/input_checks.hpp"
 #include "metrics/metrics.hpp"
 #include "results/record_io.hpp"
@@ -21,8 +22,8 @@ int validate_command(const std::string& scenario_path) {
   std::string filters;
   for (const std::string& f : s.filters) filters += (filters.empty() ? "" : ",") + f;
   std::printf("%s: ok (%s, %zu landmarks, %zu waypoints, filters %s)\n", scenario_path.c_str(),
-              s.problem == Problem::kSlam ? "slam" : "localization", s.sim.landmarks.size(),
-              s.sim.path.waypoints_m.size(), filters.c_str());
+              problem_name(s.problem), s.sim.landmarks.size(), s.sim.path.waypoints_m.size(),
+              filters.c_str());
   return 0;
 }
 

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "core/angles.hpp"
+#include "core/estimator_registry.hpp"
 #include "io/input_checks.hpp"
 #include "record/number_text.hpp"
 #include "replay/input_error.hpp"
@@ -289,7 +290,7 @@ RunInputs replay_inputs(const ReplayInput& recorded, const ReplayOptions& option
   auto param = [&](const std::string& label, const std::string& value) {
     record.parameters.emplace_back(label, value);
   };
-  param("mode", options.problem == Problem::kSlam ? "slam" : "localization");
+  param("mode", problem_name(options.problem));
   param("replayed span (s)", number_text(start) + " to " + number_text(end));
   param("steps (distinct event times)", std::to_string(n));
   param("sightings outside the span (dropped)", std::to_string(dropped));

@@ -398,8 +398,7 @@ std::string slamlab_log_text(const ReplayInput& log) {
       "at T\n";
   if (!log.name.empty()) out += "name " + log.name + "\n";
   if (log.seed) out += "seed " + std::to_string(*log.seed) + "\n";
-  if (log.problem)
-    out += std::string("mode ") + (*log.problem == Problem::kSlam ? "slam" : "localization") + "\n";
+  if (log.problem) out += std::string("mode ") + problem_name(*log.problem) + "\n";
   if (!log.filters.empty()) {
     out += "filters";
     for (const std::string& f : log.filters) out += " " + f;
