@@ -1,7 +1,13 @@
-add_executable(slamlab main.cpp progress.cpp scenario_setup.cpp run_command.cpp
-                       montecarlo_command.cpp bench_command.cpp outputs.cpp)
+# The wiring of a run that the slamlab command and the Python module (python/) share: a
+# scenario's overrides and parameter table, the output folder and its writers, progress.
+slamlab_library(app_support SOURCES scenario_setup.cpp outputs.cpp progress.cpp
+                PUBLIC_DEPS slamlab::scenario slamlab::record slamlab::metrics
+                PRIVATE_DEPS slamlab::core slamlab::results slamlab::render slamlab::io)
+
+add_executable(slamlab main.cpp run_command.cpp montecarlo_command.cpp bench_command.cpp)
 target_include_directories(slamlab PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(slamlab PRIVATE slamlab::core slamlab::sim slamlab::metrics
+target_link_libraries(slamlab PRIVATE slamlab::app_support slamlab::core slamlab::sim
+                      slamlab::metrics
                       slamlab::scenario slamlab::results slamlab::record slamlab::render
                       nlohmann_json::nlohmann_json Threads::Threads)
 find_package(CLI11 2.1 CONFIG REQUIRED)

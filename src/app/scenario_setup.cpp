@@ -39,6 +39,14 @@ std::string single_problem_estimators() {
 Scenario load_with_overrides(const std::string& path, const std::vector<std::string>& filters,
                              const std::optional<std::uint64_t>& seed) {
   Scenario s = load_scenario(path);
+  apply_overrides(&s, filters, seed);
+  return s;
+}
+
+void apply_overrides(Scenario* scenario, const std::vector<std::string>& filters,
+                     const std::optional<std::uint64_t>& seed, const std::string& filters_key) {
+  Scenario& s = *scenario;
+  const std::string& path = s.source_path;
   if (!filters.empty()) {
     const std::vector<std::string> known = estimator_names();
     std::vector<std::string> seen;
@@ -46,22 +54,21 @@ Scenario load_with_overrides(const std::string& path, const std::vector<std::str
       if (std::find(known.begin(), known.end(), f) == known.end()) {
         std::string list;
         for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-        throw UsageError("--filters: expected one of " + list + ", found '" + f + "'");
+        throw UsageError(filters_key + ": expected one of " + list + ", found '" + f + "'");
       }
       if (!estimator_solves(f, s.problem)) {
-        throw UsageError("--filters: '" + f + "' does not solve " + problem_name(s.problem) + " (" +
-                         path + " has mode " + problem_name(s.problem) + "; " +
+        throw UsageError(filters_key + ": '" + f + "' does not solve " + problem_name(s.problem) +
+                         " (" + path + " has mode " + problem_name(s.problem) + "; " +
                          single_problem_estimators() + ")");
       }
       if (std::find(seen.begin(), seen.end(), f) != seen.end()) {
-        throw UsageError("--filters: '" + f + "' is listed twice");
+        throw UsageError(filters_key + ": '" + f + "' is listed twice");
       }
       seen.push_back(f);
     }
     s.filters = filters;
   }
   if (seed) s.sim.seed = *seed;
-  return s;
 }
 
 namespace {

@@ -15,6 +15,11 @@ namespace slamlab {
 // ScenarioError / UsageError for bad input, before anything is written.
 Scenario load_with_overrides(const std::string& path, const std::vector<std::string>& filters,
                              const std::optional<std::uint64_t>& seed);
+// The same overrides, with the same checks, on a scenario already loaded (from a file or a
+// text); the messages name the filter list as filters_key.
+void apply_overrides(Scenario* s, const std::vector<std::string>& filters,
+                     const std::optional<std::uint64_t>& seed,
+                     const std::string& filters_key = "--filters");
 
 // The report's table of inputs: every quantity the run was given.
 std::vector<std::pair<std::string, std::string>> scenario_parameters(const Scenario& s);
