@@ -80,6 +80,11 @@ if(SLAMLAB_BUILD_TESTS AND SLAMLAB_BUILD_APP)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# The Python module (python/, option SLAMLAB_PYTHON): not in the sanitizer or fuzz builds,
+# whose instrumented libraries an uninstrumented interpreter cannot load.
+if(SLAMLAB_BUILD_APP AND NOT SLAMLAB_SANITIZE AND NOT SLAMLAB_FUZZ)
+  add_subdirectory(python)
+endif()
 if(SLAMLAB_BUILD_BENCH AND SLAMLAB_BUILD_APP AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
