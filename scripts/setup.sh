@@ -12,6 +12,9 @@ packages=(
   fonts-dejavu-core ffmpeg chromium poppler-utils clang-format
   # clang with its libFuzzer and sanitizer runtimes, and llvm-symbolizer: scripts/fuzz.sh
   clang libclang-rt-14-dev llvm
+  # The Python module (python/), its tests and the example notebook (examples/)
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  jupyter-nbconvert python3-ipykernel python3-nbclient python3-nbformat
 )
 
 missing=()
@@ -39,3 +42,10 @@ if [ "${1:-}" = "--sanitize" ]; then
 fi
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${extra[@]}"
 cmake --build "$build_dir" -j "$(nproc)"
+# The Python module into the folder Debian's python3 searches (/usr/local/lib/python3.X/
+# dist-packages), so `python3 -c "import slamlab"` works from anywhere.
+if [ "$build_dir" = build ] && [ -f build/python/slamlab/__init__.py ]; then
+  SUDO=""
+  [ "$(id -u)" = 0 ] || SUDO="sudo"
+  $SUDO cmake --install build --component python
+fi
