@@ -62,6 +62,13 @@ __all__ = [
 ]
 
 
+# Help and reprs name the package users import, not its compiled part.
+for _cls in (Estimator, EstimatorError, EstimatorSetup, Recording, ReplayInputError, Result,
+             Scenario, ScenarioError, Track):
+    _cls.__module__ = __name__
+del _cls
+
+
 def _scenario_from_dict(d: Mapping[str, Any], label: str = "<dict>") -> Scenario:
     """A scenario from a dict with the keys of a scenario file, checked as a file is:
     bad input raises ScenarioError naming ``label`` and the key, e.g.
