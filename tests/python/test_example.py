@@ -2,6 +2,7 @@
 plain script where nbconvert is not installed) and shows what it says: the seed's Table 2 with
 the command's numbers, a NEES figure, and a step-by-step EKF equal to the run."""
 
+import base64
 import json
 import os
 import shutil
@@ -26,14 +27,20 @@ def execute(tmp_path):
                        check=True, capture_output=True, text=True, env=env,
                        cwd=NOTEBOOK.parent)
         return json.loads((tmp_path / NOTEBOOK.name).read_text())["cells"]
+    # No nbconvert: the code cells as one script, the figure the notebook shows saved as PNG.
     cells = json.loads(NOTEBOOK.read_text())["cells"]
     code = "\n\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
+    png = tmp_path / "figure.png"
+    code += ("\nimport matplotlib.pyplot as plt\nassert plt.get_fignums()\n"
+             f"plt.figure(plt.get_fignums()[0]).savefig({str(png)!r})\n")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
                        cwd=NOTEBOOK.parent)
     assert p.returncode == 0, p.stderr
-    return [{"cell_type": "code", "outputs": [{"output_type": "stream", "text": p.stdout}]},
-            {"cell_type": "code", "outputs": [{"output_type": "display_data",
-                                                "data": {"image/png": "(script)"}}]}]
+    data = png.read_bytes()
+    assert data.startswith(b"\x89PNG")
+    return [{"cell_type": "code", "outputs": [{"output_type": "stream", "text": p.stdout},
+                                              {"output_type": "display_data",
+                                               "data": {"image/png": base64.b64encode(data)}}]}]
 
 
 def test_example_notebook(tmp_path):
@@ -51,4 +58,8 @@ def test_example_notebook(tmp_path):
         for key in ("est_x", "est_y", "error_m"):
             assert f"{float(row[key]):.4f}" in line, (row, line)
     assert "same final pose as run(): True" in text
-    assert any("image/png" in o.get("data", {}) for o in outputs)
+    # The NEES figure: a real PNG of some size (two panels of curves and bands).
+    pngs = [base64.b64decode(o["data"]["image/png"]) for o in outputs
+            if "image/png" in o.get("data", {})]
+    assert len(pngs) == 1
+    assert pngs[0].startswith(b"\x89PNG") and len(pngs[0]) > 20000
