@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from conftest import BUILD_DIR, SCENARIOS
 
 
@@ -48,5 +50,6 @@ def test_install_folder_is_on_debians_path():
     folder = line.split("=", 1)[1]
     prefix = next(l for l in cache.splitlines() if l.startswith("CMAKE_INSTALL_PREFIX:"))
     path = Path(prefix.split("=", 1)[1]) / folder
-    if sys.executable == "/usr/bin/python3" and prefix.endswith("=/usr/local"):
-        assert str(path) in sys.path, (path, sys.path)
+    if sys.executable != "/usr/bin/python3" or not prefix.endswith("=/usr/local"):
+        pytest.skip("not Debian's python3 with the default prefix")
+    assert str(path) in sys.path, (path, sys.path)
