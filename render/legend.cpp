@@ -39,9 +39,10 @@ std::vector<LegendEntry> scene_legend(const Scene& scene, ViewKind view) {
   for (const SceneEstimate& e : scene.estimates) {
     any_tentative = any_tentative || !e.provisional_m.empty();
   }
-  if (any_tentative && !solid) {
-    entries.push_back(
-        {"tentative landmark (not in the state)", shared, LegendEntry::Symbol::kRing});
+  if (any_tentative) {
+    entries.push_back({solid ? "tentative landmark (ring, not in the state)"
+                             : "tentative landmark (not in the state)",
+                       shared, LegendEntry::Symbol::kRing});
   }
   if (scene.show_sensor && scene.has_truth && scene.sensor_range_m > 0) {
     entries.push_back({"sensor range", colours::kSensor, LegendEntry::Symbol::kCircle});

@@ -315,6 +315,15 @@ void draw_floor_dynamic(cairo_t* cr, const Scene& scene, const Camera3d& camera)
     for (const SceneLandmarkEstimate& l : e.landmarks)
       paint.ellipse(l.ellipse, e.colour, 0.10, 0.8 * lw);
   }
+  // Tentative landmarks (outside the state): a small hollow ring flat on the floor, no disc
+  // and no ellipse, as in the 2-D frames.
+  const double ring_m = 0.45 * s.landmark_disc_radius_m;
+  for (const SceneEstimate& e : scene.estimates) {
+    if (e.provisional_m.empty()) continue;
+    for (const Eigen::Vector2d& t : e.provisional_m)
+      paint.ribbon(ellipse_outline(t, ring_m, ring_m, 0, 20), 0.9 * lw, true);
+    paint.fill(over_floor(e.colour, 0.95));
+  }
   if (scene.has_truth)
     paint.ribbon(scene.true_trajectory_m, 1.3 * lw, over_floor(colours::kTruth, 0.85));
   for (const SceneEstimate& e : scene.estimates)

@@ -261,7 +261,7 @@ double FastSlam::update_particle(Particle* p, const Scan& scan,
   }
   if (!known) prune(p, decisions);  // before new landmarks, which have not had a chance yet
   const bool hold = setup_.provisional.enabled();
-  if (hold) hold_provisional(p, scan, decisions, held);
+  if (hold) log_weight += hold_provisional(p, scan, decisions, held);
   for (std::size_t j = 0; j < scan.size(); ++j) {
     const Decision& d = decisions[j];
     if (d.start) {
@@ -292,16 +292,19 @@ void FastSlam::start_landmark(Particle* p, ParticleLandmark l, const Pose2& pose
   p->map.push_back(l);
 }
 
-void FastSlam::hold_provisional(Particle* p, const Scan& scan,
-                                const std::vector<Decision>& decisions,
-                                std::vector<ProvisionalOutcome>* held) {
+double FastSlam::hold_provisional(Particle* p, const Scan& scan,
+                                  const std::vector<Decision>& decisions,
+                                  std::vector<ProvisionalOutcome>* held) {
   p->provisional.expire(provisional_rules_, clock_s_);
+  const Eigen::Matrix3d drawn_cov =
+      version_ == Version::k2 ? p->motion_cov : Eigen::Matrix3d::Zero().eval();
   std::vector<ProvisionalOffer> offers;
   std::vector<std::size_t> offered;  // scan index of each offer
   for (std::size_t j = 0; j < scan.size(); ++j) {
     if (!decisions[j].start) continue;
     offers.push_back(ProvisionalOffer{Eigen::Vector2d(scan[j].range_m, scan[j].bearing_rad),
-                                      p->pose, p->pose, scan[j].signature, scan[j].landmark_id});
+                                      p->pose, p->pose, scan[j].signature, scan[j].landmark_id,
+                                      drawn_cov});
     offered.push_back(j);
   }
   std::vector<ProvisionalLandmark> entering;
@@ -311,6 +314,7 @@ void FastSlam::hold_provisional(Particle* p, const Scan& scan,
   held->assign(scan.size(), ProvisionalOutcome{});
   for (std::size_t i = 0; i < outcomes.size(); ++i) (*held)[offered[i]] = outcomes[i];
   const Eigen::Matrix2d& Q = setup_.noise.sensor_cov;
+  double log_weight = 0.0;
   for (const ProvisionalLandmark& t : entering) {
     // The landmark EKF as if started at the first sighting and updated with the rest: each
     // is replayed from the particle's own pose at the time.
@@ -326,10 +330,16 @@ void FastSlam::hold_provisional(Particle* p, const Scan& scan,
       o.range_m = s.z(0);
       o.bearing_rad = s.z(1);
       Eigen::Matrix2d H;
-      const Eigen::Vector2d nu = innovation(s.frame_pose, l.mean_m, o, nullptr, &H);
+      Eigen::Matrix<double, 2, 3> H_pose;
+      const Eigen::Vector2d nu = innovation(s.frame_pose, l.mean_m, o, &H_pose, &H);
       const Eigen::Matrix2d S = symmetric(H * l.cov_m2 * H.transpose() + Q);
       Eigen::LLT<Eigen::Matrix2d> llt(S);
       if (llt.info() != Eigen::Success || !nu.allFinite()) continue;
+      // FastSLAM 2.0 weighs a sighting with the pose's prediction uncertainty as well
+      // (fastslam2_proposal); 1.0 with the landmark's and the sensor's alone.
+      log_weight +=
+          gaussian_log_density(nu, symmetric(S + H_pose * s.frame_cov * H_pose.transpose())) -
+          log_p0_;
       const Eigen::Matrix2d K = llt.solve(H * l.cov_m2).transpose();
       l.mean_m += K * nu;
       l.cov_m2 = symmetric(l.cov_m2 - K * S * K.transpose());
@@ -338,6 +348,7 @@ void FastSlam::hold_provisional(Particle* p, const Scan& scan,
     p->grid.move(slot, p->map.at(slot).mean_m, l.mean_m);
     p->map.set(slot, l);
   }
+  return log_weight;
 }
 
 void FastSlam::prune(Particle* p, const std::vector<Decision>& decisions) const {

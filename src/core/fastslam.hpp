@@ -126,9 +126,12 @@ class FastSlam final : public Estimator {
   double update_particle(Particle* p, const Scan& scan, const std::vector<Decision>& d,
                          std::vector<ProvisionalOutcome>* held);
   // The sightings that would start landmarks go to the particle's tentative list; those it
-  // confirms enter its map, replayed from the poses they were seen from.
-  void hold_provisional(Particle* p, const Scan& scan, const std::vector<Decision>& decisions,
-                        std::vector<ProvisionalOutcome>* held);
+  // confirms enter its map, replayed from the poses they were seen from. Returns what the
+  // replayed sightings add to the particle's log weight: each was weighed as a new
+  // landmark's (p0) when held, and now weighs by its likelihood instead, as it would have
+  // had the landmark entered at its first sighting.
+  double hold_provisional(Particle* p, const Scan& scan, const std::vector<Decision>& decisions,
+                          std::vector<ProvisionalOutcome>* held);
   // A new landmark from sighting z at pose, appended to the particle's map.
   void start_landmark(Particle* p, ParticleLandmark l, const Pose2& pose,
                       const Eigen::Vector2d& z) const;

@@ -109,7 +109,7 @@ void GaussianFilter::hold_provisional(const Scan& scan, std::vector<NewLandmark>
   for (const NewLandmark& n : *new_landmarks) {
     const Sighting& o = scan[n.index];
     offers.push_back(ProvisionalOffer{Eigen::Vector2d(o.range_m, o.bearing_rad), odometry_, pose,
-                                      o.signature, o.landmark_id});
+                                      o.signature, o.landmark_id, Eigen::Matrix3d::Zero()});
   }
   const std::vector<ProvisionalOutcome> outcomes = provisional_.observe(
       provisional_rules_, clock_s_, offers, [&](std::size_t i) { return (*new_landmarks)[i].id; },

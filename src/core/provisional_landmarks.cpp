@@ -106,7 +106,7 @@ std::vector<ProvisionalOutcome> ProvisionalList::observe(
   std::vector<int> seen_ids;     // known identities: ids started by this scan
   const std::size_t before = landmarks_.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const ProvisionalSighting sighting{offers[i].z, offers[i].frame_pose};
+    const ProvisionalSighting sighting{offers[i].z, offers[i].frame_pose, offers[i].frame_cov};
     if (landmark_of[i] == -2) continue;
     if (landmark_of[i] < 0) {
       if (rules.by_identity) {

@@ -18,6 +18,9 @@ namespace slamlab {
 struct ProvisionalSighting {
   Eigen::Vector2d z = Eigen::Vector2d::Zero();  // (range_m, bearing_rad)
   Pose2 frame_pose = Pose2::Zero();
+  // FastSLAM 2.0: the motion prediction's covariance the pose was drawn with, which its
+  // weights count in.
+  Eigen::Matrix3d frame_cov = Eigen::Matrix3d::Zero();
 };
 
 struct ProvisionalLandmark {
@@ -42,6 +45,7 @@ struct ProvisionalOffer {
   Pose2 world_pose = Pose2::Zero();  // the pose estimate (the same for FastSLAM)
   int signature = 0;
   int sensor_id = 0;  // paired by this alone with known identities
+  Eigen::Matrix3d frame_cov = Eigen::Matrix3d::Zero();  // see ProvisionalSighting
 };
 
 // What the list made of one offered sighting.

@@ -140,7 +140,8 @@ TEST(ProvisionalList, KnownIdentitiesPairByIdAlone) {
 }
 
 TEST(ProvisionalList, SightingReadFromAnotherPose) {
-  const ProvisionalSighting s{Eigen::Vector2d(1.5, 0.3), Pose2(0.2, -0.1, 0.4)};
+  const ProvisionalSighting s{Eigen::Vector2d(1.5, 0.3), Pose2(0.2, -0.1, 0.4),
+                              Eigen::Matrix3d::Zero()};
   EXPECT_EQ(provisional_sighting_from(s, s.frame_pose), s.z);  // exactly, not just nearly
   const Pose2 now(0.5, 0.2, -0.3);
   const Eigen::Vector2d point = landmark_from_sighting(s.frame_pose, s.z);

@@ -11,6 +11,8 @@
 #include "core/ekf.hpp"
 #include "core/estimator_registry.hpp"
 #include "core/fastslam.hpp"
+#include "core/motion_model.hpp"
+#include "core/range_bearing.hpp"
 #include "core/ukf.hpp"
 #include "metrics/metrics.hpp"
 #include "scenario/scenario.hpp"
@@ -86,6 +88,53 @@ TEST(ProvisionalLandmarks, StandingStillDelayedEntryEqualsImmediateEntry) {
   }
 }
 
+// FastSLAM 1.0 with a noisy motion, the same draws either way (its update draws nothing) and
+// no resampling: the held sightings weigh the particles on entry (by their likelihood, in
+// place of the new-landmark density they had while held), so the weighted pose is the one
+// immediate entry gives. FastSLAM 2.0 draws its poses with the sightings, so there the
+// entry can only be seen to move the weights.
+TEST(ProvisionalLandmarks, FastSlamEntryWeighsParticlesByTheHeldSightings) {
+  const Control u{0.5, 0.2};
+  const Eigen::Vector2d landmark_m(2.0, 1.0);
+  const auto drive = [&](Estimator* e, int scans) {
+    Pose2 truth = Pose2::Zero();
+    for (int k = 0; k < scans; ++k) {
+      if (k > 0) {
+        ASSERT_TRUE(e->predict(u, 0.1));
+        truth = motion_step(truth, u, 0.1);
+      }
+      const Eigen::Vector2d z = observe_landmark(truth, landmark_m);
+      ASSERT_TRUE(
+          e->update(Scan{Sighting{1, z(0) + 0.01 * std::sin(k), z(1) + 0.005 * std::cos(k), 0}}));
+    }
+  };
+  for (const char* name : {"fastslam1", "fastslam2"}) {
+    SCOPED_TRACE(name);
+    EstimatorSetup once = standing_setup(1), held = standing_setup(3);
+    for (EstimatorSetup* s : {&once, &held}) {
+      s->particles.resample_threshold = 0.0;
+      s->particles.count = 50;
+      s->noise.control_cov = Eigen::Vector2d(0.02 * 0.02, 0.05 * 0.05).asDiagonal();
+    }
+    const std::unique_ptr<Estimator> immediate = make_estimator(name, once);
+    const std::unique_ptr<Estimator> delayed = make_estimator(name, held);
+    const std::unique_ptr<Estimator> before = make_estimator(name, held);
+    ASSERT_TRUE(immediate && delayed && before);
+    drive(immediate.get(), 3);
+    drive(delayed.get(), 3);
+    drive(before.get(), 2);
+    ASSERT_TRUE(before->predict(u, 0.1));  // the particles just before the entry
+    ASSERT_EQ(delayed->landmark_count(), 1);
+    EXPECT_GT((before->pose_covariance() - delayed->pose_covariance()).norm(),
+              0.05 * delayed->pose_covariance().norm());
+    if (std::string(name) == "fastslam1") {
+      EXPECT_LT((immediate->pose_mean() - delayed->pose_mean()).norm(), 1e-9);
+      EXPECT_LE((immediate->pose_covariance() - delayed->pose_covariance()).norm(),
+                1e-6 * immediate->pose_covariance().norm());
+    }
+  }
+}
+
 // Seen twice, then never again: it expires and never enters.
 TEST(ProvisionalLandmarks, UnconfirmedLandmarkExpiresOutsideTheState) {
   for (const char* name : {"ekf", "ukf", "fastslam2"}) {
@@ -111,7 +160,7 @@ TEST(ProvisionalLandmarks, OffIsBitIdentical) {
   options.filters = {"ekf", "fastslam2"};
   SimulationOptions sim = s.sim;
   sim.duration_s = 30.0;
-  ASSERT_FALSE(sim.estimators.provisional.enabled());
+  sim.estimators.provisional.confirm_sightings = 1;  // the shipped file has the list on
   const SimulatedRun world = simulate(sim);
   const RunRecord before = run_filters(sim, world, options);
   sim.estimators.provisional.confirm_window_s = 0.123;
@@ -161,6 +210,10 @@ Scored run_scenario(const std::string& file, std::uint64_t seed, int confirm, do
 // RMSE over the seeds against the list off: the Gaussian filters within 20 %, FastSLAM 2.0
 // within `fastslam_rmse_ratio` (it loses more, see scenarios/README.md).
 void expect_targets(const std::string& file, int true_landmarks, double fastslam_rmse_ratio) {
+  // The settings tested are the shipped ones.
+  const Scenario shipped = load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/" + file);
+  EXPECT_EQ(shipped.sim.estimators.provisional.confirm_sightings, 4);
+  EXPECT_EQ(shipped.sim.estimators.provisional.confirm_window_s, 1.0);
   std::vector<double> rmse_on(3, 0.0), rmse_off(3, 0.0);
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     SCOPED_TRACE(file + " seed " + std::to_string(seed));

@@ -254,12 +254,14 @@ TEST(LandmarkPruning, KnownIdentitiesIgnoreIt) {
   EXPECT_TRUE(ekf.removed_landmarks().empty());
 }
 
-// scenarios/slam-clutter.json, with its pruning and with it off. The record goes through
-// run.json and back first, so what is scored is what `slamlab render` would score.
+// scenarios/slam-clutter.json with its tentative list off (pruning alone, as
+// scenarios/README.md describes it), with its pruning and with it off. The record goes
+// through run.json and back first, so what is scored is what `slamlab render` would score.
 std::vector<FilterMetrics> run_slam_clutter(bool prune) {
   const Scenario s =
       load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/slam-clutter.json");
   SimulationOptions sim = s.sim;
+  sim.estimators.provisional.confirm_sightings = 1;
   if (!prune) sim.estimators.association.prune_misses = 0;
   FilterRunOptions options;
   options.problem = s.problem;

@@ -44,6 +44,24 @@ TEST(Legend, BothViewsListTheSameThingsInTheirWords) {
                 "observation", "pose ellipsoid in (x, y, \u03b8)", "true pose in (x, y, \u03b8)"}));
 }
 
+TEST(Legend, BothViewsNameTentativeLandmarks) {
+  Scene scene = scene_with_one_estimate();
+  scene.show_rays = false;
+  scene.estimates[0].provisional_m = {Eigen::Vector2d(1.0, 2.0)};
+  const auto named = [](const std::vector<LegendEntry>& entries, const std::string& label) {
+    for (const LegendEntry& e : entries) {
+      if (e.label == label) return e.symbol == LegendEntry::Symbol::kRing;
+    }
+    return false;
+  };
+  EXPECT_TRUE(named(scene_legend(scene, ViewKind::k2d), "tentative landmark (not in the state)"));
+  EXPECT_TRUE(
+      named(scene_legend(scene, ViewKind::k3d), "tentative landmark (ring, not in the state)"));
+  scene.estimates[0].provisional_m.clear();
+  for (const LegendEntry& e : scene_legend(scene, ViewKind::k3d))
+    EXPECT_NE(e.symbol, LegendEntry::Symbol::kRing) << e.label;
+}
+
 TEST(Legend, LeavesOutWhatTheSceneDoesNotShow) {
   Scene scene = scene_with_one_estimate();
   scene.has_truth = false;

@@ -181,6 +181,52 @@ TEST(View3d, EllipsoidSilhouetteHasTheWidthTheCovarianceGives) {
   }
 }
 
+// A tentative landmark is a small hollow ring flat on the floor: the pixels it changes near
+// it lie on the ring through the camera, and its centre shows the floor as without it.
+TEST(View3d, TentativeLandmarkIsASmallHollowRingOnTheFloor) {
+  auto renderer = make_renderer();
+  ASSERT_TRUE(renderer);
+  const View3dSettings settings = test_settings();
+  const Scene without = fixed_scene(diagonal_cov(0.2, 0.1, 0.02));
+  Scene with = without;
+  const Eigen::Vector2d at_m(6.0, 5.0);
+  with.estimates[0].provisional_m = {at_m};
+  std::string error;
+  ASSERT_TRUE(renderer->render(without, settings, 1280, 720, &error)) << error;
+  const std::vector<unsigned char> plain = bytes_of(renderer->image());
+  ASSERT_TRUE(renderer->render(with, settings, 1280, 720, &error)) << error;
+  SurfacePtr plain_image(cairo_image_surface_create_for_data(
+      const_cast<unsigned char*>(plain.data()), CAIRO_FORMAT_RGB24, 1280, 720, 1280 * 4));
+  const Camera3d camera = view3d_camera(with, settings, 1280, 720);
+  const View3dSizes sizes = view3d_sizes(with);
+  // The ring's outer edge through the camera.
+  const double outer_m = 0.45 * sizes.landmark_disc_radius_m + 0.5 * 0.9 * sizes.line_width_m;
+  double lo_x = 1e9, hi_x = -1e9;
+  for (int k = 0; k < 72; ++k) {
+    const double a = 2 * M_PI * k / 72;
+    const Eigen::Vector3d q =
+        camera.project({at_m.x() + outer_m * std::cos(a), at_m.y() + outer_m * std::sin(a), 0});
+    lo_x = std::min(lo_x, q.x());
+    hi_x = std::max(hi_x, q.x());
+  }
+  const Eigen::Vector3d centre = camera.project({at_m.x(), at_m.y(), 0});
+  // Around the ring (the legend gains a line for it too).
+  const int cx = static_cast<int>(centre.x()), cy = static_cast<int>(centre.y());
+  int left = 0, right = 0;
+  differing_columns(renderer->image(), plain_image.get(), cx - 80, cx + 80, cy - 80, cy + 80, &left,
+                    &right);
+  ASSERT_GE(right, left) << "no ring drawn";
+  EXPECT_GT(hi_x - lo_x, 6.0);
+  EXPECT_LT(hi_x - lo_x, 40.0);  // small: a fraction of a landmark disc
+  EXPECT_NEAR(left, lo_x, 2.0);
+  EXPECT_NEAR(right + 1, hi_x, 2.0);
+  // Hollow: the centre is the floor, unchanged.
+  const Rgb inside = pixel(renderer->image(), cx, cy), floor = pixel(plain_image.get(), cx, cy);
+  EXPECT_EQ(inside.r, floor.r);
+  EXPECT_EQ(inside.g, floor.g);
+  EXPECT_EQ(inside.b, floor.b);
+}
+
 TEST(View3d, IdenticalInputGivesIdenticalBytes) {
   const RunRecord record = fake::fake_run(fake::FakeRunOptions{200, Problem::kSlam, {"ekf"}, 4.0});
   const View3dSettings settings = view3d_settings(record, SceneOptions{}, CameraMode::kFixed);
