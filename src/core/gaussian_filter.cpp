@@ -87,9 +87,13 @@ Status GaussianFilter::update(const Scan& scan) {
     sighting_count_[n.id] = 1;
     signature_of_[n.id] = o.signature;
   }
+  // The NIS of the step is the scan's: the replayed sightings of an entering landmark were
+  // scored when they were made, against an older state.
+  const Innovation scan_innovation = last_innovation_;
   for (const ProvisionalLandmark& l : entering) {
     if (Status st = enter_provisional(l); !st) return st;
   }
+  last_innovation_ = scan_innovation;
   return Status::ok();
 }
 

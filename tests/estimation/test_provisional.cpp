@@ -136,6 +136,25 @@ TEST(ProvisionalLandmarks, FastSlamEntryWeighsParticlesByTheHeldSightings) {
 }
 
 // Seen twice, then never again: it expires and never enters.
+// The NIS of the step a tentative landmark enters is the scan's innovation (the sightings
+// paired with the state), not that of the held sightings replayed on entry.
+TEST(ProvisionalLandmarks, EntryKeepsTheScansInnovation) {
+  for (const char* name : {"ekf", "ukf"}) {
+    SCOPED_TRACE(name);
+    const std::unique_ptr<Estimator> e = make_estimator(name, standing_setup(3));
+    ASSERT_TRUE(e);
+    // The third scan confirms the one landmark: nothing in it was paired with the state, so
+    // the step has no innovation, although two held sightings were applied on entry.
+    run_standing(e.get(), 3);
+    ASSERT_EQ(e->landmark_count(), 1);
+    EXPECT_EQ(e->last_innovation().dof(), 0);
+    // The next scan pairs it: a 2-degree-of-freedom innovation.
+    ASSERT_TRUE(e->predict(Control{0.0, 0.0}, 0.1));
+    ASSERT_TRUE(e->update(standing_scan(3)));
+    EXPECT_EQ(e->last_innovation().dof(), 2);
+  }
+}
+
 TEST(ProvisionalLandmarks, UnconfirmedLandmarkExpiresOutsideTheState) {
   for (const char* name : {"ekf", "ukf", "fastslam2"}) {
     SCOPED_TRACE(name);
