@@ -65,8 +65,7 @@ BENCHMARK(BM_DrawOnly)->Unit(benchmark::kMillisecond);
 
 void BM_EncodeOurs(benchmark::State& state) {
   SurfacePtr image = render_scene_image(frame_scene(record(), 0, 1500, SceneOptions{}), 1280, 720);
-  const PngSettings settings{static_cast<int>(state.range(0)), state.range(1) == 1,
-                             static_cast<int>(state.range(2))};
+  const PngSettings settings{static_cast<int>(state.range(0)), static_cast<int>(state.range(1))};
   std::size_t bytes = 0;
   for (auto _ : state) {
     const std::vector<unsigned char> png = encode_png(image.get(), settings);
@@ -75,16 +74,30 @@ void BM_EncodeOurs(benchmark::State& state) {
   }
   state.counters["png_bytes"] = static_cast<double>(bytes);
 }
-// (zlib level, RLE strategy, row filter): the default (2, 0, up) and alternatives.
+// (libdeflate level, row filter): the frames' default (1, up) and alternatives.
 BENCHMARK(BM_EncodeOurs)
-    ->Args({2, 0, 2})
-    ->Args({1, 0, 2})
-    ->Args({1, 1, 2})
-    ->Args({2, 0, 0})
-    ->Args({2, 0, 1})
-    ->Args({6, 0, 2})
-    ->Args({9, 0, 2})
+    ->Args({1, 2})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({2, 2})
+    ->Args({4, 2})
+    ->Args({6, 2})
+    ->Args({9, 2})
     ->Unit(benchmark::kMillisecond);
+
+// The report player's frames (640x360, embedded in report.html): size matters more there.
+void BM_EncodePlayerFrame(benchmark::State& state) {
+  SurfacePtr image = render_scene_image(frame_scene(record(), 0, 1500, SceneOptions{}), 640, 360);
+  const PngSettings settings{static_cast<int>(state.range(0)), 2};
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const std::vector<unsigned char> png = encode_png(image.get(), settings);
+    bytes = png.size();
+    benchmark::DoNotOptimize(png.data());
+  }
+  state.counters["png_bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(BM_EncodePlayerFrame)->Arg(1)->Arg(6)->Arg(9)->Arg(12)->Unit(benchmark::kMillisecond);
 
 cairo_status_t count_bytes(void* closure, const unsigned char*, unsigned int length) {
   *static_cast<std::size_t*>(closure) += length;

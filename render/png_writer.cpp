@@ -2,18 +2,24 @@
 
 #include "io/atomic_file.hpp"
 
+#include <libdeflate.h>
 #include <zlib.h>
 
-#include <cerrno>
+#include <algorithm>
+#include <array>
 #include <cstdint>
-#include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
+#include <stdexcept>
 
 namespace slamlab::render {
 
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
+              "the RGB packing below stores 4-byte words in little-endian order");
+
 namespace {
+
+// Levels up to this one are zlib's; above, libdeflate's.
+constexpr int kZlibLevels = 3;
 
 void put_u32(std::vector<unsigned char>* out, std::uint32_t v) {
   out->push_back(static_cast<unsigned char>(v >> 24));
@@ -22,14 +28,37 @@ void put_u32(std::vector<unsigned char>* out, std::uint32_t v) {
   out->push_back(static_cast<unsigned char>(v));
 }
 
+// Appends a chunk whose data is already at the end of *out (after its length and type).
+void close_chunk(std::vector<unsigned char>* out, std::size_t type_at) {
+  const std::uint32_t crc = libdeflate_crc32(0, out->data() + type_at, out->size() - type_at);
+  put_u32(out, crc);
+}
+
 void put_chunk(std::vector<unsigned char>* out, const char type[4], const unsigned char* data,
                std::size_t size) {
   put_u32(out, static_cast<std::uint32_t>(size));
   const std::size_t type_at = out->size();
   out->insert(out->end(), type, type + 4);
   if (size) out->insert(out->end(), data, data + size);
-  const uLong crc = crc32(0L, out->data() + type_at, static_cast<uInt>(size + 4));
-  put_u32(out, static_cast<std::uint32_t>(crc));
+  close_chunk(out, type_at);
+}
+
+// One compressor per level and thread, kept: allocating one costs about as much as a
+// small frame's compression.
+libdeflate_compressor* compressor_for(int level) {
+  struct Cache {
+    std::array<libdeflate_compressor*, 13> by_level{};
+    ~Cache() {
+      for (libdeflate_compressor* c : by_level)
+        if (c) libdeflate_free_compressor(c);
+    }
+  };
+  thread_local Cache cache;
+  const int l = std::clamp(level, 1, 12);
+  libdeflate_compressor*& c = cache.by_level[static_cast<std::size_t>(l)];
+  if (!c) c = libdeflate_alloc_compressor(l);
+  if (!c) throw std::bad_alloc();
+  return c;
 }
 
 }  // namespace
@@ -45,7 +74,6 @@ std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings&
 
   static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   out.insert(out.end(), signature, signature + 8);
-  unsigned char header[13];
   const std::uint32_t w = static_cast<std::uint32_t>(width), h = static_cast<std::uint32_t>(height);
   const unsigned char ihdr[13] = {static_cast<unsigned char>(w >> 24),
                                   static_cast<unsigned char>(w >> 16),
@@ -60,51 +88,96 @@ std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings&
                                   0,
                                   0,
                                   0};  // 8 bit, RGB, deflate, adaptive filters, no interlace
-  std::memcpy(header, ihdr, sizeof header);
-  put_chunk(&out, "IHDR", header, sizeof header);
+  put_chunk(&out, "IHDR", ihdr, sizeof ihdr);
 
-  z_stream stream{};
-  deflateInit2(&stream, settings.zlib_level, Z_DEFLATED, 15, 8,
-               settings.rle ? Z_RLE : Z_DEFAULT_STRATEGY);
+  // The filtered scanlines of the whole image, compressed in one call.
   const std::size_t row_bytes = 1 + 3 * static_cast<std::size_t>(width);
-  std::vector<unsigned char> row(row_bytes), previous(row_bytes, 0), filtered(row_bytes);
-  std::vector<unsigned char> compressed(deflateBound(&stream, static_cast<uLong>(row_bytes * h)));
-  stream.next_out = compressed.data();
-  stream.avail_out = static_cast<uInt>(compressed.size());
+  // Kept per thread: zeroing 2.7 MB anew for each frame showed in the profile.
+  thread_local std::vector<unsigned char> filtered;
+  thread_local std::vector<unsigned char> rgb_rows;
+  filtered.resize(row_bytes * h);
+  // Each row buffer one byte longer than a row: room for the last pixel's 4-byte store.
+  const std::size_t rgb_stride = row_bytes;
+  rgb_rows.assign(2 * rgb_stride, 0);
   for (int y = 0; y < height; ++y) {
-    // Cairo stores native-endian 32-bit xRGB: on little-endian the bytes are B, G, R, x.
-    const std::uint32_t* src =
+    // Two row buffers by turns; restrict-qualified so that the loops vectorize.
+    unsigned char* __restrict rgb = rgb_rows.data() + static_cast<std::size_t>(y & 1) * rgb_stride;
+    const unsigned char* __restrict above =
+        rgb_rows.data() + static_cast<std::size_t>((y + 1) & 1) * rgb_stride;
+    // Cairo stores native-endian 32-bit xRGB: 0x00RRGGBB as a number.
+    const std::uint32_t* __restrict src =
         reinterpret_cast<const std::uint32_t*>(pixels + static_cast<std::ptrdiff_t>(y) * stride);
-    unsigned char* dst = row.data() + 1;
+    // One 4-byte store a pixel (R, G, B and a byte the next pixel overwrites) instead of
+    // three 1-byte ones.
     for (int x = 0; x < width; ++x) {
       const std::uint32_t p = src[x];
-      dst[3 * x] = static_cast<unsigned char>(p >> 16);
-      dst[3 * x + 1] = static_cast<unsigned char>(p >> 8);
-      dst[3 * x + 2] = static_cast<unsigned char>(p);
+      const std::uint32_t rgb0 = ((p >> 16) & 0xffu) | (p & 0xff00u) | ((p & 0xffu) << 16);
+      std::memcpy(rgb + 3 * x, &rgb0, 4);
     }
-    const unsigned char* input = row.data();
+    unsigned char* __restrict dst = filtered.data() + static_cast<std::size_t>(y) * row_bytes;
+    const std::size_t n = row_bytes - 1;
     if (settings.filter == 1) {
-      filtered[0] = 1;
-      for (std::size_t i = 1; i < row_bytes; ++i) {
-        filtered[i] = static_cast<unsigned char>(row[i] - (i > 3 ? row[i - 3] : 0));
-      }
-      input = filtered.data();
+      dst[0] = 1;
+      for (std::size_t i = 0; i < 3 && i < n; ++i) dst[1 + i] = rgb[i];
+      for (std::size_t i = 3; i < n; ++i)
+        dst[1 + i] = static_cast<unsigned char>(rgb[i] - rgb[i - 3]);
     } else if (settings.filter == 2) {
-      filtered[0] = 2;
-      for (std::size_t i = 1; i < row_bytes; ++i)
-        filtered[i] = static_cast<unsigned char>(row[i] - previous[i]);
-      input = filtered.data();
-      previous.swap(row);
+      dst[0] = 2;
+      for (std::size_t i = 0; i < n; ++i)
+        dst[1 + i] = static_cast<unsigned char>(rgb[i] - above[i]);
     } else {
-      row[0] = 0;
+      dst[0] = 0;
+      std::memcpy(dst + 1, rgb, n);
     }
-    stream.next_in = const_cast<unsigned char*>(input);
-    stream.avail_in = static_cast<uInt>(row_bytes);
-    deflate(&stream, y + 1 == height ? Z_FINISH : Z_NO_FLUSH);
   }
-  const std::size_t compressed_size = compressed.size() - stream.avail_out;
-  deflateEnd(&stream);
-  put_chunk(&out, "IDAT", compressed.data(), compressed_size);
+
+  const std::size_t length_at = out.size();
+  put_u32(&out, 0);  // the IDAT length, known after compressing
+  const std::size_t type_at = out.size();
+  out.insert(out.end(), {'I', 'D', 'A', 'T'});
+  const std::size_t data_at = out.size();
+  std::size_t compressed_size = 0;
+  if (settings.level <= kZlibLevels) {
+    // zlib's fast levels skip the hashing inside long matches, which the flat colour of a
+    // frame is full of; libdeflate's hash every byte and are slower there (bench_render).
+    // zlib makes the raw deflate stream; the zlib wrapper and its checksum (libdeflate's is
+    // vectorized, zlib's is not) are ours.
+    z_stream stream{};
+    if (deflateInit2(&stream, std::max(1, settings.level), Z_DEFLATED, -15, 8,
+                     Z_DEFAULT_STRATEGY) != Z_OK)
+      return {};
+    // Into a buffer kept per thread (the bound is the image's size; zeroing it each time
+    // showed in the profile), then the few compressed bytes into out.
+    thread_local std::vector<unsigned char> raw;
+    raw.resize(deflateBound(&stream, static_cast<uLong>(filtered.size())));
+    stream.next_in = filtered.data();
+    stream.avail_in = static_cast<uInt>(filtered.size());
+    stream.next_out = raw.data();
+    stream.avail_out = static_cast<uInt>(raw.size());
+    const int status = deflate(&stream, Z_FINISH);
+    const std::size_t raw_size = raw.size() - stream.avail_out;
+    deflateEnd(&stream);
+    if (status != Z_STREAM_END) return {};
+    out.push_back(0x78);  // deflate, 32 KiB window
+    out.push_back(0x01);  // fastest compression; (0x78 * 256 + 0x01) % 31 == 0
+    out.insert(out.end(), raw.begin(), raw.begin() + static_cast<std::ptrdiff_t>(raw_size));
+    put_u32(&out, libdeflate_adler32(1, filtered.data(), filtered.size()));
+    compressed_size = 2 + raw_size + 4;
+  } else {
+    libdeflate_compressor* compressor = compressor_for(settings.level);
+    const std::size_t bound = libdeflate_zlib_compress_bound(compressor, filtered.size());
+    out.resize(data_at + bound);
+    compressed_size = libdeflate_zlib_compress(compressor, filtered.data(), filtered.size(),
+                                               out.data() + data_at, bound);
+    if (compressed_size == 0) return {};  // cannot happen with the bound's room
+  }
+  out.resize(data_at + compressed_size);
+  const auto n = static_cast<std::uint32_t>(compressed_size);
+  out[length_at] = static_cast<unsigned char>(n >> 24);
+  out[length_at + 1] = static_cast<unsigned char>(n >> 16);
+  out[length_at + 2] = static_cast<unsigned char>(n >> 8);
+  out[length_at + 3] = static_cast<unsigned char>(n);
+  close_chunk(&out, type_at);
   put_chunk(&out, "IEND", nullptr, 0);
   return out;
 }
@@ -112,6 +185,10 @@ std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings&
 bool write_png(cairo_surface_t* image, const std::string& path, std::string* error,
                const PngSettings& settings) {
   const std::vector<unsigned char> png = encode_png(image, settings);
+  if (png.empty()) {
+    if (error) *error = path + ": cannot encode the image as PNG";
+    return false;
+  }
   return write_file_atomically(
       path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), error);
 }

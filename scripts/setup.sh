@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake pkg-config ninja-build
   libeigen3-dev nlohmann-json3-dev libcli11-dev libfmt-dev
-  libcairo2-dev zlib1g-dev libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev
+  libcairo2-dev zlib1g-dev libdeflate-dev libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   fonts-dejavu-core ffmpeg chromium poppler-utils clang-format
   # clang with its libFuzzer and sanitizer runtimes, and llvm-symbolizer: scripts/fuzz.sh

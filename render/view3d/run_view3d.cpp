@@ -11,13 +11,13 @@ namespace slamlab::render {
 
 namespace {
 
-// 3-D frames and figures: no filter at zlib level 1 is the fastest and about the smallest
+// 3-D frames and figures: no filter at deflate level 1 is the fastest and about the smallest
 // (measured in bench/README.md, "3-D view": level 9 took 40 ms a small frame, more than
 // drawing it, for a 4% smaller file).
-const PngSettings k3dFramePng{1, false, 0};
+const PngSettings k3dFramePng{1, 0};
 // The player's frames go into the report, which should stay mailable: level 4 packs them 14%
 // smaller than level 1 (61 against 71 KB) for 1.3 ms more a frame.
-const PngSettings k3dPlayerPng{4, false, 0};
+const PngSettings k3dPlayerPng{4, 0};
 
 class PerspectivePainter : public ViewPainter {
  public:

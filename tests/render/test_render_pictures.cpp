@@ -152,16 +152,18 @@ TEST(RenderScene, PngEncoderRoundTripsThroughLibpng) {
   SurfacePtr image = render_scene_image(frame_scene(record, 0, 60, SceneOptions{}), 320, 180);
   const auto path = std::filesystem::temp_directory_path() / "slamlab_png_roundtrip.png";
   std::string error;
-  for (int filter : {0, 1, 2}) {
-    ASSERT_TRUE(write_png(image.get(), path.string(), &error, PngSettings{2, false, filter}))
-        << error;
+  // Levels 1 to 3 are zlib's with our own wrapper and checksum, above libdeflate's.
+  for (const PngSettings settings : {PngSettings{2, 0}, PngSettings{2, 1}, PngSettings{2, 2},
+                                     PngSettings{1, 2}, PngSettings{6, 2}, PngSettings{9, 0}}) {
+    const int filter = settings.filter;
+    ASSERT_TRUE(write_png(image.get(), path.string(), &error, settings)) << error;
     SurfacePtr decoded(cairo_image_surface_create_from_png(path.c_str()));
     ASSERT_EQ(cairo_surface_status(decoded.get()), CAIRO_STATUS_SUCCESS);
     for (int y = 0; y < 180; y += 7) {
       for (int x = 0; x < 320; x += 5) {
         const Pixel p = pixel_at(image.get(), x, y), q = pixel_at(decoded.get(), x, y);
         ASSERT_TRUE(p.r == q.r && p.g == q.g && p.b == q.b)
-            << "filter " << filter << " at " << x << "," << y;
+            << "level " << settings.level << " filter " << filter << " at " << x << "," << y;
       }
     }
   }
@@ -178,7 +180,7 @@ TEST(RenderScene, MatchesTheCommittedReferenceImage) {
   SurfacePtr image = render_scene_image(frame_scene(record, 0, 150, SceneOptions{}), 320, 180);
   if (std::getenv("SLAMLAB_UPDATE_REFERENCE")) {
     std::string error;
-    ASSERT_TRUE(write_png(image.get(), reference, &error, PngSettings{9, false, 2})) << error;
+    ASSERT_TRUE(write_png(image.get(), reference, &error, PngSettings{9, 2})) << error;
   }
   SurfacePtr expected(cairo_image_surface_create_from_png(reference.c_str()));
   ASSERT_EQ(cairo_surface_status(expected.get()), CAIRO_STATUS_SUCCESS) << "missing " << reference;
