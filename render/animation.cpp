@@ -3,10 +3,13 @@
 #include "io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -32,7 +35,7 @@ std::string find_executable(const std::string& name) {
   return {};
 }
 
-int run_process(const std::vector<std::string>& argv, const std::string& stderr_path) {
+pid_t start_process(const std::vector<std::string>& argv, const std::string& stderr_path) {
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -45,7 +48,11 @@ int run_process(const std::vector<std::string>& argv, const std::string& stderr_
   pid_t pid = 0;
   const int spawned = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) return -1;
+  return spawned == 0 ? pid : -1;
+}
+
+int wait_process(pid_t pid) {
+  if (pid <= 0) return -1;
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) return -1;
@@ -53,57 +60,114 @@ int run_process(const std::vector<std::string>& argv, const std::string& stderr_
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-namespace {
+int run_process(const std::vector<std::string>& argv, const std::string& stderr_path) {
+  return wait_process(start_process(argv, stderr_path));
+}
 
-bool run_ffmpeg(const AnimationJob& job, std::vector<std::string> output_args,
-                const std::string& format, const std::string& path, std::string* error) {
-  const std::string temporary = temporary_path_for(path);
-  const std::string log = path + ".log";
-  std::vector<std::string> argv = {job.ffmpeg,
-                                   "-nostdin",
-                                   "-y",
-                                   "-loglevel",
-                                   "error",
-                                   "-framerate",
-                                   std::to_string(job.fps),
-                                   "-i",
-                                   job.frame_pattern};
-  argv.insert(argv.end(), output_args.begin(), output_args.end());
-  argv.insert(argv.end(),
-              {"-threads", std::to_string(std::max(1, job.threads)), "-f", format, temporary});
-  const int status = run_process(argv, log);
+AnimationProcess::~AnimationProcess() {
+  if (pid_ > 0) {
+    kill(pid_, SIGTERM);
+    wait_process(pid_);
+    pid_ = -1;
+  }
+  discard();
+}
+
+void AnimationProcess::discard() {
   std::error_code ec;
-  if (status != 0) {
-    std::ifstream in(log);
-    std::string first_line;
-    std::getline(in, first_line);
-    if (error) *error = "ffmpeg failed on " + path + (first_line.empty() ? "" : ": " + first_line);
-    std::filesystem::remove(temporary, ec);
-    std::filesystem::remove(log, ec);
+  for (const std::string& p : {mp4_temporary_, gif_temporary_, log_path_})
+    if (!p.empty()) std::filesystem::remove(p, ec);
+  mp4_temporary_.clear();
+  gif_temporary_.clear();
+  log_path_.clear();
+}
+
+bool AnimationProcess::start(const AnimationJob& job, const std::string& mp4_path,
+                             const std::string& gif_path, std::string* error) {
+  mp4_path_ = mp4_path;
+  gif_path_ = gif_path;
+  mp4_temporary_ = temporary_path_for(mp4_path);
+  gif_temporary_ = temporary_path_for(gif_path);
+  log_path_ = mp4_path + ".log";
+  // MP4: H.264 in yuv420p plays everywhere; the chroma subsampling needs even dimensions.
+  // GIF: half size at 10 frames/s with one palette for the whole clip keeps it small; the
+  // "area" scaler averages each 2x2 block, a fifth cheaper than lanczos and as sharp at half
+  // size.
+  const bool odd = (job.width_px % 2) != 0 || (job.height_px % 2) != 0;
+  const std::string graph =
+      std::string("[0:v]split[m][g];") +
+      (odd ? "[m]pad=ceil(iw/2)*2:ceil(ih/2)*2:color=white[mv];" : "[m]null[mv];") +
+      "[g]fps=10,scale=640:-1:flags=area,split[a][b];[a]palettegen=max_colors=64:"
+      "stats_mode=full[p];[b][p]paletteuse=dither=none[gv]";
+  const std::string threads = std::to_string(std::max(1, job.threads));
+  const std::vector<std::string> argv = {job.ffmpeg,
+                                         "-nostdin",
+                                         "-y",
+                                         "-loglevel",
+                                         "error",
+                                         "-framerate",
+                                         std::to_string(job.fps),
+                                         "-i",
+                                         job.frame_pattern,
+                                         "-filter_complex",
+                                         graph,
+                                         "-filter_complex_threads",
+                                         threads,
+                                         "-map",
+                                         "[mv]",
+                                         "-c:v",
+                                         "libx264",
+                                         "-preset",
+                                         "veryfast",
+                                         "-crf",
+                                         "26",
+                                         "-pix_fmt",
+                                         "yuv420p",
+                                         "-movflags",
+                                         "+faststart",
+                                         "-threads",
+                                         threads,
+                                         "-f",
+                                         "mp4",
+                                         mp4_temporary_,
+                                         "-map",
+                                         "[gv]",
+                                         "-f",
+                                         "gif",
+                                         gif_temporary_};
+  pid_ = start_process(argv, log_path_);
+  if (pid_ <= 0) {
+    if (error) *error = "cannot start " + job.ffmpeg + " for " + mp4_path;
+    discard();
     return false;
   }
-  std::filesystem::remove(log, ec);
-  return move_into_place(temporary, path, error);
+  return true;
 }
 
-}  // namespace
-
-bool encode_mp4(const AnimationJob& job, const std::string& path, std::string* error) {
-  // H.264 in yuv420p plays everywhere; even dimensions are required by the chroma subsampling.
-  return run_ffmpeg(
-      job,
-      {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2:color=white", "-c:v", "libx264", "-preset", "veryfast",
-       "-crf", "26", "-pix_fmt", "yuv420p", "-movflags", "+faststart"},
-      "mp4", path, error);
+bool AnimationProcess::finish(std::string* error) {
+  const int status = wait_process(pid_);
+  pid_ = -1;
+  if (status != 0) {
+    std::ifstream in(log_path_);
+    std::string first_line;
+    std::getline(in, first_line);
+    if (error) {
+      *error = "ffmpeg failed on " + mp4_path_ + " and " + gif_path_ +
+               (first_line.empty() ? "" : ": " + first_line);
+    }
+    discard();
+    return false;
+  }
+  const bool moved = move_into_place(mp4_temporary_, mp4_path_, error) &&
+                     move_into_place(gif_temporary_, gif_path_, error);
+  discard();
+  return moved;
 }
 
-bool encode_gif(const AnimationJob& job, const std::string& path, std::string* error) {
-  // Half size at 10 frames/s with one palette for the whole clip keeps the GIF small.
-  return run_ffmpeg(job,
-                    {"-vf",
-                     "fps=10,scale=640:-1:flags=lanczos,split[a][b];[a]palettegen=max_colors=64:"
-                     "stats_mode=full[p];[b][p]paletteuse=dither=none"},
-                    "gif", path, error);
+bool encode_animation(const AnimationJob& job, const std::string& mp4_path,
+                      const std::string& gif_path, std::string* error) {
+  AnimationProcess process;
+  return process.start(job, mp4_path, gif_path, error) && process.finish(error);
 }
 
 }  // namespace slamlab::render

@@ -2,6 +2,8 @@
 
 // Animations made by ffmpeg (run as a child process, no shell) from a PNG frame sequence.
 
+#include <sys/types.h>
+
 #include <string>
 #include <vector>
 
@@ -11,8 +13,12 @@ namespace slamlab::render {
 // Empty when not found.
 std::string find_executable(const std::string& name);
 
-// Runs argv[0] with the arguments, stdin/stdout from /dev/null, stderr to stderr_path.
-// Returns the exit status, or -1 when it could not be started.
+// Starts argv[0] with the arguments, stdin/stdout from /dev/null, stderr to stderr_path.
+// Returns its process id, or -1 when it could not be started.
+pid_t start_process(const std::vector<std::string>& argv, const std::string& stderr_path);
+// Waits for a started process: its exit status, or -1 when it did not exit normally.
+int wait_process(pid_t pid);
+// Both: the exit status, or -1 when it could not be started or did not exit normally.
 int run_process(const std::vector<std::string>& argv, const std::string& stderr_path);
 
 struct AnimationJob {
@@ -20,10 +26,37 @@ struct AnimationJob {
   std::string frame_pattern;  // ".../frame_%06d.png"
   double fps = 20.0;
   int threads = 1;
+  // The frames' size: an odd one is padded to even for the MP4 (yuv420p needs it).
+  int width_px = 0, height_px = 0;
 };
 
-// Each writes to a temporary name and renames; false with the reason in *error.
-bool encode_mp4(const AnimationJob& job, const std::string& path, std::string* error);
-bool encode_gif(const AnimationJob& job, const std::string& path, std::string* error);
+// One ffmpeg in the background making the MP4 (H.264) and the GIF of one frame sequence in
+// one pass, so that each frame is read and decoded once. Both files go to temporary names
+// and are renamed by finish(); a process not finished is stopped and its files removed
+// when the object goes.
+class AnimationProcess {
+ public:
+  AnimationProcess() = default;
+  AnimationProcess(const AnimationProcess&) = delete;
+  AnimationProcess& operator=(const AnimationProcess&) = delete;
+  ~AnimationProcess();
+
+  // False with the reason in *error when ffmpeg could not be started.
+  bool start(const AnimationJob& job, const std::string& mp4_path, const std::string& gif_path,
+             std::string* error);
+  bool started() const { return pid_ > 0; }
+  // Waits for ffmpeg and moves both files into place; false with the reason (naming the
+  // files) in *error.
+  bool finish(std::string* error);
+
+ private:
+  void discard();
+  pid_t pid_ = -1;
+  std::string mp4_path_, gif_path_, mp4_temporary_, gif_temporary_, log_path_;
+};
+
+// start() and finish() at once.
+bool encode_animation(const AnimationJob& job, const std::string& mp4_path,
+                      const std::string& gif_path, std::string* error);
 
 }  // namespace slamlab::render

@@ -92,17 +92,21 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
   if (options.view3d)
     views.push_back(make_perspective_view(record, options, scene_options, &report.view3d));
 
+  // The animations start in the background as each sequence's frames are complete, so
+  // ffmpeg works while the other frames, the figures and the plots are drawn.
   FrameFiles frames;
+  const bool animate = options.frames && options.animation && !record.filters.empty();
+  Animations animations(record, options, out, views, frames);
+  FramesComplete complete;
+  if (animate) complete = [&animations](std::size_t v, std::size_t f) { animations.start(v, f); };
   if (options.frames && !render_frames(record, options, scene_options, out, views, progress,
-                                       &frames, &report, &error)) {
+                                       &frames, &report, &error, complete)) {
     return fail(error);
   }
   if (!render_figures(record, scene_options, figures, views, progress, &report, &error))
     return fail(error);
   if (!render_plots(record, metrics, figures, progress, &report, &error)) return fail(error);
-  if (options.frames && options.animation && !record.filters.empty()) {
-    render_animations(record, options, out, views, frames, progress, &report, &result.notes);
-  }
+  if (animate) animations.finish(progress, &report, &result.notes);
   std::string view_error;  // only the 3-D view can fail
   for (const std::unique_ptr<RunView>& view : views) {
     if (!view->failed()) continue;

@@ -1,4 +1,5 @@
-// The animation stage: the frames of each view and estimator to mp4 and gif by ffmpeg.
+// The animation stage: the frames of each view and estimator to mp4 and gif by ffmpeg, one
+// process per sequence, started as soon as its frames are written.
 
 #include <algorithm>
 #include <fstream>
@@ -11,49 +12,80 @@ namespace slamlab::render {
 
 namespace fs = std::filesystem;
 
-void render_animations(const RunRecord& record, const RenderOptions& options, const fs::path& out,
-                       const std::vector<std::unique_ptr<RunView>>& views, const FrameFiles& frames,
-                       Progress& progress, ReportInput* report, std::vector<std::string>* notes) {
-  const std::string ffmpeg =
-      options.ffmpeg_path == "none"
-          ? std::string()
-          : find_executable(options.ffmpeg_path.empty() ? "ffmpeg" : options.ffmpeg_path);
-  if (ffmpeg.empty())
+struct Animations::Sequence {
+  AnimationProcess process;
+  bool attempted = false;
+  std::string start_error;
+};
+
+Animations::Animations(const RunRecord& record, const RenderOptions& options, fs::path out,
+                       const std::vector<std::unique_ptr<RunView>>& views, const FrameFiles& frames)
+    : record_(record), options_(options), out_(std::move(out)), views_(views), frames_(frames) {
+  if (options.ffmpeg_path != "none")
+    ffmpeg_ = find_executable(options.ffmpeg_path.empty() ? "ffmpeg" : options.ffmpeg_path);
+  for (std::size_t i = 0; i < views.size() * record.filters.size(); ++i)
+    sequences_.push_back(std::make_unique<Sequence>());
+}
+
+// A sequence still running (a failed run) is stopped by its process's destructor.
+Animations::~Animations() = default;
+
+void Animations::start(std::size_t v, std::size_t f) {
+  if (ffmpeg_.empty() || !options_.animation || views_[v]->failed()) return;
+  const std::vector<fs::path>& files = frames_[v][f];
+  if (files.empty()) return;
+  const ViewNames& names = views_[v]->names();
+  const std::string base = "animation_" + record_.filters[f].name + names.file_suffix;
+  // The frames are numbered from 1 without gaps (the frames stage names them so). Two
+  // sequences may run at once, and the frames stage goes on beside them: the jobs are
+  // shared.
+  AnimationJob job{ffmpeg_,
+                   (files.front().parent_path() / "frame_%06d.png").string(),
+                   options_.animation_fps,
+                   std::max(1, options_.jobs),
+                   options_.width_px,
+                   options_.height_px};
+  std::lock_guard<std::mutex> lock(mutex_);
+  Sequence& s = *sequences_[v * record_.filters.size() + f];
+  if (s.attempted) return;
+  s.attempted = true;
+  s.process.start(job, (out_ / (base + ".mp4")).string(), (out_ / (base + ".gif")).string(),
+                  &s.start_error);
+}
+
+void Animations::finish(Progress& progress, ReportInput* report, std::vector<std::string>* notes) {
+  if (ffmpeg_.empty())
     notes->push_back("ffmpeg not found: no animation (the PNG frames are written)");
-  for (std::size_t v = 0; v < views.size(); ++v) {
-    const RunView& view = *views[v];
-    if (view.failed()) continue;
+  for (std::size_t v = 0; v < views_.size(); ++v) {
+    const RunView& view = *views_[v];
+    if (view.failed()) continue;  // its sequences' processes stop with this object
     const ViewNames& names = view.names();
-    for (std::size_t f = 0; f < record.filters.size(); ++f) {
-      const std::string& name = record.filters[f].name;
+    for (std::size_t f = 0; f < record_.filters.size(); ++f) {
+      const std::string& name = record_.filters[f].name;
       ReportView& rv = report->filters[f].view(view.kind());
-      if (ffmpeg.empty()) {
+      if (ffmpeg_.empty()) {
         rv.video_note =
             "No " + names.video_word + ": ffmpeg was not found when this report was made.";
         continue;
       }
-      const std::vector<fs::path>& files = frames[v][f];
-      if (files.empty()) continue;
-      // The frames are numbered from 1 without gaps (the frames stage names them so).
-      AnimationJob job{ffmpeg, (files.front().parent_path() / "frame_%06d.png").string(),
-                       options.animation_fps, std::max(1, options.jobs)};
+      if (frames_[v][f].empty()) continue;
+      start(v, f);  // when the frames stage did not (it always does when it succeeds)
+      Sequence& s = *sequences_[v * record_.filters.size() + f];
       const std::string base = "animation_" + name + names.file_suffix;
-      const fs::path mp4 = out / (base + ".mp4");
-      const fs::path gif = out / (base + ".gif");
       const std::string stage = "animation" + names.stage_suffix + " " + name;
-      progress(stage, 0, 2);
-      std::string e;
-      if (!encode_mp4(job, mp4.string(), &e)) {
+      progress(stage, 0, 1);
+      std::string e = s.start_error;
+      if (!s.process.started() || !s.process.finish(&e)) {
         notes->push_back(e);
         rv.video_note = "No " + names.video_word + ": " + e;
+        progress(stage, 1, 1);
         continue;
       }
-      progress(stage, 1, 2);
-      if (!encode_gif(job, gif.string(), &e)) notes->push_back(e);
-      progress(stage, 2, 2);
+      progress(stage, 1, 1);
+      const fs::path mp4 = out_ / (base + ".mp4");
       std::error_code ec;
       const auto size = fs::file_size(mp4, ec);
-      if (!ec && static_cast<long>(size) <= options.report_video_limit_bytes) {
+      if (!ec && static_cast<long>(size) <= options_.report_video_limit_bytes) {
         std::ifstream in(mp4, std::ios::binary);
         std::ostringstream bytes;
         bytes << in.rdbuf();
@@ -63,7 +95,7 @@ void render_animations(const RunRecord& record, const RenderOptions& options, co
       } else {
         rv.video_note = "The video " + base + ".mp4 (" + std::to_string(size / 1024) +
                         " KiB) is larger than the report's limit of " +
-                        std::to_string(options.report_video_limit_bytes / 1024) +
+                        std::to_string(options_.report_video_limit_bytes / 1024) +
                         " KiB and is not embedded; it lies beside this report.";
       }
     }

@@ -77,7 +77,8 @@ FrameSize frame_size(const RenderOptions& options) {
 bool render_frames(const RunRecord& record, const RenderOptions& options,
                    const SceneOptions& scene_options, const fs::path& out,
                    const std::vector<std::unique_ptr<RunView>>& views, Progress& progress,
-                   FrameFiles* frames, ReportInput* report, std::string* error) {
+                   FrameFiles* frames, ReportInput* report, std::string* error,
+                   const FramesComplete& complete) {
   const std::size_t estimator_count = record.filters.size();
   frames->assign(views.size(), std::vector<std::vector<fs::path>>(estimator_count));
   std::vector<FrameWork> work;
@@ -152,8 +153,11 @@ bool render_frames(const RunRecord& record, const RenderOptions& options,
           }
         }
       }
-      progress("frames" + view.names().stage_suffix + " " + record.filters[f].name,
-               ++done[w.view * estimator_count + f], static_cast<int>((*frames)[w.view][f].size()));
+      const int total = static_cast<int>((*frames)[w.view][f].size());
+      const int finished = ++done[w.view * estimator_count + f];
+      progress("frames" + view.names().stage_suffix + " " + record.filters[f].name, finished,
+               total);
+      if (finished == total && complete) complete(w.view, f);
     }
   };
   const int threads = std::clamp(options.jobs, 1, 64);

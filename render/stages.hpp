@@ -1,11 +1,12 @@
 #pragma once
 
-// The stages of render_run, in the order it calls them: frames, figures, plots, animation,
-// report. Each takes what it needs explicitly and hands its products to the later ones.
-// Every file goes to a temporary name and is renamed when complete; the report is last.
+// The stages of render_run: frames, figures, plots, animation (started as frames finish,
+// in the background), report. Each takes what it needs explicitly and hands its products to the
+// later ones. Every file goes to a temporary name and is renamed when complete; the report is last.
 // Internal to render/.
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -37,13 +38,18 @@ class Progress {
 // written, in order.
 using FrameFiles = std::vector<std::vector<std::vector<std::filesystem::path>>>;
 
+// Called by the frames stage, from any of its threads, once all the frames of one view
+// (index into `views`) and estimator are written.
+using FramesComplete = std::function<void(std::size_t view, std::size_t estimator)>;
+
 // frames/<estimator>/frame_*.png (and frames3d/ for the 3-D view), spread over options.jobs
 // threads; also the report player's frames and steps into report->filters. A view that
-// fails (OpenGL) turns off and the others go on.
+// fails (OpenGL) turns off and the others go on. *frames is filled before any frame is drawn.
 bool render_frames(const RunRecord& record, const RenderOptions& options,
                    const SceneOptions& scene_options, const std::filesystem::path& out,
                    const std::vector<std::unique_ptr<RunView>>& views, Progress& progress,
-                   FrameFiles* frames, ReportInput* report, std::string* error);
+                   FrameFiles* frames, ReportInput* report, std::string* error,
+                   const FramesComplete& complete = {});
 
 // figures/<estimator>.* of each view, and figures/comparison.* where the view draws one.
 bool render_figures(const RunRecord& record, const SceneOptions& scene_options,
@@ -56,11 +62,31 @@ bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& met
                   const std::filesystem::path& figures, Progress& progress, ReportInput* report,
                   std::string* error);
 
-// animation_<estimator><suffix>.mp4 and .gif of every view that drew frames, by ffmpeg;
-// what went wrong goes to *notes and to the report's video notes, never fails the run.
-void render_animations(const RunRecord& record, const RenderOptions& options,
-                       const std::filesystem::path& out,
-                       const std::vector<std::unique_ptr<RunView>>& views, const FrameFiles& frames,
-                       Progress& progress, ReportInput* report, std::vector<std::string>* notes);
+// animation_<estimator><suffix>.mp4 and .gif of every view that drew frames, by ffmpeg in
+// the background: start() as soon as one sequence's frames are written (while the other
+// stages go on), finish() before the report. What went wrong goes to the notes and to the
+// report's video notes, never fails the run.
+class Animations {
+ public:
+  Animations(const RunRecord& record, const RenderOptions& options, std::filesystem::path out,
+             const std::vector<std::unique_ptr<RunView>>& views, const FrameFiles& frames);
+  ~Animations();
+  // Thread-safe.
+  void start(std::size_t view, std::size_t estimator);
+  // Waits for every ffmpeg started; fills the report's videos and notes. Sequences of a
+  // view that failed meanwhile are dropped.
+  void finish(Progress& progress, ReportInput* report, std::vector<std::string>* notes);
+
+ private:
+  struct Sequence;
+  const RunRecord& record_;
+  const RenderOptions& options_;
+  std::filesystem::path out_;
+  const std::vector<std::unique_ptr<RunView>>& views_;
+  const FrameFiles& frames_;
+  std::string ffmpeg_;
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Sequence>> sequences_;  // view-major, as frames
+};
 
 }  // namespace slamlab::render

@@ -3,10 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include "render/animation.hpp"
 #include "render/fake_run.hpp"
 #include "render/render.hpp"
 
@@ -100,6 +102,72 @@ TEST(RenderRun, WritesFramesFiguresPlotsAndReport) {
   EXPECT_NE(html.find("fake-square"), std::string::npos);
   EXPECT_NE(html.find(record.command_line), std::string::npos);
   EXPECT_NE(html.find("0.1.0"), std::string::npos);  // the project version
+  fs::remove_all(out);
+}
+
+// The number of video frames ffprobe counts in a file, or -1.
+int video_frames(const std::string& ffprobe, const fs::path& file) {
+  const std::string command = ffprobe +
+                              " -v error -count_frames -select_streams v:0 -show_entries "
+                              "stream=nb_read_frames -of csv=p=0 '" +
+                              file.string() + "'";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return -1;
+  int frames = -1;
+  if (std::fscanf(pipe, "%d", &frames) != 1) frames = -1;
+  pclose(pipe);
+  return frames;
+}
+
+// With ffmpeg: one MP4 with every frame and one GIF at half the frame rate per filter,
+// made while the other stages ran, embedded in the report, no temporary file left.
+TEST(RenderRun, AnimationsHoldEveryFrame) {
+  const std::string ffmpeg = find_executable("ffmpeg"), ffprobe = find_executable("ffprobe");
+  if (ffmpeg.empty() || ffprobe.empty()) GTEST_SKIP() << "ffmpeg or ffprobe not installed";
+  const RunRecord record =
+      fake::fake_run(fake::FakeRunOptions{201, Problem::kSlam, {"ekf", "ukf"}, 4.0});
+  const fs::path out = fresh_dir("animation");
+  RenderOptions options = quick_options();
+  options.ffmpeg_path = "";
+  options.width_px = 321;  // odd: the MP4 pads to even
+  options.height_px = 180;
+  const RenderResult result = render_run(record, fake::fake_metrics(record), options, out.string());
+  ASSERT_TRUE(result.ok) << result.error;
+  EXPECT_TRUE(result.notes.empty()) << result.notes.front();
+  for (const char* f : {"ekf", "ukf"}) {
+    // Steps 0, 20, ..., 200: 11 frames; the GIF keeps 10 of the 20 frames a second.
+    EXPECT_TRUE(fs::exists(out / "frames" / f / "frame_000011.png"));
+    EXPECT_EQ(video_frames(ffprobe, out / ("animation_" + std::string(f) + ".mp4")), 11) << f;
+    EXPECT_EQ(video_frames(ffprobe, out / ("animation_" + std::string(f) + ".gif")), 6) << f;
+  }
+  for (const fs::directory_entry& entry : fs::directory_iterator(out)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_EQ(name.find(".tmp"), std::string::npos) << name;
+    EXPECT_EQ(name.find(".log"), std::string::npos) << name;
+  }
+  const std::string html = slurp(out / "report.html");
+  EXPECT_NE(html.find("<video"), std::string::npos);
+  fs::remove_all(out);
+}
+
+// An ffmpeg that fails: a note naming the files, no video, the rest of the run written.
+TEST(RenderRun, FailingFfmpegIsANoteNotAFailure) {
+  const std::string fails = find_executable("false");
+  ASSERT_FALSE(fails.empty());
+  const RunRecord record = fake::fake_run(fake::FakeRunOptions{61, Problem::kSlam, {"ekf"}, 4.0});
+  const fs::path out = fresh_dir("ffmpeg_fails");
+  RenderOptions options = quick_options();
+  options.ffmpeg_path = fails;
+  const RenderResult result = render_run(record, fake::fake_metrics(record), options, out.string());
+  ASSERT_TRUE(result.ok) << result.error;
+  ASSERT_EQ(result.notes.size(), 1u);
+  EXPECT_NE(result.notes[0].find("ffmpeg failed on"), std::string::npos) << result.notes[0];
+  EXPECT_NE(result.notes[0].find("animation_ekf.gif"), std::string::npos) << result.notes[0];
+  EXPECT_FALSE(fs::exists(out / "animation_ekf.mp4"));
+  EXPECT_FALSE(fs::exists(out / "animation_ekf.gif"));
+  EXPECT_TRUE(fs::exists(out / "report.html"));
+  for (const fs::directory_entry& entry : fs::directory_iterator(out))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos);
   fs::remove_all(out);
 }
 
