@@ -1,3 +1,4 @@
+#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -9,6 +10,30 @@
 
 namespace slamlab {
 namespace {
+
+// The value below which a fraction q of the sorted values lie (nearest rank, rounded down).
+double quantile_of_sorted(const std::vector<double>& sorted, double q) {
+  return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))];
+}
+
+// One read-and-write pass over a covariance matrix of the filter's size, in microseconds
+// (median of 15): the yardstick the step times are divided by, measured in the same process.
+double covariance_pass_us(int state_dim) {
+  Eigen::MatrixXd p = Eigen::MatrixXd::Identity(state_dim, state_dim);
+  volatile double factor_volatile = 1.0;
+  const double factor = factor_volatile;
+  std::vector<double> times_us;
+  for (int r = 0; r < 15; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    p *= factor;
+    const auto t1 = std::chrono::steady_clock::now();
+    times_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  volatile double sink = p(state_dim - 1, state_dim - 1);
+  (void)sink;
+  std::sort(times_us.begin(), times_us.end());
+  return times_us[times_us.size() / 2];
+}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -60,9 +85,16 @@ int bench_command(const BenchArgs& args) {
   for (double t : step_us) sum_us += t;
   j["us_per_step_mean"] = sum_us / static_cast<double>(step_us.size());
   std::sort(step_us.begin(), step_us.end());
-  j["us_per_step_p90"] =
-      step_us[static_cast<std::size_t>(0.9 * static_cast<double>(step_us.size() - 1))];
+  j["us_per_step_p90"] = quantile_of_sorted(step_us, 0.9);
+  j["us_per_step_p99"] = quantile_of_sorted(step_us, 0.99);
   j["us_per_step_max"] = step_us.back();
+  // The same in passes over the covariance, which a loaded machine inflates less than
+  // microseconds.
+  const double pass_us = covariance_pass_us(3 + 2 * args.landmarks);
+  j["us_per_covariance_pass"] = pass_us;
+  j["passes_per_step_mean"] = j["us_per_step_mean"].get<double>() / pass_us;
+  j["passes_per_step_p99"] = quantile_of_sorted(step_us, 0.99) / pass_us;
+  j["passes_per_step_max"] = step_us.back() / pass_us;
   // The compressed filter's global updates (the slow steps), and whether it ran at all.
   j["compressed"] = !args.dense && filter->state().compression().min_dim <= 3 + 2 * args.landmarks;
   j["global_updates"] = filter->state().global_update_count() - global_before;

@@ -136,6 +136,15 @@ TEST_F(UserCommands, BenchPrintsItsTimes) {
     EXPECT_GT(j.at(key).get<double>(), 0.0) << key;
   }
   EXPECT_LE(j.at("us_per_predict").get<double>(), j.at("us_per_step").get<double>());
+  // The slow tail, and the same in covariance passes measured beside it.
+  EXPECT_LE(j.at("us_per_step").get<double>(), j.at("us_per_step_p99").get<double>());
+  EXPECT_LE(j.at("us_per_step_p99").get<double>(), j.at("us_per_step_max").get<double>());
+  const double pass_us = j.at("us_per_covariance_pass").get<double>();
+  ASSERT_GT(pass_us, 0.0);
+  EXPECT_DOUBLE_EQ(j.at("passes_per_step_max").get<double>(),
+                   j.at("us_per_step_max").get<double>() / pass_us);
+  EXPECT_DOUBLE_EQ(j.at("passes_per_step_mean").get<double>(),
+                   j.at("us_per_step_mean").get<double>() / pass_us);
   // More sightings than landmarks is a usage error.
   EXPECT_EQ(run_slamlab({"bench", "--landmarks", "3", "--visible", "5"}, dir_).status, 2);
 }
