@@ -1,6 +1,7 @@
 // EKF- and UKF-SLAM cost against the map size, beside the cost of one read-and-write pass
 // over a covariance matrix of the same size (the yardstick of the O(n^2) update budget).
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -76,4 +77,13 @@ BENCHMARK(BM_UkfStepDense)->SLAMLAB_MAP_SIZES;
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // As slamlab's main() does (src/app/main.cpp): freed temporaries stay with the process.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

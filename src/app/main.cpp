@@ -1,5 +1,7 @@
 // The slamlab command: argument parsing and dispatch. Exit status: 0 done, 2 bad input,
 // 1 anything else that stopped the work (shared/spec/cli.md).
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -30,6 +32,13 @@ const std::map<std::string, slamlab::ProgressMode> kProgressModes{
 
 int main(int argc, char** argv) {
   using namespace slamlab;
+  // The filters' temporaries (a covariance-sized matrix or two per update) are freed and
+  // allocated again every step; glibc would hand them back to the system and page-fault them
+  // in anew each time, which cost 70 % of a dense EKF step at 200 landmarks (`slamlab bench
+  // --dense`, bench/README.md). Keeping up to 256 MiB of freed memory avoids it; blocks of
+  // 64 MiB and more (the covariance of a large map) are still mapped and unmapped whole.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{"slamlab " SLAMLAB_VERSION
                ": simulate a mobile robot among point landmarks, estimate its pose (and the map)\n"
                "with an EKF or a UKF, and turn the run into figures, frames and a report."};
