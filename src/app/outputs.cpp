@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <ostream>
 #include <stdexcept>
 
 #include "app/commands.hpp"
@@ -141,8 +142,8 @@ int frame_interval(int steps, int requested) {
 void write_run_outputs(const RunRecord& record, const std::vector<FilterMetrics>& metrics,
                        const OutputOptions& options, const std::string& out_dir) {
   write_results(record, metrics, out_dir);
-  write_file_atomically((std::filesystem::path(out_dir) / "run.json").string(),
-                        record_to_json(record));
+  write_file_atomically_with((std::filesystem::path(out_dir) / "run.json").string(),
+                             [&](std::ostream& out) { write_record_json(out, record); });
   render_outputs(record, metrics, options, out_dir);
 }
 

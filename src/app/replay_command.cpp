@@ -119,8 +119,8 @@ Replayed replay_and_score(const ReplayInput& input, const ReplayOptions& options
 
 void write_outputs(const Replayed& r, const ReplayArgs& args, const std::string& out_dir) {
   write_replay_results(r.record, r.scores, out_dir);
-  write_file_atomically((std::filesystem::path(out_dir) / "run.json").string(),
-                        record_to_json(r.record));
+  write_file_atomically_with((std::filesystem::path(out_dir) / "run.json").string(),
+                             [&](std::ostream& out) { write_record_json(out, r.record); });
   OutputOptions out;
   out.frames = !args.no_frames;
   out.every_steps = r.record.snapshot_every;

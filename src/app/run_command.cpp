@@ -74,18 +74,23 @@ int run_command(const RunArgs& args) {
                       args.every > 0 ? "--every" : scenario.source_path + ": render.every");
   }
   OutputFolder folder(out_dir);
-
-  const SimulatedRun sim = simulate(scenario.sim);
-  FilterRunOptions options;
-  options.problem = scenario.problem;
-  options.filters = scenario.filters;
-  options.unscented = scenario.unscented;
-  const int every = frame_interval(static_cast<int>(sim.steps.size()),
-                                   args.every > 0 ? args.every : scenario.render.every_steps);
-  options.snapshot_every = every;
   Progress progress(args.progress, "estimating");
-  options.progress = [&](int done, int total) { progress.update(done, total); };
-  RunRecord record = run_filters(scenario.sim, sim, options);
+
+  RunRecord record;
+  int every = 1;
+  {
+    // The simulation's own copy of the steps is freed once the record holds them.
+    const SimulatedRun sim = simulate(scenario.sim);
+    FilterRunOptions options;
+    options.problem = scenario.problem;
+    options.filters = scenario.filters;
+    options.unscented = scenario.unscented;
+    every = frame_interval(static_cast<int>(sim.steps.size()),
+                           args.every > 0 ? args.every : scenario.render.every_steps);
+    options.snapshot_every = every;
+    options.progress = [&](int done, int total) { progress.update(done, total); };
+    record = run_filters(scenario.sim, sim, options);
+  }
   progress.finish();
   record.scenario_name = scenario.name;
   record.description = scenario.description;

@@ -336,6 +336,12 @@ class Jcbb {
 
 }  // namespace
 
+namespace {
+thread_local long budget_exhaustions = 0;
+}  // namespace
+
+long jcbb_budget_exhaustions_on_this_thread() { return budget_exhaustions; }
+
 AssociationResult associate(const AssociationParams& params, const AssociationInput& input) {
   const std::size_t n = input.z.size();
   AssociationResult result;
@@ -365,6 +371,7 @@ AssociationResult associate(const AssociationParams& params, const AssociationIn
     nearest_neighbour(compatible, problem.candidates(), &result);
   } else {
     Jcbb(problem, params, std::move(compatible)).run(&result);
+    if (result.budget_exhausted) ++budget_exhaustions;
   }
   for (std::size_t i = 0; i < n; ++i) {
     result.starts_landmark[i] = result.candidate_of_z[i] < 0 && result.nearest_d2[i] > new_gate;

@@ -55,6 +55,11 @@ struct AssociationResult {
 // Throws std::invalid_argument when the sizes do not fit (a caller's bug).
 AssociationResult associate(const AssociationParams& params, const AssociationInput& input);
 
+// How many associate() calls on this thread have ended with budget_exhausted, since the
+// thread started: the run loop reads it around each step to count the steps of an estimator
+// whose search ran out (estimators keep the best hypothesis silently).
+long jcbb_budget_exhaustions_on_this_thread();
+
 // Quantile of the chi-square distribution with an even number of degrees of freedom
 // (dof = 2 k: the CDF is closed form, 1 - exp(-x/2) sum_{i<k} (x/2)^i / i!).
 double chi_square_quantile_even_dof(int dof, double probability);

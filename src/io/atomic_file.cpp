@@ -26,7 +26,10 @@ bool move_into_place(const std::string& temporary, const std::string& path, std:
   return false;
 }
 
-bool write_file_atomically(const std::string& path, std::string_view bytes, std::string* error) {
+namespace {
+
+bool write_with(const std::string& path, const std::function<void(std::ostream&)>& write,
+                std::string* error) {
   const fs::path target(path);
   if (target.has_parent_path()) {
     std::error_code ec;
@@ -39,7 +42,14 @@ bool write_file_atomically(const std::string& path, std::string_view bytes, std:
   const std::string temporary = temporary_path_for(path);
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (out) out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    try {
+      if (out) write(out);
+    } catch (...) {
+      out.close();
+      std::error_code ignored;
+      fs::remove(temporary, ignored);
+      throw;
+    }
     if (out) out.flush();
     if (!out) {
       if (error) *error = "cannot write " + path + ": " + std::strerror(errno);
@@ -49,6 +59,23 @@ bool write_file_atomically(const std::string& path, std::string_view bytes, std:
     }
   }
   return move_into_place(temporary, path, error);
+}
+
+}  // namespace
+
+bool write_file_atomically(const std::string& path, std::string_view bytes, std::string* error) {
+  return write_with(
+      path,
+      [bytes](std::ostream& out) {
+        out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+      },
+      error);
+}
+
+void write_file_atomically_with(const std::string& path,
+                                const std::function<void(std::ostream&)>& write) {
+  std::string error;
+  if (!write_with(path, write, &error)) throw std::runtime_error(error);
 }
 
 void write_file_atomically(const std::string& path, std::string_view bytes) {

@@ -3,6 +3,8 @@
 // Every output file is written to a temporary name beside it and renamed into place, so a
 // reader (a browser, a script, a second run) never sees a half-written file.
 
+#include <functional>
+#include <iosfwd>
 #include <string>
 #include <string_view>
 
@@ -22,5 +24,11 @@ bool write_file_atomically(const std::string& path, std::string_view bytes, std:
 
 // The same, throwing std::runtime_error with that message.
 void write_file_atomically(const std::string& path, std::string_view bytes);
+
+// The same for a file too large to hold as one string: `write` puts its bytes on the stream
+// of the temporary. Throws std::runtime_error as above; an exception from `write` removes
+// the temporary and passes on.
+void write_file_atomically_with(const std::string& path,
+                                const std::function<void(std::ostream&)>& write);
 
 }  // namespace slamlab

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "core/association.hpp"
 #include "core/estimator_registry.hpp"
 #include "core/gaussian_filter.hpp"
 #include "core/particle_support.hpp"
@@ -57,6 +58,9 @@ void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam, in
   const int steps = record.step_count();
   track->mean.reserve(static_cast<std::size_t>(steps));
   track->pose_cov.reserve(static_cast<std::size_t>(steps));
+  track->association.reserve(static_cast<std::size_t>(steps));
+  track->nis.reserve(static_cast<std::size_t>(steps));
+  track->nis_dof.reserve(static_cast<std::size_t>(steps));
   const int every = std::max(1, snapshot_every);
   Clock::duration busy{};
   int mapped = 0;
@@ -68,9 +72,13 @@ void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam, in
     const auto uk = static_cast<std::size_t>(k);
     const auto start = Clock::now();
     Status status = Status::ok();
+    const long exhausted_before = jcbb_budget_exhaustions_on_this_thread();
     if (k > 0) status = estimator->predict(record.command[uk], record.t_s[uk] - record.t_s[uk - 1]);
     if (status) status = estimator->update(record.scan[uk]);
     busy += Clock::now() - start;
+    if (jcbb_budget_exhaustions_on_this_thread() != exhausted_before) {
+      ++track->jcbb_budget_exhausted_steps;
+    }
     if (!status) {
       track->status = TrackStatus::kDiverged;
       track->reason = status.reason();

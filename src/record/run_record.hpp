@@ -72,6 +72,9 @@ struct FilterTrack {
   // made of each sighting of the scan (Estimator::last_association; empty when not tracked).
   std::string association_method;
   std::vector<std::vector<SightingAssociation>> association;
+  // JCBB: the steps at which the search ran out of its budget (jcbb_max_nodes) and kept the
+  // best hypothesis found until then (for a particle filter: in any particle).
+  int jcbb_budget_exhausted_steps = 0;
   // SLAM with pruning: the ids of the landmarks the estimator removed from its map
   // over the steps it ran (Estimator::removed_landmarks at the end).
   std::vector<int> removed_landmarks;

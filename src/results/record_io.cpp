@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
 #include <stdexcept>
 
 namespace slamlab {
@@ -106,116 +108,231 @@ class Reader {
 
 }  // namespace
 
-std::string record_to_json(const RunRecord& r) {
-  Json j;
-  j["format"] = "slamlab run record";
-  j["version"] = kFormatVersion;
-  j["scenario_name"] = r.scenario_name;
-  if (!r.title.empty()) j["title"] = r.title;
-  j["description"] = r.description;
-  j["mode"] = problem_name(r.problem);
-  j["seed"] = r.seed;
-  j["dt_s"] = r.dt_s;
-  j["sensor_max_range_m"] = r.sensor_max_range_m;
-  j["command_line"] = r.command_line;
+namespace {
+
+// The writer below emits the bytes nlohmann's dump() of the whole record as one DOM would
+// (keys in sorted order, no spaces, the same number forms), but builds one small value at a
+// time, so a long run's record is never held twice in memory.
+class JsonStream {
+ public:
+  explicit JsonStream(std::ostream& out) : out_(out) {}
+  // A member's value (after key) or, through element, an array's.
+  void value(const Json& j) {
+    after_key_ = false;
+    out_ << j.dump();
+  }
+  // Object members: call key() before each value, in ascending key order. A container
+  // opened as an array element needs no element() call.
+  void begin_object() { open('{'); }
+  void end_object() { close('}'); }
+  void begin_array() { open('['); }
+  void end_array() { close(']'); }
+  void key(const char* name) {
+    comma();
+    out_ << Json(name).dump() << ':';
+    after_key_ = true;
+  }
+  void element(const Json& j) {
+    comma();
+    value(j);
+  }
+
+ private:
+  void comma() {
+    if (after_key_) {
+      after_key_ = false;
+      return;
+    }
+    if (!first_.empty()) {
+      if (!first_.back()) out_ << ',';
+      first_.back() = false;
+    }
+  }
+  void open(char c) {
+    comma();
+    out_ << c;
+    first_.push_back(true);
+  }
+  void close(char c) {
+    first_.pop_back();
+    out_ << c;
+  }
+  std::ostream& out_;
+  std::vector<bool> first_;  // per open container: no element written yet
+  bool after_key_ = false;
+};
+
+Json marks_json(const std::vector<LandmarkEstimate>& estimates) {
+  Json marks = Json::array();
+  for (const LandmarkEstimate& e : estimates) {
+    marks.push_back({{"id", e.id},
+                     {"mean", Json::array({e.mean_m.x(), e.mean_m.y()})},
+                     {"cov", matrix_json(e.cov_m2)},
+                     {"observations", e.observations}});
+  }
+  return marks;
+}
+
+void write_filter(JsonStream& js, const FilterTrack& t) {
+  // Members in ascending key order, as the DOM of nlohmann::json sorts them.
+  js.begin_object();
+  if (std::any_of(t.association.begin(), t.association.end(),
+                  [](const auto& scan) { return !scan.empty(); })) {
+    // Per step, per sighting [kind (0 matched, 1 new landmark, 2 rejected, 3 tentative), id].
+    js.key("association");
+    js.begin_array();
+    for (const auto& scan : t.association) {
+      Json row = Json::array();
+      for (const SightingAssociation& a : scan) {
+        row.push_back(Json::array({static_cast<int>(a.kind), a.landmark_id}));
+      }
+      js.element(row);
+    }
+    js.end_array();
+  }
+  if (!t.association_method.empty()) {
+    js.key("association_method");
+    js.value(t.association_method);
+  }
+  js.key("diverged_step");
+  js.value(t.diverged_step);
+  js.key("first_seen_step");
+  js.value(t.first_seen_step);
+  if (t.jcbb_budget_exhausted_steps > 0) {  // only where the search ran out
+    js.key("jcbb_budget_exhausted_steps");
+    js.value(t.jcbb_budget_exhausted_steps);
+  }
+  js.key("mean");
+  js.begin_array();
+  for (const Pose2& m : t.mean) js.element(pose_json(m));
+  js.end_array();
+  js.key("name");
+  js.value(t.name);
+  if (!t.nis.empty()) {  // estimators with an innovation; NaN is written as null
+    js.key("nis");
+    js.begin_array();
+    for (const double x : t.nis) js.element(x);
+    js.end_array();
+    js.key("nis_dof");
+    js.begin_array();
+    for (const int d : t.nis_dof) js.element(d);
+    js.end_array();
+  }
+  js.key("pose_cov");
+  js.begin_array();
+  for (const Eigen::Matrix3d& P : t.pose_cov) js.element(matrix_json(P));
+  js.end_array();
+  js.key("reason");
+  js.value(t.reason);
+  if (!t.removed_landmarks.empty()) {
+    js.key("removed_landmarks");
+    js.value(t.removed_landmarks);
+  }
+  js.key("runtime_us_per_step");
+  js.value(t.runtime_us_per_step);
+  if (!t.samples.empty()) {
+    // Particles: [x, y, theta, weight] rows per recorded step.
+    js.key("samples");
+    js.begin_array();
+    for (const SampleSnapshot& s : t.samples) {
+      Json poses = Json::array();
+      for (const PoseSample& p : s.samples) {
+        poses.push_back(Json::array({p.pose(0), p.pose(1), p.pose(2), p.weight}));
+      }
+      js.element({{"step", s.step}, {"particles", poses}});
+    }
+    js.end_array();
+  }
+  js.key("snapshots");
+  js.begin_array();
+  for (const LandmarkSnapshot& s : t.snapshots) {
+    Json snapshot = {{"step", s.step}, {"landmarks", marks_json(s.landmarks)}};
+    // Tentative landmarks (sensor.confirm_sightings): only where there are some.
+    if (!s.provisional.empty()) snapshot["provisional"] = marks_json(s.provisional);
+    js.element(snapshot);
+  }
+  js.end_array();
+  js.key("status");
+  js.value(track_status_name(t.status));
+  js.end_object();
+}
+
+}  // namespace
+
+void write_record_json(std::ostream& out, const RunRecord& r) {
+  JsonStream js(out);
+  // Members in ascending key order, as the DOM of nlohmann::json sorts them.
+  js.begin_object();
+  js.key("command_line");
+  js.value(r.command_line);
+  js.key("description");
+  js.value(r.description);
+  js.key("dt_s");
+  js.value(r.dt_s);
+  js.key("filters");
+  js.begin_array();
+  for (const FilterTrack& t : r.filters) write_filter(js, t);
+  js.end_array();
+  js.key("format");
+  js.value("slamlab run record");
+  js.key("has_truth");
+  js.value(r.has_truth);
+  js.key("mode");
+  js.value(problem_name(r.problem));
+  js.key("parameters");
   Json parameters = Json::array();
   for (const auto& [label, value] : r.parameters) parameters.push_back(Json::array({label, value}));
-  j["parameters"] = parameters;
-  Json landmarks = Json::array();
-  for (const Landmark& l : r.true_landmarks) {
-    landmarks.push_back(Json::array({l.id, l.x_m, l.y_m, l.signature}));
-  }
-  j["true_landmarks"] = landmarks;
-  Json waypoints = Json::array();
-  for (const Eigen::Vector2d& w : r.waypoints_m) waypoints.push_back(Json::array({w.x(), w.y()}));
-  j["waypoints_m"] = waypoints;
-  j["has_truth"] = r.has_truth;
-  Json steps = Json::array();
+  js.value(parameters);
+  js.key("scenario_name");
+  js.value(r.scenario_name);
+  js.key("seed");
+  js.value(r.seed);
+  js.key("sensor_max_range_m");
+  js.value(r.sensor_max_range_m);
+  js.key("snapshot_every");
+  js.value(r.snapshot_every);
+  js.key("steps");
+  js.begin_array();
   for (int k = 0; k < r.step_count(); ++k) {
-    steps.push_back({{"t", r.t_s[k]},
-                     {"true_pose", pose_json(r.true_pose[k])},
-                     {"command", Json::array({r.command[k].v_mps, r.command[k].omega_radps})},
-                     {"scan", scan_json(r.scan[k])}});
+    Json step = {{"t", r.t_s[k]},
+                 {"true_pose", pose_json(r.true_pose[k])},
+                 {"command", Json::array({r.command[k].v_mps, r.command[k].omega_radps})},
+                 {"scan", scan_json(r.scan[k])}};
     if (static_cast<std::size_t>(k) < r.scan_truth.size()) {
       // Per sighting [clutter (0 or 1), true landmark id].
       Json truth = Json::array();
       for (const SightingTruth& t : r.scan_truth[static_cast<std::size_t>(k)]) {
         truth.push_back(Json::array({t.clutter ? 1 : 0, t.landmark_id}));
       }
-      steps.back()["truth"] = truth;
+      step["truth"] = truth;
     }
+    js.element(step);
   }
-  j["steps"] = steps;
-  Json filters = Json::array();
-  for (const FilterTrack& t : r.filters) {
-    Json f;
-    f["name"] = t.name;
-    f["status"] = track_status_name(t.status);
-    f["reason"] = t.reason;
-    f["diverged_step"] = t.diverged_step;
-    f["runtime_us_per_step"] = t.runtime_us_per_step;
-    Json mean = Json::array(), cov = Json::array();
-    for (std::size_t k = 0; k < t.mean.size(); ++k) {
-      mean.push_back(pose_json(t.mean[k]));
-      cov.push_back(matrix_json(t.pose_cov[k]));
-    }
-    f["mean"] = mean;
-    f["pose_cov"] = cov;
-    Json snapshots = Json::array();
-    const auto marks_json = [](const std::vector<LandmarkEstimate>& estimates) {
-      Json marks = Json::array();
-      for (const LandmarkEstimate& e : estimates) {
-        marks.push_back({{"id", e.id},
-                         {"mean", Json::array({e.mean_m.x(), e.mean_m.y()})},
-                         {"cov", matrix_json(e.cov_m2)},
-                         {"observations", e.observations}});
-      }
-      return marks;
-    };
-    for (const LandmarkSnapshot& s : t.snapshots) {
-      Json snapshot = {{"step", s.step}, {"landmarks", marks_json(s.landmarks)}};
-      // Tentative landmarks (sensor.confirm_sightings): only where there are some.
-      if (!s.provisional.empty()) snapshot["provisional"] = marks_json(s.provisional);
-      snapshots.push_back(std::move(snapshot));
-    }
-    f["snapshots"] = snapshots;
-    f["first_seen_step"] = t.first_seen_step;
-    if (!t.association_method.empty()) f["association_method"] = t.association_method;
-    if (std::any_of(t.association.begin(), t.association.end(),
-                    [](const auto& scan) { return !scan.empty(); })) {
-      // Per step, per sighting [kind (0 matched, 1 new landmark, 2 rejected, 3 tentative), id].
-      Json association = Json::array();
-      for (const auto& scan : t.association) {
-        Json row = Json::array();
-        for (const SightingAssociation& a : scan) {
-          row.push_back(Json::array({static_cast<int>(a.kind), a.landmark_id}));
-        }
-        association.push_back(row);
-      }
-      f["association"] = association;
-    }
-    if (!t.removed_landmarks.empty()) f["removed_landmarks"] = t.removed_landmarks;
-    if (!t.nis.empty()) {  // estimators with an innovation; NaN is written as null
-      f["nis"] = t.nis;
-      f["nis_dof"] = t.nis_dof;
-    }
-    if (!t.samples.empty()) {
-      // Particles: [x, y, theta, weight] rows per recorded step.
-      Json samples = Json::array();
-      for (const SampleSnapshot& s : t.samples) {
-        Json poses = Json::array();
-        for (const PoseSample& p : s.samples) {
-          poses.push_back(Json::array({p.pose(0), p.pose(1), p.pose(2), p.weight}));
-        }
-        samples.push_back({{"step", s.step}, {"particles", poses}});
-      }
-      f["samples"] = samples;
-    }
-    filters.push_back(f);
+  js.end_array();
+  if (!r.title.empty()) {
+    js.key("title");
+    js.value(r.title);
   }
-  j["filters"] = filters;
-  j["snapshot_every"] = r.snapshot_every;
-  return j.dump() + "\n";
+  js.key("true_landmarks");
+  Json landmarks = Json::array();
+  for (const Landmark& l : r.true_landmarks) {
+    landmarks.push_back(Json::array({l.id, l.x_m, l.y_m, l.signature}));
+  }
+  js.value(landmarks);
+  js.key("version");
+  js.value(kFormatVersion);
+  js.key("waypoints_m");
+  Json waypoints = Json::array();
+  for (const Eigen::Vector2d& w : r.waypoints_m) waypoints.push_back(Json::array({w.x(), w.y()}));
+  js.value(waypoints);
+  js.end_object();
+  out << '\n';
+}
+
+std::string record_to_json(const RunRecord& r) {
+  std::ostringstream out;
+  write_record_json(out, r);
+  return out.str();
 }
 
 namespace {
@@ -389,6 +506,15 @@ RunRecord read_record(const std::string& text, const Reader& in) {
                                              in.integer(row[i][1], ip + "[1]")});
         }
         t.association.push_back(std::move(scan));
+      }
+    }
+    if (fj.contains("jcbb_budget_exhausted_steps")) {
+      const std::string key = p + "jcbb_budget_exhausted_steps";
+      t.jcbb_budget_exhausted_steps = in.integer(fj.at("jcbb_budget_exhausted_steps"), key);
+      if (t.jcbb_budget_exhausted_steps < 0 ||
+          static_cast<std::size_t>(t.jcbb_budget_exhausted_steps) > t.mean.size()) {
+        in.fail(key, "expected a count of steps from 0 to the " + std::to_string(t.mean.size()) +
+                         " run, found " + std::to_string(t.jcbb_budget_exhausted_steps));
       }
     }
     if (fj.contains("removed_landmarks")) {  // estimators that pruned their map

@@ -37,7 +37,9 @@ void write_replay_results(const RunRecord& record, const std::vector<ReplayScore
   const std::filesystem::path dir(out_dir);
   write_file_atomically((dir / "metrics.json").string(), replay_metrics_json(record, scores));
   write_file_atomically((dir / "landmarks.csv").string(), landmarks_csv(metrics));
-  write_file_atomically((dir / "trajectory.csv").string(), trajectory_csv(record, metrics));
+  write_file_atomically_with((dir / "trajectory.csv").string(), [&](std::ostream& out) {
+    write_trajectory_csv(out, record, metrics);
+  });
 }
 
 }  // namespace slamlab

@@ -2,10 +2,13 @@
 #include "core/estimator_registry.hpp"
 
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
 #include <stdexcept>
 
 namespace slamlab {
@@ -60,6 +63,13 @@ std::string metrics_json(const RunRecord& record, const std::vector<FilterMetric
       nlohmann::ordered_json a;
       a["method"] = m.association_method.empty() ? nlohmann::ordered_json(nullptr)
                                                  : nlohmann::ordered_json(m.association_method);
+      // JCBB keeps the best hypothesis found when its budget runs out: how often it did.
+      if (m.association_method == association_method_name(AssociationMethod::kJcbb)) {
+        const auto track = std::find_if(record.filters.begin(), record.filters.end(),
+                                        [&m](const FilterTrack& t) { return t.name == m.name; });
+        a["jcbb_budget_exhausted_steps"] =
+            track == record.filters.end() ? 0 : track->jcbb_budget_exhausted_steps;
+      }
       if (const auto& o = m.association) {
         a["sightings"] = o->sightings;
         a["correct"] = o->correct;
@@ -121,9 +131,11 @@ std::string landmarks_csv(const std::vector<FilterMetrics>& metrics) {
   return out;
 }
 
-std::string trajectory_csv(const RunRecord& record, const std::vector<FilterMetrics>& metrics) {
-  std::string out =
-      "filter,step,t,true_x,true_y,true_theta,est_x,est_y,est_theta,std_x,std_y,std_theta,nees\n";
+void write_trajectory_csv(std::ostream& out, const RunRecord& record,
+                          const std::vector<FilterMetrics>& metrics) {
+  out << "filter,step,t,true_x,true_y,true_theta,est_x,est_y,est_theta,std_x,std_y,std_theta,"
+         "nees\n";
+  std::string row;
   for (std::size_t f = 0; f < record.filters.size(); ++f) {
     const FilterTrack& track = record.filters[f];
     const FilterMetrics* m = f < metrics.size() ? &metrics[f] : nullptr;
@@ -131,16 +143,22 @@ std::string trajectory_csv(const RunRecord& record, const std::vector<FilterMetr
       const Pose2& truth = record.true_pose[k];
       const Pose2& est = track.mean[k];
       const Eigen::Matrix3d& P = track.pose_cov[k];
-      out += track.name + "," + std::to_string(k) + "," + format_double(record.t_s[k]);
-      for (int i = 0; i < 3; ++i) out += "," + format_double(truth(i));
-      for (int i = 0; i < 3; ++i) out += "," + format_double(est(i));
-      for (int i = 0; i < 3; ++i) out += "," + format_double(std::sqrt(std::max(0.0, P(i, i))));
-      out += ",";
-      if (m && k < m->nees.size() && !std::isnan(m->nees[k])) out += format_double(m->nees[k]);
-      out += "\n";
+      row = track.name + "," + std::to_string(k) + "," + format_double(record.t_s[k]);
+      for (int i = 0; i < 3; ++i) row += "," + format_double(truth(i));
+      for (int i = 0; i < 3; ++i) row += "," + format_double(est(i));
+      for (int i = 0; i < 3; ++i) row += "," + format_double(std::sqrt(std::max(0.0, P(i, i))));
+      row += ",";
+      if (m && k < m->nees.size() && !std::isnan(m->nees[k])) row += format_double(m->nees[k]);
+      row += "\n";
+      out << row;
     }
   }
-  return out;
+}
+
+std::string trajectory_csv(const RunRecord& record, const std::vector<FilterMetrics>& metrics) {
+  std::ostringstream out;
+  write_trajectory_csv(out, record, metrics);
+  return out.str();
 }
 
 void write_results(const RunRecord& record, const std::vector<FilterMetrics>& metrics,
@@ -148,7 +166,9 @@ void write_results(const RunRecord& record, const std::vector<FilterMetrics>& me
   const fs::path dir(out_dir);
   write_file_atomically((dir / "metrics.json").string(), metrics_json(record, metrics));
   write_file_atomically((dir / "landmarks.csv").string(), landmarks_csv(metrics));
-  write_file_atomically((dir / "trajectory.csv").string(), trajectory_csv(record, metrics));
+  write_file_atomically_with((dir / "trajectory.csv").string(), [&](std::ostream& out) {
+    write_trajectory_csv(out, record, metrics);
+  });
 }
 
 }  // namespace slamlab

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,9 @@ namespace slamlab {
 std::string metrics_json(const RunRecord& record, const std::vector<FilterMetrics>& metrics);
 std::string landmarks_csv(const std::vector<FilterMetrics>& metrics);
 std::string trajectory_csv(const RunRecord& record, const std::vector<FilterMetrics>& metrics);
+// The same bytes as trajectory_csv, a row at a time.
+void write_trajectory_csv(std::ostream& out, const RunRecord& record,
+                          const std::vector<FilterMetrics>& metrics);
 
 // metrics.json, landmarks.csv and trajectory.csv into out_dir (created if missing).
 void write_results(const RunRecord& record, const std::vector<FilterMetrics>& metrics,
