@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,24 +20,28 @@ struct UnscentedParams {
   double beta = 2.0;
   double kappa = 0.0;
 
-  // lambda + n = alpha^2 (n + kappa) must be positive for every state the UKF carries; the
-  // smallest is the pose, n = 3 (a map only adds dimensions).
-  bool is_valid(std::string* why, int min_state_dim = 3) const {
-    if (!(std::isfinite(alpha) && alpha > 0.0)) {
-      if (why) *why = "unscented alpha must be > 0";
-      return false;
-    }
-    if (!(std::isfinite(beta) && beta >= 0.0)) {
-      if (why) *why = "unscented beta must be >= 0";
-      return false;
-    }
+  // The first setting out of range: its key and what it must be. The one rule set: the
+  // scenario (ukf.KEY) and the log (its unscented line) both report it. lambda + n =
+  // alpha^2 (n + kappa) must be positive for every state the UKF carries; the smallest is the
+  // pose, n = 3 (a map only adds dimensions).
+  struct Invalid {
+    const char* key;
+    std::string expected;
+  };
+  std::optional<Invalid> first_invalid(int min_state_dim = 3) const {
+    if (!(std::isfinite(alpha) && alpha > 0.0)) return Invalid{"alpha", "a number > 0"};
+    if (!(std::isfinite(beta) && beta >= 0.0)) return Invalid{"beta", "a number >= 0"};
     if (!(std::isfinite(kappa) && min_state_dim + kappa > 0.0)) {
-      if (why)
-        *why = "unscented kappa must be > -" + std::to_string(min_state_dim) +
-               " (so that alpha^2 (n + kappa) > 0)";
-      return false;
+      const std::string n = std::to_string(min_state_dim);
+      return Invalid{"kappa", "a number > -" + n + " (so that alpha^2 (" + n + " + kappa) > 0)"};
     }
-    return true;
+    return std::nullopt;
+  }
+  bool is_valid(std::string* why, int min_state_dim = 3) const {
+    const std::optional<Invalid> invalid = first_invalid(min_state_dim);
+    if (invalid && why)
+      *why = std::string("unscented ") + invalid->key + ": expected " + invalid->expected;
+    return !invalid;
   }
 };
 

@@ -115,12 +115,66 @@ const std::string& parse_estimator(const std::string& path, const TextLine& l, s
   return l.fields[column];
 }
 
+// A name is one field of its line: a space is written %20 and a '%' %25 (the only escapes;
+// any other '%' stands for itself), so every name a scenario accepts round-trips.
+std::string escaped_name(const std::string& name) {
+  std::string out;
+  for (const char c : name) {
+    if (c == ' ') {
+      out += "%20";
+    } else if (c == '%') {
+      out += "%25";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string unescaped_name(const std::string& field) {
+  std::string out;
+  for (std::size_t i = 0; i < field.size(); ++i) {
+    if (field[i] == '%' && field.compare(i, 3, "%20") == 0) {
+      out += ' ';
+      i += 2;
+    } else if (field[i] == '%' && field.compare(i, 3, "%25") == 0) {
+      out += '%';
+      i += 2;
+    } else {
+      out += field[i];
+    }
+  }
+  return out;
+}
+
 // The same rule as the scenario's name: it names the output folder, so one path component.
-void check_name(const std::string& path, const TextLine& l) {
-  if (const auto problem = input_checks::path_component_problem(l.fields.at(1))) {
+std::string read_name(const std::string& path, const TextLine& l) {
+  if (l.fields.size() != 2) {
+    throw ReplayInputError(path, l.number,
+                           "name: expected the name as one field (a space written as %20), "
+                           "found " +
+                               std::to_string(l.fields.size() - 1) + " fields");
+  }
+  const std::string name = unescaped_name(l.fields[1]);
+  if (const auto problem = input_checks::path_component_problem(name)) {
     throw ReplayInputError(path, l.number,
                            std::string("name: expected ") + input_checks::kPathComponentRule +
-                               ", found " + quoted(l.fields[1]) + " (" + *problem + ")");
+                               ", found " + quoted(name) + " (" + *problem + ")");
+  }
+  return name;
+}
+
+// Refuses the first setting of the line the settings' own rule (first_invalid, which the
+// scenario reader applies too) refuses: "unscented kappa: expected ..., found -3".
+template <typename Params>
+void check_settings(const std::string& path, const TextLine& l, const Params& params,
+                    const std::vector<std::string>& keys) {
+  if (const auto invalid = params.first_invalid()) {
+    const auto column = static_cast<std::size_t>(std::find(keys.begin(), keys.end(), invalid->key) -
+                                                 keys.begin() + 1);
+    throw ReplayInputError(path, l.number,
+                           l.fields.front() + " " + invalid->key + ": expected " +
+                               invalid->expected + ", found " + l.fields.at(column));
   }
 }
 
@@ -231,9 +285,7 @@ ReplayInput read_slamlab_log(const std::string& path) {
       log.end_s = parse_double(path, l, 1);
     } else if (key == "name") {
       once(l);
-      expect_columns(path, l, 2);
-      check_name(path, l);
-      log.name = l.fields[1];
+      log.name = read_name(path, l);
     } else if (key == "seed") {
       once(l);
       expect_columns(path, l, 2);
@@ -290,8 +342,7 @@ ReplayInput read_slamlab_log(const std::string& path) {
       once(l);
       const Eigen::Vector3d p = parse_matrix<Eigen::Vector3d>(path, l);
       const UnscentedParams u{p(0), p(1), p(2)};
-      std::string why;
-      if (!u.is_valid(&why)) throw ReplayInputError(path, l.number, why);
+      check_settings(path, l, u, {"alpha", "beta", "kappa"});
       log.unscented = u;
     } else if (key == "innovation_gate") {
       once(l);
@@ -307,8 +358,7 @@ ReplayInput read_slamlab_log(const std::string& path) {
           path, l, 1, [](int n) { return n <= input_checks::kMaxParticles; },
           ("at most " + std::to_string(input_checks::kMaxParticles) + " particles").c_str());
       particles.resample_threshold = parse_double(path, l, 2);
-      std::string why;
-      if (!particles.is_valid(&why)) throw ReplayInputError(path, l.number, why);
+      check_settings(path, l, particles, {"count", "resample_threshold"});
       log.particles = particles;
     } else if (key == "confirm") {
       once(l);
@@ -396,7 +446,7 @@ std::string slamlab_log_text(const ReplayInput& log) {
       "# slamlab log (src/replay/README.md): u T V OMEGA = command held from T; "
       "z T ID RANGE BEARING [SIGNATURE [SOURCE]] = sighting at T; x T X Y THETA = true pose "
       "at T\n";
-  if (!log.name.empty()) out += "name " + log.name + "\n";
+  if (!log.name.empty()) out += "name " + escaped_name(log.name) + "\n";
   if (log.seed) out += "seed " + std::to_string(*log.seed) + "\n";
   if (log.problem) out += std::string("mode ") + problem_name(*log.problem) + "\n";
   if (!log.filters.empty()) {

@@ -1,6 +1,7 @@
 #include "scenario/scenario_sections.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "core/estimator_registry.hpp"
 #include "io/input_checks.hpp"
@@ -49,21 +50,37 @@ std::vector<std::string> read_filters(const JsonReader& reader, const json& list
   return out;
 }
 
+namespace {
+
+// A number of an estimator's section: any finite number here; its range is the settings' own
+// rule (first_invalid), which the log reader applies too.
+double setting_number(const JsonReader& reader, const json& value, const std::string& path) {
+  return reader.number(value, path, "a number", [](double) { return true; });
+}
+
+// Refuses the first setting of `section` (ukf, particles) that its rule refuses, naming
+// section.KEY and the value given.
+template <typename Params>
+void check_settings(const JsonReader& reader, const json& section, const std::string& name,
+                    const Params& params) {
+  if (const auto invalid = params.first_invalid()) {
+    const std::string path = name + "." + invalid->key;
+    const json* given = find(section, invalid->key);
+    if (given) reader.fail(path, invalid->expected, *given);
+    reader.fail_text(path, invalid->expected, "the default");
+  }
+}
+
+}  // namespace
+
 void read_unscented(const JsonReader& reader, const json& ukf, UnscentedParams* out) {
   reader.check_object(ukf, "ukf", kUkfKeys, "an object with alpha, beta, kappa");
-  if (const json* alpha = find(ukf, "alpha")) {
-    out->alpha = reader.number(*alpha, "ukf.alpha", "a number > 0", positive);
-  }
-  if (const json* beta = find(ukf, "beta")) {
-    out->beta = reader.number(*beta, "ukf.beta", "a number >= 0", non_negative);
-  }
-  if (const json* kappa = find(ukf, "kappa")) {
-    // lambda + n = alpha^2 (n + kappa) must be positive for the smallest state, the pose
-    // (n = 3); since alpha > 0 that is kappa > -3.
-    out->kappa =
-        reader.number(*kappa, "ukf.kappa", "a number > -3 (so that alpha^2 (3 + kappa) > 0)",
-                      [](double k) { return 3.0 + k > 0.0; });
-  }
+  if (const json* alpha = find(ukf, "alpha"))
+    out->alpha = setting_number(reader, *alpha, "ukf.alpha");
+  if (const json* beta = find(ukf, "beta")) out->beta = setting_number(reader, *beta, "ukf.beta");
+  if (const json* kappa = find(ukf, "kappa"))
+    out->kappa = setting_number(reader, *kappa, "ukf.kappa");
+  check_settings(reader, ukf, "ukf", *out);
 }
 
 void read_particles(const JsonReader& reader, const json& particles, ParticleParams* out) {
@@ -73,15 +90,15 @@ void read_particles(const JsonReader& reader, const json& particles, ParticlePar
   }
   reader.check_object(particles, "particles", kParticleKeys, "an object with " + keys);
   if (const json* count = find(particles, "count")) {
+    // The upper bound is the input limit both readers check; the rest is the settings' rule.
     out->count =
         reader.integer(*count, "particles.count",
-                       "an integer from 1 to " + std::to_string(input_checks::kMaxParticles), 1,
-                       input_checks::kMaxParticles);
+                       "an integer from 1 to " + std::to_string(input_checks::kMaxParticles),
+                       std::numeric_limits<int>::min(), input_checks::kMaxParticles);
   }
   if (const json* threshold = find(particles, "resample_threshold")) {
-    out->resample_threshold =
-        reader.number(*threshold, "particles.resample_threshold", "a number from 0 to 1",
-                      [](double x) { return x >= 0.0 && x <= 1.0; });
+    out->resample_threshold = setting_number(reader, *threshold, "particles.resample_threshold");
   }
+  check_settings(reader, particles, "particles", *out);
 }
 }  // namespace slamlab::scenario_input

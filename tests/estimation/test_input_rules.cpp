@@ -53,8 +53,8 @@ TEST(InputRules, ARefusedSettingIsRefusedInTheScenarioAndInTheLogForTheSameReaso
       scenario_message = e.what();
     }
     const fs::path log = dir / "bad.log";
-    std::ofstream(log, std::ios::binary)
-        << "slamlab-log 2\n" << c.log_line << "\nu 0 0.1 0\nz 0.5 1 1.0 0.1\nend 1\n";
+    std::ofstream(log, std::ios::binary) << "slamlab-log 2\n"
+                                         << c.log_line << "\nu 0 0.1 0\nz 0.5 1 1.0 0.1\nend 1\n";
     std::string log_message;
     try {
       read_slamlab_log(log.string());

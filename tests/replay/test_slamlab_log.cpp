@@ -106,6 +106,19 @@ TEST_F(SlamlabLogReader, VersionOneLogTakesTheDefaults) {
   EXPECT_EQ(o.gate_probability, mrclam_noise_defaults().gate_probability);
 }
 
+TEST_F(SlamlabLogReader, NamesWithSpacesAndPercentSignsReadBack) {
+  // Any name a scenario accepts (one path component) comes back as written.
+  for (const char* name : {"seed run", " two  spaces ", "100%", "a%20b", "%", "x%2"}) {
+    ReplayInput in;
+    in.name = name;
+    in.end_s = 0.0;
+    const std::string text = slamlab_log_text(in);
+    EXPECT_EQ(read_slamlab_log(write(text)).name, name) << text;
+  }
+  // A name line of two fields (a space not escaped) is refused, saying how to write it.
+  EXPECT_NE(refusal(kHead + "name seed run\n" + kEvents, 2).find("%20"), std::string::npos);
+}
+
 TEST_F(SlamlabLogReader, WrittenSettingsReadBack) {
   ReplayInput in;
   in.name = "clutter-run";

@@ -339,7 +339,7 @@ std::vector<BadCase> association_cases() {
       {"ParticlesIsNumber", with(R"("mode")", R"("particles": 5, "mode")"),
        "particles: expected an object with count and resample_threshold, found 5"},
       {"ParticleCountZero", with(R"("mode")", R"("particles": {"count": 0}, "mode")"),
-       "particles.count: expected an integer from 1 to 1000000, found 0"},
+       "particles.count: expected an integer >= 1, found 0"},
       {"ParticleCountFractional", with(R"("mode")", R"("particles": {"count": 10.5}, "mode")"),
        "particles.count: expected an integer from 1 to 1000000, found 10.5"},
       {"ParticleCountTooLarge", with(R"("mode")", R"("particles": {"count": 2000000}, "mode")"),
