@@ -111,7 +111,8 @@ TEST_F(SlamlabLogReader, NamesWithSpacesAndPercentSignsReadBack) {
   for (const char* name : {"seed run", " two  spaces ", "100%", "a%20b", "%", "x%2"}) {
     ReplayInput in;
     in.name = name;
-    in.end_s = 0.0;
+    in.controls = {{0.0, Control{0.1, 0.0}}};
+    in.end_s = 0.1;
     const std::string text = slamlab_log_text(in);
     EXPECT_EQ(read_slamlab_log(write(text)).name, name) << text;
   }
