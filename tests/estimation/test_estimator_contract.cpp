@@ -229,7 +229,10 @@ TEST_P(EstimatorContract, RefusesABadSettingWithAReason) {
     why.clear();
     EXPECT_EQ(make_estimator(info->name, bad, &why), nullptr);
     EXPECT_NE(why.find(info->name), std::string::npos) << why;
-    EXPECT_NE(why.find("must be"), std::string::npos) << why;
+    // The rule: "... must be ..." or, for the settings the readers share, "KEY: expected ...".
+    EXPECT_TRUE(why.find("must be") != std::string::npos ||
+                why.find(": expected ") != std::string::npos)
+        << why;
   }
   // A problem it does not solve is refused the same way.
   for (const Problem other : {Problem::kLocalization, Problem::kSlam}) {
