@@ -161,7 +161,7 @@ std::vector<BadFile> bad_files() {
         "found true"}},
       {"ZeroParticles",
        replaced(R"("dt": 0.1,)", R"("dt": 0.1, "particles": {"count": 0},)"),
-       {"particles.count", "expected an integer from 1 to 1000000", "found 0"}},
+       {"particles.count", "expected an integer >= 1", "found 0"}},
       {"LocalizationFilterInSlam",
        replaced(R"(["ekf", "ukf"])", R"(["ekf", "pf"])"),
        {"filters[1]", "expected a filter for mode \"slam\"", "found the string \"pf\"",
