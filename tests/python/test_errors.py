@@ -100,7 +100,7 @@ def test_estimator_input_is_checked():
         slamlab.make_estimator("kalman")
     with pytest.raises(ValueError, match="^wheels: not a setting"):
         slamlab.make_estimator("ekf", wheels=4)
-    with pytest.raises(ValueError, match="particle count must be >= 1"):
+    with pytest.raises(ValueError, match=r"particles count: expected an integer >= 1"):
         slamlab.make_estimator("pf", problem="localization", particle_count=0)
     with pytest.raises(ValueError, match="^problem: expected slam or localization"):
         slamlab.make_estimator("ekf", problem="mapping")
