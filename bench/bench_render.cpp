@@ -63,9 +63,11 @@ void BM_DrawOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_DrawOnly)->Unit(benchmark::kMillisecond);
 
-void BM_EncodeOurs(benchmark::State& state) {
-  SurfacePtr image = render_scene_image(frame_scene(record(), 0, 1500, SceneOptions{}), 1280, 720);
-  const PngSettings settings{static_cast<int>(state.range(0)), static_cast<int>(state.range(1))};
+// Encodes one frame of the run at width x height over and over; reports the PNG's size.
+void encode_frame_loop(benchmark::State& state, int width, int height,
+                       const PngSettings& settings) {
+  SurfacePtr image =
+      render_scene_image(frame_scene(record(), 0, 1500, SceneOptions{}), width, height);
   std::size_t bytes = 0;
   for (auto _ : state) {
     const std::vector<unsigned char> png = encode_png(image.get(), settings);
@@ -74,7 +76,13 @@ void BM_EncodeOurs(benchmark::State& state) {
   }
   state.counters["png_bytes"] = static_cast<double>(bytes);
 }
-// (libdeflate level, row filter): the frames' default (1, up) and alternatives.
+
+void BM_EncodeOurs(benchmark::State& state) {
+  encode_frame_loop(
+      state, 1280, 720,
+      PngSettings{static_cast<int>(state.range(0)), static_cast<int>(state.range(1))});
+}
+// (level, row filter): the frames' default (2, up) and alternatives.
 BENCHMARK(BM_EncodeOurs)
     ->Args({1, 2})
     ->Args({1, 0})
@@ -87,15 +95,7 @@ BENCHMARK(BM_EncodeOurs)
 
 // The report player's frames (640x360, embedded in report.html): size matters more there.
 void BM_EncodePlayerFrame(benchmark::State& state) {
-  SurfacePtr image = render_scene_image(frame_scene(record(), 0, 1500, SceneOptions{}), 640, 360);
-  const PngSettings settings{static_cast<int>(state.range(0)), 2};
-  std::size_t bytes = 0;
-  for (auto _ : state) {
-    const std::vector<unsigned char> png = encode_png(image.get(), settings);
-    bytes = png.size();
-    benchmark::DoNotOptimize(png.data());
-  }
-  state.counters["png_bytes"] = static_cast<double>(bytes);
+  encode_frame_loop(state, 640, 360, PngSettings{static_cast<int>(state.range(0)), 2});
 }
 BENCHMARK(BM_EncodePlayerFrame)->Arg(1)->Arg(6)->Arg(9)->Arg(12)->Unit(benchmark::kMillisecond);
 
