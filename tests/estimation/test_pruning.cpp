@@ -305,6 +305,9 @@ constexpr StatedSlamClutter kStatedSlamClutter[] = {
 constexpr std::size_t kSlamClutterFilters = std::size(kStatedSlamClutter);
 
 TEST(ShippedScenarios, SlamClutterPruningRemovesTheClutterLandmarks) {
+  // Four filters over the whole scenario, FastSLAM with 500 particles: 81 s under ASan, 10 s
+  // in the normal build; the pruning tests above run the same code under the sanitizers.
+  SLAMLAB_SKIP_UNDER_SANITIZERS();
   const std::vector<FilterMetrics> on = run_slam_clutter(true);
   ASSERT_EQ(on.size(), kSlamClutterFilters);
   for (std::size_t f = 0; f < kSlamClutterFilters; ++f) {
