@@ -18,6 +18,10 @@ th, td { padding: 3px 10px; border-bottom: 1px solid #e6e6e6; text-align: left; 
 th { background: #f4f4f4; font-weight: 600; }
 td.n, th.n { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 table.kv th { background: none; font-weight: 600; white-space: nowrap; }
+/* Up to 18 columns of counts: headers wrap, and the table scrolls in its own box, not the page. */
+table.association { font-size: 13px; display: block; max-width: 100%; overflow-x: auto; }
+table.association th.n { white-space: normal; }
+table.association th, table.association td { padding: 3px 6px; }
 code { font-family: "DejaVu Sans Mono", monospace; font-size: 13px; word-break: break-all; }
 .swatch { display: inline-block; width: 14px; height: 14px; border-radius: 3px; vertical-align: -1px; margin-right: 6px; }
 .alert { border: 2px solid var(--bad); background: #fdecea; color: var(--bad); padding: 10px 14px; margin: 12px 0;
