@@ -318,22 +318,13 @@ Result run(const PyScenario& scenario, const std::vector<std::string>& filters,
   std::shared_ptr<RunData> d;
   {
     py::gil_scoped_release release;
-    // As `slamlab run` does it (src/app/run_command.cpp), so the numbers are the same.
-    const SimulatedRun sim = simulate(s.sim);
-    FilterRunOptions options;
-    options.problem = s.problem;
-    options.filters = s.filters;
-    options.unscented = s.unscented;
-    options.snapshot_every =
-        frame_interval(static_cast<int>(sim.steps.size()), s.render.every_steps);
-    RunRecord record = run_filters(s.sim, sim, options);
-    record.scenario_name = s.name;
-    record.description = s.description;
+    // As `slamlab run` does it, so the numbers are the same.
+    int snapshot_every = 1;
+    RunRecord record = simulate_and_estimate(s, s.render.every_steps, {}, &snapshot_every);
     std::string list;
     for (const std::string& f : s.filters) list += (list.empty() ? "" : ",") + f;
     record.command_line = "slamlab.run(" + s.source_path + ", filters=" + list +
                           ", seed=" + std::to_string(s.sim.seed) + ")";
-    record.parameters = scenario_parameters(s);
     d = finish(std::move(record), false);
   }
   d->width_px = s.render.width_px;

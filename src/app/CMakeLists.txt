@@ -2,7 +2,7 @@
 # scenario's overrides and parameter table, the output folder and its writers, progress.
 slamlab_library(app_support SOURCES scenario_setup.cpp outputs.cpp progress.cpp
                 PUBLIC_DEPS slamlab::scenario slamlab::record slamlab::metrics
-                PRIVATE_DEPS slamlab::core slamlab::results slamlab::render slamlab::io)
+                PRIVATE_DEPS slamlab::core slamlab::sim slamlab::results slamlab::render slamlab::io)
 
 add_executable(slamlab main.cpp run_command.cpp montecarlo_command.cpp bench_command.cpp)
 target_include_directories(slamlab PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -76,26 +76,12 @@ int run_command(const RunArgs& args) {
   OutputFolder folder(out_dir);
   Progress progress(args.progress, "estimating");
 
-  RunRecord record;
   int every = 1;
-  {
-    // The simulation's own copy of the steps is freed once the record holds them.
-    const SimulatedRun sim = simulate(scenario.sim);
-    FilterRunOptions options;
-    options.problem = scenario.problem;
-    options.filters = scenario.filters;
-    options.unscented = scenario.unscented;
-    every = frame_interval(static_cast<int>(sim.steps.size()),
-                           args.every > 0 ? args.every : scenario.render.every_steps);
-    options.snapshot_every = every;
-    options.progress = [&](int done, int total) { progress.update(done, total); };
-    record = run_filters(scenario.sim, sim, options);
-  }
+  RunRecord record = simulate_and_estimate(
+      scenario, args.every > 0 ? args.every : scenario.render.every_steps,
+      [&](int done, int total) { progress.update(done, total); }, &every);
   progress.finish();
-  record.scenario_name = scenario.name;
-  record.description = scenario.description;
   record.command_line = args.command_line;
-  record.parameters = scenario_parameters(scenario);
   if (!args.save_log.empty()) {
     save_run_log(args.save_log, record,
                  estimator_setup(scenario.sim, scenario.problem, scenario.unscented));

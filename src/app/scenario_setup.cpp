@@ -5,8 +5,11 @@
 #include <sstream>
 
 #include "app/commands.hpp"
+#include "app/outputs.hpp"
 #include "core/estimator_registry.hpp"
 #include "results/results.hpp"
+#include "sim/run_filters.hpp"
+#include "sim/simulation.hpp"
 
 namespace slamlab {
 namespace {
@@ -156,6 +159,28 @@ std::vector<std::pair<std::string, std::string>> scenario_parameters(const Scena
 
 std::string output_dir_for(const Scenario& s, const std::string& requested) {
   return requested.empty() ? "out/" + s.name : requested;
+}
+
+RunRecord simulate_and_estimate(const Scenario& s, int every_steps,
+                                const std::function<void(int done, int total)>& progress,
+                                int* snapshot_every) {
+  RunRecord record;
+  {
+    // The simulation's own copy of the steps is freed once the record holds them.
+    const SimulatedRun sim = simulate(s.sim);
+    FilterRunOptions options;
+    options.problem = s.problem;
+    options.filters = s.filters;
+    options.unscented = s.unscented;
+    options.snapshot_every = frame_interval(static_cast<int>(sim.steps.size()), every_steps);
+    options.progress = progress;
+    *snapshot_every = options.snapshot_every;
+    record = run_filters(s.sim, sim, options);
+  }
+  record.scenario_name = s.name;
+  record.description = s.description;
+  record.parameters = scenario_parameters(s);
+  return record;
 }
 
 }  // namespace slamlab

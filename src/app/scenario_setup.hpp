@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -23,6 +24,14 @@ void apply_overrides(Scenario* s, const std::vector<std::string>& filters,
 
 // The report's table of inputs: every quantity the run was given.
 std::vector<std::pair<std::string, std::string>> scenario_parameters(const Scenario& s);
+
+// Simulates the scenario and runs its filters, as `slamlab run` does: the record with the
+// scenario's name, description and parameter table (the command line is the caller's). The
+// landmark snapshots are kept every frame_interval(steps, every_steps) steps, which is
+// returned in *snapshot_every; progress may be empty.
+RunRecord simulate_and_estimate(const Scenario& s, int every_steps,
+                                const std::function<void(int done, int total)>& progress,
+                                int* snapshot_every);
 
 // out/<name> unless given.
 std::string output_dir_for(const Scenario& s, const std::string& requested);
