@@ -21,6 +21,7 @@ table.kv th { background: none; font-weight: 600; white-space: nowrap; }
 /* Up to 18 columns of counts: headers wrap, and the table scrolls in its own box, not the page. */
 table.association { font-size: 13px; display: block; max-width: 100%; overflow-x: auto; }
 table.association th.n { white-space: normal; }
+table.association tbody th { white-space: nowrap; }
 table.association th, table.association td { padding: 3px 6px; }
 code { font-family: "DejaVu Sans Mono", monospace; font-size: 13px; word-break: break-all; }
 .swatch { display: inline-block; width: 14px; height: 14px; border-radius: 3px; vertical-align: -1px; margin-right: 6px; }
