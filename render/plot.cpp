@@ -89,7 +89,7 @@ void data_range(const PlotSpec& spec, bool want_x, double* lo, double* hi) {
   *hi = -std::numeric_limits<double>::infinity();
   auto take = [&](double v) {
     if (!std::isfinite(v)) return;
-    if (!want_x && spec.log_y && v <= 0) return;
+    if ((want_x ? spec.log_x : spec.log_y) && v <= 0) return;
     *lo = std::min(*lo, v);
     *hi = std::max(*hi, v);
   };
@@ -103,8 +103,9 @@ void data_range(const PlotSpec& spec, bool want_x, double* lo, double* hi) {
     }
   }
   if (!std::isfinite(*lo)) {
-    *lo = spec.log_y && !want_x ? 0.1 : 0.0;
-    *hi = spec.log_y && !want_x ? 10.0 : 1.0;
+    const bool log = want_x ? spec.log_x : spec.log_y;
+    *lo = log ? 0.1 : 0.0;
+    *hi = log ? 10.0 : 1.0;
   }
 }
 
@@ -125,7 +126,7 @@ PlotLayout layout_plot(const PlotSpec& spec, const PixelRect& panel, double font
     y_lo = -m;
     y_hi = m;
   }
-  if (!(x_hi > x_lo)) x_hi = x_lo + 1.0;
+  if (!(x_hi > x_lo)) x_hi = spec.log_x ? x_lo * 10.0 : x_lo + 1.0;
   if (!(y_hi > y_lo)) {
     if (spec.log_y) {
       y_lo /= 2;
@@ -137,8 +138,17 @@ PlotLayout layout_plot(const PlotSpec& spec, const PixelRect& panel, double font
     }
   }
   // The x axis runs exactly over the data (time); y is widened to whole ticks.
-  layout.x_step = nice_tick_step(x_lo, x_hi, 8);
-  layout.x_ticks = nice_ticks(x_lo, x_hi, 8);
+  if (spec.log_x) {
+    layout.x_ticks = log_ticks(x_lo, x_hi);
+    // log_ticks covers whole decades; the axis itself runs over the data only.
+    layout.x_ticks.erase(
+        std::remove_if(layout.x_ticks.begin(), layout.x_ticks.end(),
+                       [&](double t) { return t < x_lo * (1 - 1e-9) || t > x_hi * (1 + 1e-9); }),
+        layout.x_ticks.end());
+  } else {
+    layout.x_step = nice_tick_step(x_lo, x_hi, 8);
+    layout.x_ticks = nice_ticks(x_lo, x_hi, 8);
+  }
   if (spec.log_y) {
     y_lo = std::pow(10.0, std::floor(std::log10(y_lo)));
     y_hi = std::pow(10.0, std::ceil(std::log10(y_hi)));
@@ -155,7 +165,7 @@ PlotLayout layout_plot(const PlotSpec& spec, const PixelRect& panel, double font
   const double right = font_px * 1.2;
   layout.data = {panel.x_px + left, panel.y_px + top, panel.width_px - left - right,
                  panel.height_px - top - bottom};
-  layout.x = {x_lo, x_hi, layout.data.x_px, layout.data.right(), false};
+  layout.x = {x_lo, x_hi, layout.data.x_px, layout.data.right(), spec.log_x};
   layout.y = {y_lo, y_hi, layout.data.bottom(), layout.data.y_px, spec.log_y};
   return layout;
 }
@@ -424,8 +434,8 @@ void draw_plot(cairo_t* cr, const PlotSpec& spec, const PlotLayout& layout, doub
     cairo_move_to(cr, px, d.bottom());
     cairo_line_to(cr, px, d.bottom() + tick);
     cairo_stroke(cr);
-    draw_text(cr, format_tick(t, layout.x_step), px, d.bottom() + tick + 2, font_px * 0.86,
-              Align::kCenter, VAlign::kTop);
+    draw_text(cr, (spec.log_x ? format_tick(t, t) : format_tick(t, layout.x_step)), px,
+              d.bottom() + tick + 2, font_px * 0.86, Align::kCenter, VAlign::kTop);
   }
   for (double t : layout.y_ticks) {
     const double py = std::round(layout.y.to_pixel(t)) + 0.5;

@@ -50,6 +50,7 @@ struct PlotSpec {
   std::string y_label;
   std::vector<Series> series;
   bool log_y = false;
+  bool log_x = false;        // decade ticks; x values <= 0 are not drawn
   bool symmetric_y = false;  // y range symmetric about 0 (errors)
   std::optional<double> x_min, x_max, y_min, y_max;
   std::string note;  // small text at the top right of the panel, e.g. "band: 95% chi2(3)"

@@ -4,7 +4,8 @@ slamlab_library(app_support SOURCES scenario_setup.cpp outputs.cpp progress.cpp
                 PUBLIC_DEPS slamlab::scenario slamlab::record slamlab::metrics
                 PRIVATE_DEPS slamlab::core slamlab::sim slamlab::results slamlab::render slamlab::io)
 
-add_executable(slamlab main.cpp run_command.cpp montecarlo_command.cpp bench_command.cpp)
+add_executable(slamlab main.cpp run_command.cpp montecarlo_command.cpp bench_command.cpp
+               montecarlo_output.cpp sweep.cpp sweep_command.cpp merge_command.cpp)
 target_include_directories(slamlab PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(slamlab PRIVATE slamlab::app_support slamlab::core slamlab::sim
                       slamlab::metrics

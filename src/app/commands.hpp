@@ -40,7 +40,21 @@ struct MonteCarloArgs {
   std::vector<std::string> filters;
   std::optional<std::uint64_t> seed;
   ProgressMode progress = ProgressMode::kAuto;
-  std::string command_line;
+  std::string command_line;  // without --shard, so that merged shards record one process's
+  std::string shard;         // "K/N": only that part of the seeds, written as a part file
+};
+
+struct SweepArgs {
+  std::string scenario_path;
+  std::vector<std::string> vary;  // KEY=VALUES, one or two
+  std::string out_dir;            // empty: out/<scenario name>-sweep
+  int runs = 0;
+  int jobs = 1;
+  std::vector<std::string> filters;
+  std::optional<std::uint64_t> seed;
+  ProgressMode progress = ProgressMode::kAuto;
+  std::string command_line;  // without --shard
+  std::string shard;         // "K/N"
 };
 
 struct RenderArgs {
@@ -63,6 +77,10 @@ int run_command(const RunArgs& args);
 int validate_command(const std::string& scenario_path);
 int render_command(const RenderArgs& args);
 int montecarlo_command(const MonteCarloArgs& args);
+int sweep_command(const SweepArgs& args);
+// Merges the part files of `montecarlo --shard` or `sweep --shard` into the files one
+// process writes (montecarlo_output.cpp).
+int merge_command(const std::vector<std::string>& parts, const std::string& out_dir);
 int bench_command(const BenchArgs& args);
 
 }  // namespace slamlab

@@ -14,11 +14,19 @@
 
 namespace {
 
+// The command line as typed, less --shard K/N: every shard of a series records the one
+// command line that a single process would.
 std::string joined_command_line(int argc, char** argv) {
   std::string line;
   for (int i = 0; i < argc; ++i) {
-    if (i) line += ' ';
-    line += argv[i];
+    const std::string arg = argv[i];
+    if (arg == "--shard" && i + 1 < argc) {
+      ++i;
+      continue;
+    }
+    if (arg.rfind("--shard=", 0) == 0) continue;
+    if (!line.empty()) line += ' ';
+    line += arg;
   }
   return line;
 }
@@ -106,6 +114,46 @@ int main(int argc, char** argv) {
   mc_cmd->add_option("--seed", mc.seed, "First seed (overrides the scenario)");
   mc_cmd->add_option("--progress", mc.progress, "Progress on stderr: auto, always or never")
       ->transform(CLI::CheckedTransformer(kProgressModes, CLI::ignore_case));
+  mc_cmd->add_option("--shard", mc.shard,
+                     "K/N: run only the K-th of N parts of the seeds and write "
+                     "montecarlo_part_K_of_N.json into --out, for 'slamlab merge'");
+
+  SweepArgs sweep;
+  auto* sweep_cmd = app.add_subcommand(
+      "sweep",
+      "Vary one scenario key (or two, a grid) over a list or range of values; a Monte Carlo "
+      "series of the same seeds per value; table, plots and report");
+  sweep_cmd->add_option("scenario", sweep.scenario_path, "Scenario file (JSON)")->required();
+  sweep_cmd
+      ->add_option("--vary", sweep.vary,
+                   "KEY=VALUES: KEY a JSON path into the scenario (sensor.max_range, "
+                   "sensor.noise_std[0], particles.count); VALUES a list a,b,c, a range "
+                   "start:stop:count or log:start:stop:count (both ends included). Twice: a grid")
+      ->required()
+      ->take_all();
+  sweep_cmd->add_option("--runs", sweep.runs, "Runs per value (seeds seed, seed+1, ...)")
+      ->required()
+      ->check(CLI::Range(1, 1000000));
+  sweep_cmd->add_option("--jobs", sweep.jobs, "Runs in parallel")->check(CLI::Range(1, 256));
+  sweep_cmd->add_option("--out", sweep.out_dir,
+                        "Output folder (default out/<scenario name>-sweep)");
+  sweep_cmd->add_option("--filters", sweep.filters, "Estimators to run, comma separated")
+      ->delimiter(',');
+  sweep_cmd->add_option("--seed", sweep.seed, "First seed (overrides the scenario)");
+  sweep_cmd->add_option("--progress", sweep.progress, "Progress on stderr: auto, always or never")
+      ->transform(CLI::CheckedTransformer(kProgressModes, CLI::ignore_case));
+  sweep_cmd->add_option("--shard", sweep.shard,
+                        "K/N: run only the K-th of N parts of the (value, seed) runs and write "
+                        "sweep_part_K_of_N.json into --out, for 'slamlab merge'");
+
+  std::vector<std::string> merge_parts;
+  std::string merge_out;
+  auto* merge_cmd = app.add_subcommand(
+      "merge",
+      "Combine the part files of 'montecarlo --shard' or 'sweep --shard' (all N shards) into "
+      "exactly the files one process writes");
+  merge_cmd->add_option("parts", merge_parts, "Part files (*_part_K_of_N.json)")->required();
+  merge_cmd->add_option("--out", merge_out, "Output folder")->required();
 
   RenderArgs render;
   auto* render_cmd = app.add_subcommand(
@@ -165,6 +213,11 @@ int main(int argc, char** argv) {
       mc.command_line = command_line;
       return montecarlo_command(mc);
     }
+    if (*sweep_cmd) {
+      sweep.command_line = command_line;
+      return sweep_command(sweep);
+    }
+    if (*merge_cmd) return merge_command(merge_parts, merge_out);
     if (*fit_cmd) return fit_command(fit);
     if (*replay_cmd) {
       replay.command_line = command_line;

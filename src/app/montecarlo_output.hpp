@@ -1,0 +1,75 @@
+#pragma once
+
+// Monte Carlo work as items (one seed of one scenario each), run on threads or split into
+// shards, and the result files made from the items' metrics alone: one process, or the
+// parts of N shards merged, go through the same functions and give the same bytes.
+
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "app/progress.hpp"
+#include "metrics/metrics.hpp"
+#include "metrics/montecarlo.hpp"
+#include "scenario/scenario.hpp"
+
+namespace slamlab {
+
+// One run of a series: `slamlab run --no-frames` without writing; the metrics keep what the
+// summaries read (no landmark table).
+std::vector<FilterMetrics> monte_carlo_run(const Scenario& scenario, std::uint64_t seed);
+
+// Calls work(i) for every i of `items` that `shard` takes, on up to `jobs` threads. Each
+// item writes its own slot, so the results do not depend on jobs or on the order of work.
+void for_each_item(const std::vector<long>& items, int jobs, ProgressMode progress,
+                   const std::string& label, const std::function<void(long item)>& work);
+
+// K of N (1-based): the items i < count with i % N == K - 1.
+struct Shard {
+  int index = 1;  // K
+  int count = 1;  // N
+};
+Shard parse_shard(const std::string& text);  // "K/N"; UsageError naming --shard otherwise
+std::vector<long> shard_items(long count, const Shard& shard);
+
+// What names a series of runs in its result files.
+struct MonteCarloSetup {
+  std::string scenario;
+  std::string mode;
+  int runs = 0;
+  std::uint64_t first_seed = 0;
+  std::string command_line;
+};
+
+// The montecarlo.json block of one filter.
+nlohmann::ordered_json monte_carlo_filter_json(const MonteCarloFilterSummary& s);
+
+// montecarlo.json and montecarlo_nees.csv (name, bytes) of runs given in seed order.
+std::vector<std::pair<std::string, std::string>> monte_carlo_files(
+    const MonteCarloSetup& setup, const std::vector<std::vector<FilterMetrics>>& runs);
+// The summary lines printed after the files are written.
+void print_monte_carlo_summary(const std::vector<std::vector<FilterMetrics>>& runs);
+
+// Exactly what the summaries read of a run's metrics, as JSON (NaN NEES steps as null), so
+// that a part file gives back the same doubles.
+nlohmann::json sample_json(const std::vector<FilterMetrics>& run);
+// The inverse; throws UsageError naming `where` for a malformed record.
+std::vector<FilterMetrics> sample_from_json(const nlohmann::json& j, const std::string& where);
+
+// FNV-1a, 64 bits, as 16 hex digits: the identity of a scenario and its overrides.
+std::string identity_hash(const std::string& text);
+// The scenario's identity text: its parsed document in canonical form (keys sorted) and the
+// overrides given on the command line.
+std::string scenario_identity_text(const Scenario& scenario);
+
+// A part file: the work's kind ("montecarlo" or "sweep"), identity, shard and the records
+// of its items (item index -> sample_json), with the setup needed to write the files.
+nlohmann::json make_part(const std::string& kind, const std::string& identity, const Shard& shard,
+                         long items, const nlohmann::json& setup,
+                         const std::vector<std::pair<long, nlohmann::json>>& records);
+std::string part_file_name(const std::string& kind, const Shard& shard);
+
+}  // namespace slamlab
