@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
                    "sensor.noise_std[0], particles.count); VALUES a list a,b,c, a range "
                    "start:stop:count or log:start:stop:count (both ends included). Twice: a grid")
       ->required()
-      ->take_all();
+      ->allow_extra_args(false);  // one KEY=VALUES per --vary, so the scenario may follow
   sweep_cmd->add_option("--runs", sweep.runs, "Runs per value (seeds seed, seed+1, ...)")
       ->required()
       ->check(CLI::Range(1, 1000000));

@@ -55,11 +55,12 @@ bool integer_literal(const std::string& text) {
   return !text.empty() && text.find_first_not_of("+-0123456789") == std::string::npos;
 }
 
-// Range values are rounded to 12 significant digits so that 0.005:0.05:10 gives 0.015, not
-// 0.015000000000000001, in every table and label.
-double tidy(double v) {
+// Range values are rounded (linear: 12 significant digits, so that 0.005:0.05:10 gives 0.015,
+// not 0.015000000000000001; log: 6, 0.00316228) so that tables and labels read well; the
+// rounded value is the one run. The ends are kept as written.
+double tidy(double v, int digits) {
   char text[40];
-  std::snprintf(text, sizeof text, "%.12g", v);
+  std::snprintf(text, sizeof text, "%.*g", digits, v);
   return std::strtod(text, nullptr);
 }
 
@@ -128,7 +129,7 @@ VaryKey parse_vary(const std::string& argument) {
         }
         vary.values.emplace_back(r);
       } else {
-        vary.values.emplace_back(tidy(v));
+        vary.values.emplace_back(i == 0 || i == n - 1 ? v : tidy(v, log ? 6 : 12));
       }
     }
     vary.log_spaced = log;
