@@ -54,6 +54,11 @@ int merge_command(const std::vector<std::string>& paths, const std::string& out_
   const Part& first = parts.front();
   const std::string kind = first.j["kind"];
   const int shards = first.j["shards"];
+  const long items = first.j["items"];
+  if (shards < 1 || items < 1 || items > 100000000) {
+    throw UsageError(first.path + ": malformed part (shards " + std::to_string(shards) + ", runs " +
+                     std::to_string(items) + ")");
+  }
   for (const Part& p : parts) {
     if (p.j["version"] != SLAMLAB_VERSION) {
       throw UsageError(p.path + ": written by slamlab " + p.j["version"].get<std::string>() +
@@ -62,6 +67,10 @@ int merge_command(const std::vector<std::string>& paths, const std::string& out_
     if (p.j["kind"] != kind || p.j["identity"] != first.j["identity"]) {
       throw UsageError(p.path + ": a part of other work than " + first.path +
                        " (another scenario, other overrides, runs or --vary)");
+    }
+    if (p.j["items"] != items) {
+      throw UsageError(p.path + ": a part of other work than " + first.path +
+                       " (another count of runs)");
     }
     if (p.j["shards"] != shards) {
       throw UsageError(p.path + ": one of " + std::to_string(p.j["shards"].get<int>()) +
@@ -91,7 +100,6 @@ int merge_command(const std::vector<std::string>& paths, const std::string& out_
     throw UsageError(std::string("merge: missing shard") + (missing_count > 1 ? "s " : " ") +
                      missing + " of " + std::to_string(shards));
   }
-  const long items = first.j["items"];
   std::vector<std::vector<FilterMetrics>> samples(static_cast<std::size_t>(items));
   std::vector<bool> seen(static_cast<std::size_t>(items), false);
   for (const auto& [k, p] : by_shard) {
@@ -114,6 +122,17 @@ int merge_command(const std::vector<std::string>& paths, const std::string& out_
     if (!seen[static_cast<std::size_t>(i)]) {
       throw UsageError(by_shard[static_cast<int>(i % shards) + 1]->path + ": run " +
                        std::to_string(i) + " is missing");
+    }
+  }
+  // Every run has the same estimators in the same order (the summaries pair them by index).
+  for (long i = 1; i < items; ++i) {
+    const auto& a = samples[0];
+    const auto& b = samples[static_cast<std::size_t>(i)];
+    bool same = a.size() == b.size();
+    for (std::size_t f = 0; same && f < a.size(); ++f) same = a[f].name == b[f].name;
+    if (!same) {
+      throw UsageError(by_shard[static_cast<int>(i % shards) + 1]->path + ": run " +
+                       std::to_string(i) + " has other estimators than run 0");
     }
   }
   const nlohmann::json& setup_json = by_shard.begin()->second->j["setup"];
