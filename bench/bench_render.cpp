@@ -1,5 +1,6 @@
 // Frames per second at 1280x720 including PNG encoding, with 1 and 2 threads, and the parts:
-// drawing alone, our PNG encoder at a few settings, Cairo's own PNG writer.
+// drawing alone, our PNG encoder at a few settings, Cairo's own PNG writer; and what
+// report.pdf costs a run.
 
 #include <benchmark/benchmark.h>
 
@@ -11,6 +12,8 @@
 #include "../tests/render/fake_run.hpp"
 #include "render/draw_scene.hpp"
 #include "render/png_writer.hpp"
+#include "render/report.hpp"
+#include "render/report_pdf.hpp"
 #include "render/scene.hpp"
 
 namespace {
@@ -116,5 +119,40 @@ void BM_EncodeCairo(benchmark::State& state) {
 BENCHMARK(BM_EncodeCairo)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+// report.pdf of a two-filter SLAM run of N steps (seed-slam has 370): tables, the vector
+// figures and plots, six player frames per filter in the strip; reports the PDF's size.
+void BM_ReportPdf(benchmark::State& state) {
+  const RunRecord run = fake::fake_run(
+      fake::FakeRunOptions{static_cast<int>(state.range(0)), Problem::kSlam, {"ekf", "ukf"}, 4.0});
+  const std::vector<FilterMetrics> metrics = fake::fake_metrics(run);
+  ReportInput input;
+  input.record = &run;
+  input.metrics = &metrics;
+  input.filters.resize(run.filters.size());
+  input.date_text = "2024-01-01 00:00 UTC";
+  for (std::size_t f = 0; f < run.filters.size(); ++f) {
+    ReportView& view = input.filters[f].view(ViewKind::k2d);
+    for (int k = 0; k < 20; ++k) {
+      const int step = k * (static_cast<int>(state.range(0)) - 1) / 19;
+      SurfacePtr image =
+          render_scene_image(frame_scene(run, static_cast<int>(f), step, SceneOptions{}), 640, 360);
+      const std::vector<unsigned char> png = encode_png(image.get(), PngSettings{6, 2});
+      view.player_frames_png.emplace_back(png.begin(), png.end());
+      view.player_steps.push_back(step);
+      view.player_times_s.push_back(run.t_s[static_cast<std::size_t>(step)]);
+    }
+  }
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    std::string error;
+    const std::string pdf = report_pdf(input, SceneOptions{}, 1280, 720, &error);
+    if (pdf.empty()) state.SkipWithError(error.c_str());
+    bytes = pdf.size();
+    benchmark::DoNotOptimize(pdf.data());
+  }
+  state.counters["pdf_bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(BM_ReportPdf)->Arg(370)->Arg(2000)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

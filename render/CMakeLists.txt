@@ -1,4 +1,6 @@
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# Text layout of the PDF reports (render/pdf_document.hpp).
+pkg_check_modules(PANGOCAIRO REQUIRED IMPORTED_TARGET pangocairo)
 find_package(ZLIB REQUIRED)
 # PNG: libdeflate for the higher levels and the checksums (render/png_writer.hpp).
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
@@ -6,10 +8,10 @@ pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 slamlab_library(render INCLUDE_ROOT ${PROJECT_SOURCE_DIR}
   SOURCES animation.cpp cairo_util.cpp draw_scene.cpp legend.cpp plot.cpp plots.cpp png_writer.cpp
           polyline.cpp
-          render.cpp report.cpp run_view.cpp scene.cpp stage_animation.cpp stage_figures.cpp
+          montecarlo_report.cpp pdf_document.cpp render.cpp report.cpp report_pdf.cpp run_view.cpp scene.cpp stage_animation.cpp stage_figures.cpp
           stage_frames.cpp style.cpp surfaces.cpp view.cpp
   PUBLIC_DEPS slamlab::core slamlab::record slamlab::metrics
-  PRIVATE_DEPS slamlab::io PkgConfig::CAIRO PkgConfig::LIBDEFLATE ZLIB::ZLIB nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE_DEPS slamlab::io PkgConfig::CAIRO PkgConfig::PANGOCAIRO PkgConfig::LIBDEFLATE ZLIB::ZLIB nlohmann_json::nlohmann_json Threads::Threads)
 # The headers of render/ that use Cairo types need its include path in their users too
 # (tests and benchmarks draw through them).
 target_include_directories(slamlab_render PUBLIC ${CAIRO_INCLUDE_DIRS})

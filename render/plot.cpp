@@ -288,7 +288,9 @@ void draw_series(cairo_t* cr, const Series& s, const PlotLayout& layout, bool de
       path_polyline(cr, ax, ay, s.x.data(), s.y.data(), pick(s.x.data(), s.y.data(), n), decimate);
       set_colour(cr, s.colour);
       cairo_set_line_width(cr, s.line_width_px);
-      if (s.dashed) {
+      if (!s.dash_px.empty()) {
+        cairo_set_dash(cr, s.dash_px.data(), static_cast<int>(s.dash_px.size()), 0);
+      } else if (s.dashed) {
         const double dashes[] = {6.0, 4.0};
         cairo_set_dash(cr, dashes, 2, 0);
       }
@@ -300,8 +302,7 @@ void draw_series(cairo_t* cr, const Series& s, const PlotLayout& layout, bool de
       const std::size_t n = std::min(s.x.size(), s.y.size());
       for (std::size_t i = 0; i < n; ++i) {
         if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-        cairo_new_sub_path(cr);
-        cairo_arc(cr, ax.to_pixel(s.x[i]), ay.to_pixel(s.y[i]), s.point_radius_px, 0, 2 * M_PI);
+        point_path(cr, s.point_shape, ax.to_pixel(s.x[i]), ay.to_pixel(s.y[i]), s.point_radius_px);
       }
       set_colour(cr, s.colour, 0.85);
       cairo_fill_preserve(cr);
@@ -314,6 +315,31 @@ void draw_series(cairo_t* cr, const Series& s, const PlotLayout& layout, bool de
 }
 
 }  // namespace
+
+void point_path(cairo_t* cr, PointShape shape, double x, double y, double r) {
+  cairo_new_sub_path(cr);
+  switch (shape) {
+    case PointShape::kCircle:
+      cairo_arc(cr, x, y, r, 0, 2 * M_PI);
+      break;
+    case PointShape::kSquare:
+      cairo_rectangle(cr, x - 0.9 * r, y - 0.9 * r, 1.8 * r, 1.8 * r);
+      break;
+    case PointShape::kTriangle:
+      cairo_move_to(cr, x, y - 1.2 * r);
+      cairo_line_to(cr, x + 1.1 * r, y + 0.8 * r);
+      cairo_line_to(cr, x - 1.1 * r, y + 0.8 * r);
+      cairo_close_path(cr);
+      break;
+    case PointShape::kDiamond:
+      cairo_move_to(cr, x, y - 1.25 * r);
+      cairo_line_to(cr, x + 1.25 * r, y);
+      cairo_line_to(cr, x, y + 1.25 * r);
+      cairo_line_to(cr, x - 1.25 * r, y);
+      cairo_close_path(cr);
+      break;
+  }
+}
 
 void draw_legend(cairo_t* cr, const std::vector<LegendEntry>& entries, double right_px,
                  double top_px, double font_px) {
@@ -344,6 +370,8 @@ void draw_legend(cairo_t* cr, const std::vector<LegendEntry>& entries, double ri
         if (e.symbol == LegendEntry::Symbol::kDashed) {
           const double dashes[] = {5.0, 3.5};
           cairo_set_dash(cr, dashes, 2, 0);
+        } else if (e.symbol == LegendEntry::Symbol::kLine && !e.dash.empty()) {
+          cairo_set_dash(cr, e.dash.data(), static_cast<int>(e.dash.size()), 0);
         }
         cairo_stroke(cr);
         cairo_set_dash(cr, nullptr, 0, 0);
@@ -358,7 +386,7 @@ void draw_legend(cairo_t* cr, const std::vector<LegendEntry>& entries, double ri
         cairo_stroke(cr);
         break;
       case LegendEntry::Symbol::kPoint:
-        cairo_arc(cr, xm, y, font_px * 0.3, 0, 2 * M_PI);
+        point_path(cr, e.point_shape, xm, y, font_px * 0.3);
         set_colour(cr, e.colour);
         cairo_fill(cr);
         break;
@@ -470,7 +498,9 @@ void draw_plot(cairo_t* cr, const PlotSpec& spec, const PlotLayout& layout, doub
       LegendEntry e{s.label, s.colour, LegendEntry::Symbol::kLine};
       if (s.kind == Series::Kind::kBand) e.symbol = LegendEntry::Symbol::kBand;
       if (s.kind == Series::Kind::kPoints) e.symbol = LegendEntry::Symbol::kPoint;
-      if (s.dashed) e.symbol = LegendEntry::Symbol::kDashed;
+      if (s.dashed && s.dash_px.empty()) e.symbol = LegendEntry::Symbol::kDashed;
+      e.dash = s.dash_px;
+      e.point_shape = s.point_shape;
       entries.push_back(e);
     }
     draw_legend(cr, entries, d.right() - 8, d.y_px + 8, font_px * 0.82);

@@ -7,6 +7,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "render/style.hpp"
@@ -41,6 +42,8 @@ struct Series {
   std::vector<double> y_lo, y_hi;  // kBand: filled between, with thin edges
   double line_width_px = 1.6;
   bool dashed = false;
+  std::vector<double> dash_px;  // kLine: this dash pattern (wins over `dashed`); empty: none
+  PointShape point_shape = PointShape::kCircle;  // kPoints
   double point_radius_px = 3.5;
 };
 
@@ -82,10 +85,17 @@ void draw_plot(cairo_t* cr, const PlotSpec& spec, const PlotLayout& layout, doub
 // Legend box: one row per (label, colour, style); top-right corner at (right_px, top_px).
 struct LegendEntry {
   enum class Symbol { kLine, kDashed, kBand, kPoint, kSquare, kCircle, kRay, kRing };
+  LegendEntry() = default;
+  LegendEntry(std::string label_text, Rgba symbol_colour, Symbol kind = Symbol::kLine)
+      : label(std::move(label_text)), colour(symbol_colour), symbol(kind) {}
   std::string label;
   Rgba colour;
   Symbol symbol = Symbol::kLine;
+  std::vector<double> dash;                      // kLine: its dash pattern; empty: solid
+  PointShape point_shape = PointShape::kCircle;  // kPoint
 };
+// A filled point of the given shape centred at (x, y), as a path (not drawn).
+void point_path(cairo_t* cr, PointShape shape, double x, double y, double radius);
 void draw_legend(cairo_t* cr, const std::vector<LegendEntry>& entries, double right_px,
                  double top_px, double font_px);
 

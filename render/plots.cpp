@@ -39,7 +39,8 @@ PlotPage error_page(const RunRecord& record, const std::vector<int>& filters) {
     spec.y_label = labels[component];
     spec.symmetric_y = true;
     spec.legend = component == 0;
-    for (int index : filters) {
+    for (std::size_t j = 0; j < filters.size(); ++j) {
+      const int index = filters[j];
       const FilterTrack& track = record.filters[static_cast<std::size_t>(index)];
       const Rgba colour = filter_colour(track.name, index);
       const int n =
@@ -48,11 +49,18 @@ PlotPage error_page(const RunRecord& record, const std::vector<int>& filters) {
       error.label = track.name + " error";
       error.colour = colour;
       error.line_width_px = 1.4;
+      // The error lines stay solid (a dash pattern along a line that zigzags within each
+      // pixel column turns to noise, and a PNG of 67000 steps to 830 KB): the estimators'
+      // envelopes differ by dash length instead.
       band.kind = Series::Kind::kBand;
       band.label = several ? "" : "\u00b13\u03c3 (" + track.name + ")";
       band.colour = colour;
       upper.colour = lower.colour = colour;
       upper.dashed = lower.dashed = true;
+      // Short dashes for the first estimator, long ones for the next (dots would turn to
+      // noise on an envelope that moves within a pixel column, as the error lines do).
+      upper.dash_px = lower.dash_px =
+          j % 2 == 0 ? std::vector<double>{6.0, 4.0} : std::vector<double>{16.0, 5.0};
       upper.line_width_px = lower.line_width_px = 1.0;
       upper.label = several ? "\u00b13\u03c3 " + track.name : "";
       for (int k = 0; k < n; ++k) {
@@ -145,6 +153,27 @@ PlotPage nees_page(const RunRecord& record, const std::vector<int>& filters,
         hi = std::max(hi, m->nees[k]);
       }
     }
+    if (filters.size() > 1 && !line.x.empty()) {
+      // Overlaid: markers of a shape per estimator every 1/24 of the run, so the lines read in
+      // black and white (a dash pattern would turn to noise on a line this jagged).
+      Series marks;
+      marks.kind = Series::Kind::kPoints;
+      marks.label = line.label;
+      marks.colour = line.colour;
+      marks.point_shape = series_point_shape(static_cast<int>(j));
+      line.label.clear();
+      const std::size_t n = line.x.size(), count = std::min<std::size_t>(n, 24);
+      for (std::size_t i = 0; i < count; ++i) {
+        // Staggered between estimators so the markers do not cover each other.
+        const std::size_t k = std::min(n - 1, (2 * i + 1) * n / (2 * count) + j * n / (8 * count));
+        if (!std::isfinite(line.y[k]) || line.y[k] <= 0) continue;
+        marks.x.push_back(line.x[k]);
+        marks.y.push_back(line.y[k]);
+      }
+      spec.series.push_back(line);
+      spec.series.push_back(marks);
+      continue;
+    }
     spec.series.push_back(line);
   }
   // Very small NEES values (a start at zero covariance) would squeeze the band: floor at 1e-3.
@@ -176,6 +205,7 @@ PlotPage landmark_page(const RunRecord& record, const std::vector<int>& filters,
     points.kind = Series::Kind::kPoints;
     points.label = track.name;
     points.colour = filter_colour(track.name, index);
+    points.point_shape = series_point_shape(static_cast<int>(j));
     for (const LandmarkError& l : m->landmarks) {
       if (!l.mapped || l.first_seen_step < 0 ||
           static_cast<std::size_t>(l.first_seen_step) >= record.t_s.size())

@@ -8,6 +8,7 @@
 
 #include "render/png_writer.hpp"
 #include "render/report.hpp"
+#include "render/report_pdf.hpp"
 #include "render/run_view.hpp"
 #include "render/stages.hpp"
 #include "render/view3d.hpp"
@@ -118,8 +119,16 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
   // The report, written last and atomically.
   report.notes = result.notes;
   progress("report", 0, 1);
-  if (!write_file_atomically((out / "report.html").string(), report_html(report), &error))
+  if (options.html &&
+      !write_file_atomically((out / "report.html").string(), report_html(report), &error))
     return fail(error);
+  if (options.pdf) {
+    const FrameSize size = frame_size(options);
+    const std::string pdf =
+        report_pdf(report, scene_options, size.width_px, size.height_px, &error);
+    if (pdf.empty()) return fail("cannot write " + (out / "report.pdf").string() + ": " + error);
+    if (!write_file_atomically((out / "report.pdf").string(), pdf, &error)) return fail(error);
+  }
   progress("report", 1, 1);
   if (!view_error.empty()) {
     // Everything else is written; the caller still learns that the 3-D view is missing.

@@ -21,6 +21,8 @@ struct RenderOptions {
   bool frames =
       true;  // false for --no-frames: no frames, no animation (figures/plots/report still written)
   bool animation = true;  // mp4 + gif via ffmpeg when available
+  bool html = true;       // report.html (--pdf-only: false)
+  bool pdf = true;        // report.pdf (--no-pdf: false)
   // Called as work proceeds, e.g. ("frames ekf", 17, 201); serialized (never two calls at
   // once) but possibly from a worker thread. May be empty.
   std::function<void(const std::string& stage, int done, int total)> progress;

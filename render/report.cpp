@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <sstream>
 
+#include "record/number_text.hpp"
 #include "render/report_assets.hpp"
+#include "render/report_pdf.hpp"
 #include "render/style.hpp"
 
 namespace slamlab::render {
@@ -81,19 +83,26 @@ std::string num(double value, int decimals) {
   std::snprintf(exact, sizeof exact, "%.17g", value);
   return std::string("<td class=\"n\" data-value=\"") + exact + "\">" + shown + "</td>";
 }
-std::string num(const std::optional<double>& value, int decimals) {
-  return value ? num(*value, decimals) : "<td class=\"n\">\u2014</td>";
+// A result: kResultDigits significant digits shown, the full double in data-value.
+std::string result(double value) {
+  if (!std::isfinite(value)) return "<td class=\"n\">\u2014</td>";
+  char exact[64];
+  std::snprintf(exact, sizeof exact, "%.17g", value);
+  return std::string("<td class=\"n\" data-value=\"") + exact + "\">" +
+         format_significant(value, kResultDigits) + "</td>";
+}
+std::string result(const std::optional<double>& value) {
+  return value ? result(*value) : "<td class=\"n\">\u2014</td>";
 }
 std::string integer(long value) {
   return "<td class=\"n\" data-value=\"" + std::to_string(value) + "\">" + std::to_string(value) +
          "</td>";
 }
 std::string empty_cell() { return "<td class=\"n\">\u2014</td>"; }
-std::string band(const std::optional<ChiSquareBand>& b, int decimals) {
+std::string band(const std::optional<ChiSquareBand>& b) {
   if (!b) return empty_cell();
-  char shown[96];
-  std::snprintf(shown, sizeof shown, "%.*f \u2013 %.*f", decimals, b->lower, decimals, b->upper);
-  return std::string("<td class=\"n\">") + shown + "</td>";
+  return "<td class=\"n\">" + format_significant(b->lower, kResultDigits) + " \u2013 " +
+         format_significant(b->upper, kResultDigits) + "</td>";
 }
 
 std::string image_tag(const ReportImage& image, const std::string& css_class) {
@@ -253,25 +262,25 @@ const MetricRow kMetricRows[] = {
               (m.status == TrackStatus::kOk ? "ok" : "bad") + "\">" +
               html_escape(track_status_name(m.status)) + "</span></td>";
      }},
-    {"position RMSE [m]", [](const FilterMetrics& m) { return num(m.position_rmse_m, 4); }},
-    {"heading RMSE [rad]", [](const FilterMetrics& m) { return num(m.heading_rmse_rad, 4); }},
+    {"position RMSE [m]", [](const FilterMetrics& m) { return result(m.position_rmse_m); }},
+    {"heading RMSE [rad]", [](const FilterMetrics& m) { return result(m.heading_rmse_rad); }},
     {"final position error [m]",
-     [](const FilterMetrics& m) { return num(m.final_position_error_m, 4); }},
-    {"landmark RMSE [m]", [](const FilterMetrics& m) { return num(m.landmark_rmse_m, 4); }},
+     [](const FilterMetrics& m) { return result(m.final_position_error_m); }},
+    {"landmark RMSE [m]", [](const FilterMetrics& m) { return result(m.landmark_rmse_m); }},
     {"landmarks mapped", [](const FilterMetrics& m) { return integer(m.landmarks_mapped); }},
-    {"ANEES (3 dof, expect 3)", [](const FilterMetrics& m) { return num(m.anees, 3); }},
-    {"NEES in 95% band", [](const FilterMetrics& m) { return num(m.nees_in_95_band, 3); }},
+    {"ANEES (3 dof, expect 3)", [](const FilterMetrics& m) { return result(m.anees); }},
+    {"NEES in 95% band", [](const FilterMetrics& m) { return result(m.nees_in_95_band); }},
     {"ANEES 95% band, steps as if independent",
-     [](const FilterMetrics& m) { return band(m.anees_band, 3); }},
+     [](const FilterMetrics& m) { return band(m.anees_band); }},
     {"steps with NEES undefined",
      [](const FilterMetrics& m) { return integer(m.nees_undefined_steps); }},
-    {"ANIS (NIS per update step)", [](const FilterMetrics& m) { return num(m.nis.anis(), 3); }},
+    {"ANIS (NIS per update step)", [](const FilterMetrics& m) { return result(m.nis.anis()); }},
     {"ANIS expected (mean dof)",
-     [](const FilterMetrics& m) { return num(m.nis.anis_expected(), 3); }},
-    {"ANIS 95% band", [](const FilterMetrics& m) { return band(m.nis.anis_band(), 3); }},
-    {"NIS in 95% band", [](const FilterMetrics& m) { return num(m.nis.in_95_band(), 3); }},
+     [](const FilterMetrics& m) { return result(m.nis.anis_expected()); }},
+    {"ANIS 95% band", [](const FilterMetrics& m) { return band(m.nis.anis_band()); }},
+    {"NIS in 95% band", [](const FilterMetrics& m) { return result(m.nis.in_95_band()); }},
     {"runtime [\u00b5s/step]",
-     [](const FilterMetrics& m) { return num(m.runtime_us_per_step, 2); }},
+     [](const FilterMetrics& m) { return result(m.runtime_us_per_step); }},
 };
 
 void player(std::ostringstream& out, const std::vector<std::string>& frames_png,
@@ -465,8 +474,9 @@ std::string report_html(const ReportInput& input) {
     }
   }
   out << "<p class=\"muted\" style=\"margin-top:40px\">Made by slamlab "
-      << html_escape(input.version)
-      << ". The numbers are those of metrics.json and landmarks.csv beside this file.</p>\n";
+      << html_escape(input.version) << ". Results are shown to " << kResultDigits
+      << " significant digits, landmark positions to 1 mm and their errors to 0.1 mm; the full "
+         "numbers are those of metrics.json and landmarks.csv beside this file.</p>\n";
   out << "<script>" << report_assets::kPlayerScript << "</script>\n</body></html>\n";
   return out.str();
 }

@@ -24,4 +24,23 @@ Rgba filter_colour(const std::string& filter_name, int index) {
   return others[static_cast<std::size_t>(index < 0 ? 0 : index) % others.size()];
 }
 
+std::vector<double> series_dash(int position) {
+  switch (position < 0 ? 0 : position % 4) {
+    case 0:
+      return {};
+    case 1:
+      return {7.0, 3.5};
+    case 2:
+      return {1.6, 2.6};
+    default:
+      return {7.0, 2.6, 1.6, 2.6};
+  }
+}
+
+PointShape series_point_shape(int position) {
+  static const PointShape shapes[] = {PointShape::kCircle, PointShape::kSquare,
+                                      PointShape::kTriangle, PointShape::kDiamond};
+  return shapes[position < 0 ? 0 : position % 4];
+}
+
 }  // namespace slamlab::render

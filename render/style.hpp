@@ -34,4 +34,11 @@ inline const Rgba kDiverged = Rgba::hex(0xc62828);
 // next free colour by position.
 Rgba filter_colour(const std::string& filter_name, int index);
 
+// Where several estimators share a plot, they differ by more than colour, so that the plot
+// reads in black and white: a dash pattern (the first solid; lengths in device units) and a
+// point shape, by position among the estimators shown.
+enum class PointShape { kCircle, kSquare, kTriangle, kDiamond };
+std::vector<double> series_dash(int position);
+PointShape series_point_shape(int position);
+
 }  // namespace slamlab::render

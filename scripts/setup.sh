@@ -10,6 +10,8 @@ packages=(
   libcairo2-dev zlib1g-dev libdeflate-dev libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   fonts-dejavu-core ffmpeg chromium poppler-utils clang-format
+  # Text layout of the PDF reports (render/pdf_document.hpp)
+  libpango1.0-dev
   # clang with its libFuzzer and sanitizer runtimes, and llvm-symbolizer: scripts/fuzz.sh
   clang libclang-rt-14-dev llvm
   # The Python module (python/), its tests and the example notebook (examples/)

@@ -22,7 +22,9 @@ struct RunArgs {
   std::vector<std::string> filters;  // empty: the scenario's
   std::optional<std::uint64_t> seed;
   bool no_frames = false;
-  int every = 0;  // 0: the scenario's render.every, or automatic
+  bool pdf_only = false;  // report.pdf without report.html
+  bool no_pdf = false;    // report.html without report.pdf
+  int every = 0;          // 0: the scenario's render.every, or automatic
   int jobs = 2;
   ProgressMode progress = ProgressMode::kAuto;
   std::string command_line;

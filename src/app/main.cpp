@@ -79,6 +79,10 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   run_cmd->add_option("--seed", run.seed, "Seed of every random draw (overrides the scenario)");
   run_cmd->add_flag("--no-frames", run.no_frames, "Do not draw the PNG frame sequence");
+  auto* run_pdf_only =
+      run_cmd->add_flag("--pdf-only", run.pdf_only, "Write report.pdf but not report.html");
+  run_cmd->add_flag("--no-pdf", run.no_pdf, "Write report.html but not report.pdf")
+      ->excludes(run_pdf_only);
   run_cmd
       ->add_option("--every", run.every, "Draw a frame every K steps (default: about 200 frames)")
       ->check(CLI::PositiveNumber);

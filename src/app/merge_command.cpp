@@ -140,23 +140,12 @@ int merge_command(const std::vector<std::string>& paths, const std::string& out_
   const std::string dir = out_dir;
   OutputFolder folder(dir);
   if (kind == "montecarlo") {
-    MonteCarloSetup setup;
-    try {
-      setup.scenario = setup_json.at("scenario").get<std::string>();
-      setup.mode = setup_json.at("mode").get<std::string>();
-      setup.runs = setup_json.at("runs").get<int>();
-      setup.first_seed = setup_json.at("first_seed").get<std::uint64_t>();
-      setup.command_line = setup_json.at("command_line").get<std::string>();
-    } catch (const nlohmann::json::exception&) {
-      throw UsageError(first.path + ": malformed setup");
-    }
+    const MonteCarloSetup setup = monte_carlo_setup_from_json(setup_json, first.path);
     if (setup.runs != items) throw UsageError(first.path + ": malformed setup");
     folder.keep([](const std::filesystem::path& relative) {
-      return relative != "montecarlo.json" && relative != "montecarlo_nees.csv";
+      return !is_monte_carlo_output(relative.generic_string());
     });
-    for (const auto& [name, bytes] : monte_carlo_files(setup, samples)) {
-      write_file_atomically((std::filesystem::path(folder.staging()) / name).string(), bytes);
-    }
+    write_monte_carlo_outputs(setup, samples, folder.staging());
     folder.commit();
     print_monte_carlo_summary(samples);
     std::printf("results in %s\n", (std::filesystem::path(dir) / "montecarlo.json").c_str());

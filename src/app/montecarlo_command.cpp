@@ -21,6 +21,8 @@ int montecarlo_command(const MonteCarloArgs& args) {
   setup.runs = args.runs;
   setup.first_seed = scenario.sim.seed;
   setup.command_line = args.command_line;
+  setup.description = scenario.description;
+  setup.dt_s = scenario.sim.dt_s;
 
   const std::vector<long> items = shard_items(args.runs, shard.value_or(Shard{}));
   std::vector<std::vector<FilterMetrics>> runs(static_cast<std::size_t>(args.runs));
@@ -44,11 +46,7 @@ int montecarlo_command(const MonteCarloArgs& args) {
     run_all();
     std::vector<std::pair<long, nlohmann::json>> records;
     for (long i : items) records.emplace_back(i, sample_json(runs[static_cast<std::size_t>(i)]));
-    const nlohmann::json setup_json = {{"scenario", setup.scenario},
-                                       {"mode", setup.mode},
-                                       {"runs", setup.runs},
-                                       {"first_seed", setup.first_seed},
-                                       {"command_line", setup.command_line}};
+    const nlohmann::json setup_json = monte_carlo_setup_json(setup);
     const std::string identity = identity_hash("montecarlo\n" + scenario_identity_text(scenario) +
                                                "runs " + std::to_string(args.runs));
     write_file_atomically(
@@ -62,13 +60,11 @@ int montecarlo_command(const MonteCarloArgs& args) {
   OutputFolder folder(out_dir);
   // The folder may hold a run's results too (the same default folder): they stay.
   folder.keep([](const std::filesystem::path& relative) {
-    return relative != "montecarlo.json" && relative != "montecarlo_nees.csv";
+    return !is_monte_carlo_output(relative.generic_string());
   });
   run_all();
   const std::filesystem::path staging(folder.staging());
-  for (const auto& [name, bytes] : monte_carlo_files(setup, runs)) {
-    write_file_atomically((staging / name).string(), bytes);
-  }
+  write_monte_carlo_outputs(setup, runs, staging.string());
   folder.commit();
   print_monte_carlo_summary(runs);
   std::printf("results in %s\n", (std::filesystem::path(out_dir) / "montecarlo.json").c_str());

@@ -8,6 +8,8 @@
 #include <thread>
 
 #include "app/commands.hpp"
+#include "io/atomic_file.hpp"
+#include "render/montecarlo_report.hpp"
 #include "results/results.hpp"
 #include "sim/run_filters.hpp"
 #include "sim/simulation.hpp"
@@ -143,6 +145,52 @@ std::vector<std::pair<std::string, std::string>> monte_carlo_files(
   }
   j["per_run"] = per_run;
   return {{"montecarlo.json", j.dump(2) + "\n"}, {"montecarlo_nees.csv", nees_csv}};
+}
+
+void write_monte_carlo_outputs(const MonteCarloSetup& setup,
+                               const std::vector<std::vector<FilterMetrics>>& runs,
+                               const std::string& dir) {
+  for (const auto& [name, bytes] : monte_carlo_files(setup, runs)) {
+    write_file_atomically((std::filesystem::path(dir) / name).string(), bytes);
+  }
+  const render::MonteCarloReportInput report{
+      setup.scenario,     setup.mode,       setup.description,
+      setup.runs,         setup.first_seed, setup.dt_s,
+      setup.command_line, SLAMLAB_VERSION,  summarize_monte_carlo(runs)};
+  std::string error;
+  if (!render::write_montecarlo_report(report, dir, &error)) throw std::runtime_error(error);
+}
+
+bool is_monte_carlo_output(const std::string& relative) {
+  return relative == "montecarlo.json" || relative == "montecarlo_nees.csv" ||
+         relative.rfind("montecarlo_report.", 0) == 0 ||
+         relative.rfind("figures/montecarlo_nees.", 0) == 0;
+}
+
+nlohmann::json monte_carlo_setup_json(const MonteCarloSetup& setup) {
+  return {{"scenario", setup.scenario},
+          {"mode", setup.mode},
+          {"runs", setup.runs},
+          {"first_seed", setup.first_seed},
+          {"command_line", setup.command_line},
+          {"description", setup.description},
+          {"dt_s", setup.dt_s}};
+}
+
+MonteCarloSetup monte_carlo_setup_from_json(const nlohmann::json& j, const std::string& where) {
+  MonteCarloSetup setup;
+  try {
+    setup.scenario = j.at("scenario").get<std::string>();
+    setup.mode = j.at("mode").get<std::string>();
+    setup.runs = j.at("runs").get<int>();
+    setup.first_seed = j.at("first_seed").get<std::uint64_t>();
+    setup.command_line = j.at("command_line").get<std::string>();
+    setup.description = j.at("description").get<std::string>();
+    setup.dt_s = j.at("dt_s").get<double>();
+  } catch (const nlohmann::json::exception&) {
+    throw UsageError(where + ": malformed setup");
+  }
+  return setup;
 }
 
 void print_monte_carlo_summary(const std::vector<std::vector<FilterMetrics>>& runs) {

@@ -42,6 +42,8 @@ struct MonteCarloSetup {
   int runs = 0;
   std::uint64_t first_seed = 0;
   std::string command_line;
+  std::string description;  // the scenario's, for the report
+  double dt_s = 0.0;        // the report plots NEES against step * dt_s
 };
 
 // The montecarlo.json block of one filter.
@@ -50,6 +52,18 @@ nlohmann::ordered_json monte_carlo_filter_json(const MonteCarloFilterSummary& s)
 // montecarlo.json and montecarlo_nees.csv (name, bytes) of runs given in seed order.
 std::vector<std::pair<std::string, std::string>> monte_carlo_files(
     const MonteCarloSetup& setup, const std::vector<std::vector<FilterMetrics>>& runs);
+// The files of a series into dir (which exists): monte_carlo_files, and the Monte Carlo
+// report drawn from the same summary (render/montecarlo_report.hpp). One process and a merge
+// both write through this, so they give the same bytes.
+void write_monte_carlo_outputs(const MonteCarloSetup& setup,
+                               const std::vector<std::vector<FilterMetrics>>& runs,
+                               const std::string& dir);
+// Whether a file of a folder (relative path) is one write_monte_carlo_outputs writes: the
+// files a new series replaces; the others (a run's results in the same folder) stay.
+bool is_monte_carlo_output(const std::string& relative);
+// The setup as a part file stores it, and back (UsageError naming where when malformed).
+nlohmann::json monte_carlo_setup_json(const MonteCarloSetup& setup);
+MonteCarloSetup monte_carlo_setup_from_json(const nlohmann::json& j, const std::string& where);
 // The summary lines printed after the files are written.
 void print_monte_carlo_summary(const std::vector<std::vector<FilterMetrics>>& runs);
 

@@ -157,6 +157,8 @@ void render_outputs(const RunRecord& record, const std::vector<FilterMetrics>& m
   r.ellipse_magnification = options.ellipse_magnification;
   r.jobs = options.jobs;
   r.frames = options.frames;
+  r.html = options.html;
+  r.pdf = options.pdf;
   r.animation = options.frames;
   r.view3d = options.view3d;
   r.camera = options.camera;

@@ -14,6 +14,8 @@ namespace slamlab {
 
 struct OutputOptions {
   bool frames = true;
+  bool html = true;     // report.html
+  bool pdf = true;      // report.pdf
   int every_steps = 1;  // frame interval; the record's landmark snapshots were taken at it
   int jobs = 2;
   int width_px = 1280;

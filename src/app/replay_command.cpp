@@ -43,6 +43,10 @@ void add_common_options(CLI::App* cmd, ReplayArgs& args) {
   cmd->add_flag("--no-dr", args.no_dead_reckoning,
                 "Do not add the dead-reckoning track (dr) beside the filters");
   cmd->add_flag("--no-frames", args.no_frames, "Do not draw the PNG frame sequence");
+  auto* pdf_only =
+      cmd->add_flag("--pdf-only", args.pdf_only, "Write report.pdf but not report.html");
+  cmd->add_flag("--no-pdf", args.no_pdf, "Write report.html but not report.pdf")
+      ->excludes(pdf_only);
   cmd->add_option("--every", args.every, "Draw a frame every K steps (default: about 200 frames)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--jobs", args.jobs, "Threads for encoding frames")->check(CLI::Range(1, 256));
@@ -123,6 +127,8 @@ void write_outputs(const Replayed& r, const ReplayArgs& args, const std::string&
                              [&](std::ostream& out) { write_record_json(out, r.record); });
   OutputOptions out;
   out.frames = !args.no_frames;
+  out.html = !args.pdf_only;
+  out.pdf = !args.no_pdf;
   out.every_steps = r.record.snapshot_every;
   out.jobs = args.jobs;
   out.progress = args.progress;

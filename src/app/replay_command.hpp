@@ -25,7 +25,9 @@ struct ReplayArgs {
   std::vector<std::string> filters;  // empty: ekf,ukf (localization) or ekf (slam)
   bool no_dead_reckoning = false;    // dr runs beside the filters unless this is set
   bool no_frames = false;
-  int every = 0;  // frame / landmark snapshot interval; 0: automatic
+  bool pdf_only = false;  // report.pdf without report.html
+  bool no_pdf = false;    // report.html without report.pdf
+  int every = 0;          // frame / landmark snapshot interval; 0: automatic
   int jobs = 2;
   std::string out_dir;  // empty: out/<name>
   ProgressMode progress = ProgressMode::kAuto;

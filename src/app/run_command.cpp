@@ -91,6 +91,8 @@ int run_command(const RunArgs& args) {
   for (const FilterTrack& track : record.filters) metrics.push_back(compute_metrics(record, track));
   OutputOptions out;
   out.frames = !args.no_frames;
+  out.html = !args.pdf_only;
+  out.pdf = !args.no_pdf;
   out.every_steps = every;
   out.jobs = args.jobs;
   out.width_px = scenario.render.width_px;

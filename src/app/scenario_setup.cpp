@@ -78,7 +78,14 @@ namespace {
 
 std::string num(double v) { return format_double(v); }
 
+// A covariance as the reader wrote it: the scenario gives standard deviations, so a diagonal
+// one is shown as their squares ("diag(0.05^2, 0.01^2)"), not as 0.0025000000000000005.
 std::string matrix_text(const Eigen::MatrixXd& m) {
+  if (m.rows() == m.cols() && m.isDiagonal(0.0)) {
+    std::string out = "diag(";
+    for (Eigen::Index i = 0; i < m.rows(); ++i) out += (i ? ", " : "") + format_variance(m(i, i));
+    return out + ")";
+  }
   std::string out = "[";
   for (Eigen::Index r = 0; r < m.rows(); ++r) {
     out += r ? "; " : "";

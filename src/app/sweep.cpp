@@ -218,22 +218,15 @@ json sweep_setup_json(const SweepSetup& s) {
   for (const VaryKey& k : s.keys) {
     keys.push_back({{"key", k.key}, {"values", k.values}, {"log_spaced", k.log_spaced}});
   }
-  return {{"scenario", s.base.scenario},
-          {"mode", s.base.mode},
-          {"runs", s.base.runs},
-          {"first_seed", s.base.first_seed},
-          {"command_line", s.base.command_line},
-          {"vary", keys}};
+  json j = monte_carlo_setup_json(s.base);
+  j["vary"] = keys;
+  return j;
 }
 
 SweepSetup sweep_setup_from_json(const json& j) {
   SweepSetup s;
+  s.base = monte_carlo_setup_from_json(j, "sweep part");
   try {
-    s.base.scenario = j.at("scenario").get<std::string>();
-    s.base.mode = j.at("mode").get<std::string>();
-    s.base.runs = j.at("runs").get<int>();
-    s.base.first_seed = j.at("first_seed").get<std::uint64_t>();
-    s.base.command_line = j.at("command_line").get<std::string>();
     for (const json& k : j.at("vary")) {
       VaryKey v;
       v.key = k.at("key").get<std::string>();

@@ -29,6 +29,8 @@ int sweep_command(const SweepArgs& args) {
   setup.base.runs = args.runs;
   setup.base.first_seed = base.sim.seed;
   setup.base.command_line = args.command_line;
+  setup.base.description = base.description;
+  setup.base.dt_s = base.sim.dt_s;
 
   // Every cell is the scenario file with its values written in, read by the loader with all
   // its checks: a value the key refuses gets the loader's message, before any work.

@@ -44,12 +44,12 @@ std::set<std::string> files_of(const fs::path& folder) {
 }
 
 // A folder's files and their bytes; the measured runtimes (in metrics.json, run.json and
-// the report, the only bytes that differ between two runs of one seed) left out.
+// the reports, the only bytes that differ between two runs of one seed) left out.
 std::map<std::string, std::string> contents_of(const fs::path& folder) {
   std::map<std::string, std::string> contents;
   const std::regex runtime("\"runtime_us_per_step\": ?[-+.0-9eE]*");
   for (const std::string& f : files_of(folder)) {
-    if (f == "report.html") {
+    if (f == "report.html" || f == "report.pdf") {
       contents[f] = "";
     } else if (f == "metrics.json" || f == "run.json") {
       contents[f] = std::regex_replace(read_file(folder / f), runtime, "");

@@ -16,6 +16,7 @@
 
 #include "render/fake_run.hpp"
 #include "render/render.hpp"
+#include "support/pdf_tools.hpp"
 
 namespace slamlab::render {
 namespace {
@@ -94,6 +95,20 @@ TEST(RenderRun, SameRunGivesTheSameFilesAndBytes) {
       dated.replace(dated.find(from), from.size(), "2025-06-30 12:34 UTC");
       EXPECT_TRUE(without_data(dated) == without_data(other->second))
           << "report.html differs beyond its date";
+    } else if (path == "report.pdf") {
+      // It prints the date: its text is compared with the date replaced.
+      const fs::path dir =
+          fs::temp_directory_path() / ("slamlab_same_pdf_" + std::to_string(::getpid()));
+      fs::create_directories(dir);
+      std::ofstream(dir / "a.pdf", std::ios::binary) << bytes;
+      std::ofstream(dir / "b.pdf", std::ios::binary) << other->second;
+      std::string text_a = slamlab::testing::pdf_text(dir / "a.pdf");
+      const std::string text_b = slamlab::testing::pdf_text(dir / "b.pdf");
+      fs::remove_all(dir);
+      const std::string from = "2024-01-01 00:00 UTC";
+      ASSERT_NE(text_a.find(from), std::string::npos);
+      text_a.replace(text_a.find(from), from.size(), "2025-06-30 12:34 UTC");
+      EXPECT_EQ(text_a, text_b) << "report.pdf differs beyond its date";
     } else if (fs::path(path).extension() == ".svg") {
       const std::regex id("surface[0-9]+");
       EXPECT_TRUE(std::regex_replace(bytes, id, "surface") ==
