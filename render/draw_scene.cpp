@@ -274,6 +274,18 @@ void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout,
     cairo_stroke(cr);
   }
 
+  // Reference fixes (GPS) under the trajectories: small hollow dots.
+  if (!scene.reference_points_m.empty()) {
+    set_colour(cr, colours::kTruth, 0.75);
+    cairo_set_line_width(cr, 0.9 * unit);
+    for (const Eigen::Vector2d& p : scene.reference_points_m) {
+      const Eigen::Vector2d c = view(p);
+      cairo_new_sub_path(cr);
+      cairo_arc(cr, c.x(), c.y(), 2.2 * unit, 0, 2 * M_PI);
+    }
+    cairo_stroke(cr);
+  }
+
   // Trajectories: truth under the estimates.
   if (scene.has_truth && scene.true_trajectory_m.size() > 1) {
     polyline(cr, view, scene.true_trajectory_m);

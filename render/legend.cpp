@@ -14,9 +14,12 @@ std::vector<LegendEntry> scene_legend(const Scene& scene, ViewKind view) {
   // One estimator: its colour; several: neutral ink for what they share.
   const Rgba shared = scene.estimates.size() == 1 ? scene.estimates[0].colour : colours::kInk;
   std::vector<LegendEntry> entries;
-  entries.push_back({"planned path, waypoints", colours::kPlanned, LegendEntry::Symbol::kDashed});
+  if (!scene.waypoints_m.empty() || scene.reference_points_m.empty())
+    entries.push_back({"planned path, waypoints", colours::kPlanned, LegendEntry::Symbol::kDashed});
   if (scene.has_truth)
     entries.push_back({"true trajectory, robot", colours::kTruth, LegendEntry::Symbol::kLine});
+  if (!scene.reference_points_m.empty() && !solid)
+    entries.push_back({scene.reference_label, colours::kTruth, LegendEntry::Symbol::kRing});
   for (const SceneEstimate& e : scene.estimates) {
     entries.push_back({e.filter + (solid ? " estimate, robot" : " estimate"), e.colour,
                        LegendEntry::Symbol::kLine});
@@ -27,8 +30,9 @@ std::vector<LegendEntry> scene_legend(const Scene& scene, ViewKind view) {
         entries.push_back({e.filter + " particles", e.colour, LegendEntry::Symbol::kPoint});
     }
   }
-  entries.push_back({solid ? "true landmark (pillar)" : "true landmark", colours::kLandmark,
-                     LegendEntry::Symbol::kSquare});
+  if (!scene.true_landmarks.empty() || scene.reference_points_m.empty())
+    entries.push_back({solid ? "true landmark (pillar)" : "true landmark", colours::kLandmark,
+                       LegendEntry::Symbol::kSquare});
   bool any_map = false;
   for (const SceneEstimate& e : scene.estimates) any_map = any_map || !e.landmarks.empty();
   if (any_map) {

@@ -50,6 +50,7 @@ WorldBounds run_workspace(const RunRecord& record, bool include_sensor) {
   if (record.has_truth) {
     for (const Pose2& pose : record.true_pose) bounds.include(pose.head<2>());
   }
+  for (const PositionFix& f : record.reference_fixes_drawn) bounds.include(f.position_m);
   WorldBounds core = bounds;
   // Estimates are included only where they stay near the workspace: a diverged filter
   // flying off must not shrink everything else to a dot.
@@ -152,6 +153,13 @@ void fill_common(const RunRecord& record, const SceneOptions& options, Scene* sc
 }
 
 void fill_truth(const RunRecord& record, int k, Scene* scene) {
+  if (!record.reference_fixes_drawn.empty() && !record.t_s.empty()) {
+    const double t_s = record.t_s[static_cast<std::size_t>(
+        std::clamp(k, 0, static_cast<int>(record.t_s.size()) - 1))];
+    for (const PositionFix& f : record.reference_fixes_drawn)
+      if (f.t_s <= t_s) scene->reference_points_m.push_back(f.position_m);
+    scene->reference_label = record.reference_label;
+  }
   if (!scene->has_truth) return;
   const int last = std::min<int>(k, static_cast<int>(record.true_pose.size()) - 1);
   for (int i = 0; i <= last; ++i)

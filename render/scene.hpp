@@ -65,6 +65,9 @@ struct Scene {
   bool has_truth = true;
   std::vector<Eigen::Vector2d> true_trajectory_m;
   Pose2 true_pose = Pose2::Zero();
+  // Sparse reference positions (GPS) up to this step, in the map frame, and their legend.
+  std::vector<Eigen::Vector2d> reference_points_m;
+  std::string reference_label;
   double sensor_range_m = 0.0;                // 0: not drawn
   std::vector<Eigen::Vector2d> ray_origin_m;  // sighting rays of this step
   std::vector<Eigen::Vector2d> ray_end_m;

@@ -1,6 +1,7 @@
 #include "app/replay_command.hpp"
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +21,7 @@
 #include "replay/noise_fit.hpp"
 #include "replay/replay.hpp"
 #include "replay/slamlab_log.hpp"
+#include "replay/victoria.hpp"
 #include "results/record_io.hpp"
 #include "results/replay_results.hpp"
 #include "results/results.hpp"
@@ -299,6 +301,55 @@ int replay_mrclam(const ReplayArgs& args) {
   return 0;
 }
 
+int replay_victoria(const ReplayArgs& args) {
+  if (!(args.min_range_m >= 0.0 && args.max_range_m > args.min_range_m)) {
+    throw UsageError("replay victoria: --min-range must be >= 0 and below --max-range");
+  }
+  VictoriaReadOptions read;
+  read.min_range_m = args.min_range_m;
+  read.max_range_m = args.max_range_m;
+  const ReplayInput input = read_victoria(args.path, read);
+  ReplayOptions options = victoria_replay_options(read);
+  if (!args.mode.empty() && args.mode != "slam") {
+    throw UsageError("replay victoria: only --mode slam (there is no known map)");
+  }
+  options.association.method =
+      args.association == "nearest" ? AssociationMethod::kNearest : AssociationMethod::kJcbb;
+  if (args.prune_misses) options.association.prune_misses = *args.prune_misses;
+  if (args.confirm_sightings) options.provisional.confirm_sightings = *args.confirm_sightings;
+  if (args.particles) options.particles.count = *args.particles;
+  apply_overrides(args, &options);
+  const std::string out_dir =
+      args.out_dir.empty() ? (std::filesystem::path("out") / input.name).string() : args.out_dir;
+  OutputFolder folder(out_dir);
+  Replayed r = replay_and_score(input, options, args, "replaying");
+  // GPS is in its own frame: the pictures show the fixes moved onto the first estimator's
+  // map by the inverse of that estimator's alignment (the scores align each one its own way).
+  for (const ReplayScores& s : r.scores) {
+    if (s.metrics.name == "dr" || !s.reference || !s.reference->alignment) continue;
+    const RigidTransform2& a = *s.reference->alignment;
+    const Eigen::Rotation2Dd back(-a.rotation_rad);
+    for (const PositionFix& f : r.record.reference_fixes)
+      r.record.reference_fixes_drawn.push_back({f.t_s, back * (f.position_m - a.translation_m)});
+    r.record.reference_label = "GPS fixes (aligned to " + s.metrics.name + ")";
+    break;
+  }
+  write_outputs(r, args, folder.staging());
+  folder.commit();
+  std::printf("%s: %d steps, %zu GPS fixes, results in %s\n", r.record.scenario_name.c_str(),
+              r.record.step_count(), r.record.reference_fixes.size(), out_dir.c_str());
+  std::printf("  %-10s %12s %8s %7s %9s %12s\n", "estimator", "gps_rmse_m", "fixes", "mapped",
+              "spurious", "us_per_step");
+  for (const ReplayScores& s : r.scores) {
+    const ReferenceScores g = s.reference.value_or(ReferenceScores{});
+    std::printf("  %-10s %12s %8d %7d %9d %12.1f%s\n", s.metrics.name.c_str(),
+                fmt(g.reference_rmse_m).c_str(), g.fixes_scored, g.landmarks_mapped,
+                g.landmarks_spurious, s.metrics.runtime_us_per_step,
+                s.metrics.status == TrackStatus::kOk ? "" : " diverged");
+  }
+  return 0;
+}
+
 int replay_log(const ReplayArgs& args) {
   const ReplayInput log = read_slamlab_log(args.path);
   if (args.fit_noise) {
@@ -417,7 +468,7 @@ int fit_command(const FitArgs& args) {
 CLI::App* add_replay_subcommand(CLI::App& app, ReplayArgs& args) {
   auto* replay = app.add_subcommand(
       "replay",
-      "Run the estimators on recorded data (MRCLAM dataset or a slamlab log), scored "
+      "Run the estimators on recorded data (MRCLAM, Victoria Park or a slamlab log), scored "
       "against its ground truth");
   replay->require_subcommand(1);
   auto* mrclam = replay->add_subcommand(
@@ -434,6 +485,33 @@ CLI::App* add_replay_subcommand(CLI::App& app, ReplayArgs& args) {
   add_common_options(mrclam, args);
   mrclam->callback([&args] { args.format = "mrclam"; });
 
+  auto* victoria = replay->add_subcommand(
+      "victoria",
+      "SLAM on the raw Victoria Park files (a car, trees without identities), scored against "
+      "GPS after the best rigid alignment");
+  victoria->add_option("dataset", args.path, "Dataset folder (DRS.txt, measurements.dat, ...)")
+      ->required();
+  victoria->add_option("--min-range", args.min_range_m, "Detections nearer than this dropped [m]")
+      ->check(CLI::NonNegativeNumber);
+  victoria->add_option("--max-range", args.max_range_m, "Detections farther than this dropped [m]")
+      ->check(CLI::PositiveNumber);
+  victoria->add_option("--association", args.association, "nearest or jcbb (default jcbb)")
+      ->check(CLI::IsMember({"nearest", "jcbb"}));
+  victoria
+      ->add_option("--prune-misses", args.prune_misses,
+                   "Remove a landmark missed in view this many times more than seen "
+                   "(0: never; default 10)")
+      ->check(CLI::Range(0, 1000000));
+  victoria
+      ->add_option("--confirm", args.confirm_sightings,
+                   "Sightings that confirm a tentative landmark (1: no tentative list; "
+                   "default 2)")
+      ->check(CLI::Range(1, 1000));
+  victoria->add_option("--particles", args.particles, "Particles of fastslam1/2 (default 50)")
+      ->check(CLI::Range(1, 100000));
+  add_common_options(victoria, args);
+  victoria->callback([&args] { args.format = "victoria"; });
+
   auto* log = replay->add_subcommand(
       "log", "Replay a slamlab log (written by run --save-log, or recorded on your robot)");
   log->add_option("file", args.path, "Log file")->required();
@@ -448,7 +526,8 @@ int replay_command(const ReplayArgs& args) {
   try {
     if (args.format == "mrclam") return replay_mrclam(args);
     if (args.format == "log") return replay_log(args);
-    throw UsageError("replay: say mrclam or log");
+    if (args.format == "victoria") return replay_victoria(args);
+    throw UsageError("replay: say mrclam, victoria or log");
   } catch (const ReplayInputError& e) {
     std::fprintf(stderr, "slamlab: %s\n", e.what());
     return 2;

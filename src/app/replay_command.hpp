@@ -1,6 +1,7 @@
 #pragma once
 
-// `slamlab replay mrclam DATASET_DIR ...` and `slamlab replay log FILE ...`, and
+// `slamlab replay mrclam DATASET_DIR ...`, `slamlab replay victoria DATASET_DIR ...` and
+// `slamlab replay log FILE ...`, and
 // the writer behind `slamlab run --save-log FILE`.
 
 #include <optional>
@@ -18,7 +19,7 @@ class App;
 namespace slamlab {
 
 struct ReplayArgs {
-  std::string format;                // "mrclam" or "log"
+  std::string format;                // "mrclam", "victoria" or "log"
   std::string path;                  // dataset folder or log file
   std::string robot = "1";           // mrclam: "1".."5", a comma separated list, or "all"
   std::string mode;                  // "localization" or "slam"; empty: log's, else localization
@@ -35,6 +36,12 @@ struct ReplayArgs {
   std::optional<int> gate_reopen_after;    // rejected sightings in a row before a reopen
   bool fit_noise = false;                  // print the noise fitted to the truth, then stop
   std::string noise_file;                  // mrclam: noise and calibration instead of the defaults
+  // victoria: the detections kept, the association without identities, pruning, tentative
+  // landmarks and the particle count (unset: victoria_replay_options).
+  double min_range_m = 5.0;
+  double max_range_m = 70.0;
+  std::string association = "jcbb";
+  std::optional<int> prune_misses, confirm_sightings, particles;
   std::string command_line;
 };
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -42,6 +43,12 @@ struct AssociationParams {
   // view). A landmark is in view when its predicted range plus kPruneViewSigmas standard
   // deviations of it (pose, landmark and sensor noise) is within this.
   double sensor_range_m = 0.0;
+  // And the rest of the sensor's view, for a sensor that does not see all around or close by:
+  // in view also needs the predicted bearing within +-sensor_half_fov_rad (0: all around) and
+  // the predicted range at least sensor_min_range_m, each with the same margin of
+  // kPruneViewSigmas standard deviations.
+  double sensor_half_fov_rad = 0.0;
+  double sensor_min_range_m = 0.0;
 
   bool is_valid(std::string* why) const {
     auto refuse = [why](const char* reason) {
@@ -63,6 +70,12 @@ struct AssociationParams {
     if (!(std::isfinite(sensor_range_m) && sensor_range_m >= 0.0)) {
       return refuse("association sensor_range_m must be >= 0 (0: unknown)");
     }
+    if (!(std::isfinite(sensor_half_fov_rad) && sensor_half_fov_rad >= 0.0)) {
+      return refuse("association sensor_half_fov_rad must be >= 0 (0: all around)");
+    }
+    if (!(std::isfinite(sensor_min_range_m) && sensor_min_range_m >= 0.0)) {
+      return refuse("association sensor_min_range_m must be >= 0");
+    }
     if (jcbb_max_nodes < 1) return refuse("association jcbb_max_nodes must be >= 1");
     if (prune_misses < 0) return refuse("association prune_misses must be >= 0 (0: never)");
     return true;
@@ -72,6 +85,20 @@ struct AssociationParams {
 // The margin of the in-view test above: a landmark that may lie just outside the reach is
 // not blamed for being unseen.
 inline constexpr double kPruneViewSigmas = 2.0;
+
+// The in-view test of prune_misses for a predicted (range, bearing) with the variances of
+// each (pose, landmark and sensor noise).
+inline bool predicted_in_view(const AssociationParams& a, double range_m, double range_var,
+                              double bearing_rad, double bearing_var) {
+  const double range_margin = kPruneViewSigmas * std::sqrt(std::max(0.0, range_var));
+  if (!(range_m + range_margin <= a.sensor_range_m)) return false;
+  if (!(range_m - range_margin >= a.sensor_min_range_m)) return false;
+  if (a.sensor_half_fov_rad > 0.0) {
+    const double bearing_margin = kPruneViewSigmas * std::sqrt(std::max(0.0, bearing_var));
+    if (!(std::abs(bearing_rad) + bearing_margin <= a.sensor_half_fov_rad)) return false;
+  }
+  return true;
+}
 
 // "known", "nearest", "jcbb".
 inline const char* association_method_name(AssociationMethod method) {

@@ -22,6 +22,7 @@ class DeadReckoning final : public Estimator {
 
  private:
   NoiseModel noise_;
+  std::shared_ptr<const MotionModel> motion_;
   Pose2 pose_;
   Eigen::Matrix3d cov_;
 };

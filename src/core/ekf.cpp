@@ -9,7 +9,7 @@ namespace slamlab {
 Status ExtendedKalmanFilter::predict(const Control& u, double dt_s) {
   Eigen::Matrix3d J_f_pose;
   Eigen::Matrix<double, 3, 2> J_f_u;
-  const Pose2 pose = motion_step(state_.pose(), u, dt_s, &J_f_pose, &J_f_u);
+  const Pose2 pose = setup_.motion->step(state_.pose(), u, dt_s, &J_f_pose, &J_f_u);
   // Control noise M enters through J_f_u; R is added on the pose (Probabilistic Robotics,
   // Table 7.2 lines 2-7, with an additive R; docs/models.md, Motion).
   const Eigen::Matrix3d pose_cov = J_f_pose * state_.pose_cov() * J_f_pose.transpose() +

@@ -9,6 +9,7 @@
 
 #include "core/association_params.hpp"
 #include "core/innovation_gate_params.hpp"
+#include "core/motion_model.hpp"
 #include "core/particle_params.hpp"
 #include "core/provisional_params.hpp"
 #include "core/status.hpp"
@@ -21,7 +22,9 @@ enum class Problem { kLocalization, kSlam };
 
 // What a robot knows about its own noise: M, R and Q of docs/models.md as covariance matrices.
 struct NoiseModel {
-  Eigen::Matrix2d control_cov = Eigen::Matrix2d::Zero();  // M, on (v [m/s], omega [rad/s])
+  // M, on the two numbers of Control as the motion model reads them: unicycle (v [m/s],
+  // omega [rad/s]); car (encoder speed [m/s], steering angle [rad]).
+  Eigen::Matrix2d control_cov = Eigen::Matrix2d::Zero();
   Eigen::Matrix3d process_cov = Eigen::Matrix3d::Zero();  // R, additive on (x, y, theta)
   Eigen::Matrix2d sensor_cov = Eigen::Matrix2d::Zero();   // Q, on (range [m], bearing [rad])
 };
@@ -32,6 +35,8 @@ struct EstimatorSetup {
   Pose2 initial_pose = Pose2::Zero();
   Eigen::Matrix3d initial_cov = Eigen::Matrix3d::Zero();  // Sigma_0
   NoiseModel noise;
+  // How the pose moves under a control (never null; make_estimator refuses null).
+  std::shared_ptr<const MotionModel> motion = unicycle_model();
   std::vector<Landmark> known_map;       // localization: the map; SLAM: ignored
   UnscentedParams unscented;             // UKF only
   InnovationGateParams innovation_gate;  // Gaussian filters (ekf, ukf) only

@@ -138,6 +138,10 @@ std::optional<Problem> problem_from_name(const std::string& name) {
 
 bool estimator_settings_valid(const EstimatorInfo& info, const EstimatorSetup& setup,
                               std::string* why) {
+  if (!setup.motion) {
+    if (why) *why = "no motion model";
+    return false;
+  }
   if (info.reads(S::kUnscented) && !setup.unscented.is_valid(why)) return false;
   if (info.reads(S::kParticles) && !setup.particles.is_valid(why)) return false;
   if (info.reads(S::kAssociation) && !setup.association.is_valid(why)) return false;

@@ -102,13 +102,13 @@ Status FastSlam::predict(const Control& u, double dt_s) {
     if (version_ == Version::k1) {
       const Eigen::Vector2d du = rng_.gaussian<2>(control_sqrt_);
       const Control noisy{u.v_mps + du(0), u.omega_radps + du(1)};
-      p.pose = motion_step(p.pose, noisy, dt_s) + rng_.gaussian<3>(process_sqrt_);
+      p.pose = setup_.motion->step(p.pose, noisy, dt_s) + rng_.gaussian<3>(process_sqrt_);
     } else {
       // The linearized motion prediction N(g(x, u), J_f_u M J_f_u^T + R) that the update refines;
       // until then the particle holds a draw from it.
       Eigen::Matrix3d J_f_pose;
       Eigen::Matrix<double, 3, 2> J_f_u;
-      p.predicted = motion_step(p.pose, u, dt_s, &J_f_pose, &J_f_u);
+      p.predicted = setup_.motion->step(p.pose, u, dt_s, &J_f_pose, &J_f_u);
       p.motion_cov =
           J_f_u * setup_.noise.control_cov * J_f_u.transpose() + setup_.noise.process_cov;
       p.pose = p.predicted + rng_.gaussian<3>(sampling_sqrt(p.motion_cov));
@@ -374,10 +374,11 @@ void FastSlam::prune(Particle* p, const std::vector<Decision>& decisions) const 
     Eigen::Matrix<double, 2, 3> J_z_pose;
     Eigen::Matrix2d J_z_landmark;
     const Eigen::Vector2d z_hat = observe_landmark(p->pose, l.mean_m, &J_z_pose, &J_z_landmark);
-    const double var = (J_z_pose * cov_ * J_z_pose.transpose() +
-                        J_z_landmark * l.cov_m2 * J_z_landmark.transpose())(0, 0) +
-                       Q(0, 0);
-    if (!(z_hat(0) + kPruneViewSigmas * std::sqrt(std::max(0.0, var)) <= reach_m)) continue;
+    const Eigen::Matrix2d var = J_z_pose * cov_ * J_z_pose.transpose() +
+                                J_z_landmark * l.cov_m2 * J_z_landmark.transpose() + Q;
+    if (!predicted_in_view(setup_.association, z_hat(0), var(0, 0), z_hat(1), var(1, 1))) {
+      continue;
+    }
     ParticleLandmark counted = l;
     ++counted.unseen_in_view;
     if (counted.unseen_in_view - counted.observations >= misses) {

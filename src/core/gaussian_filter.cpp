@@ -100,7 +100,7 @@ Status GaussianFilter::update(const Scan& scan) {
 void GaussianFilter::advance_provisional(const Control& u, double dt_s) {
   if (setup_.problem != Problem::kSlam || !setup_.provisional.enabled()) return;
   clock_s_ += dt_s;
-  odometry_ = motion_step(odometry_, u, dt_s);
+  odometry_ = setup_.motion->step(odometry_, u, dt_s);
   odometry_(2) = wrap_angle(odometry_(2));
 }
 
@@ -228,13 +228,20 @@ void GaussianFilter::associate_scan(const Scan& scan, std::vector<PairedSighting
   for (std::size_t c = 0; c < in.candidates.size(); ++c) {
     const AssociationInput::Candidate& cand = in.candidates[c];
     if (paired[c] || as_sighting[c].slot < 0) continue;
-    // Variance of the predicted range: its row of H over the pose and this landmark.
+    // Variance of the predicted range: its row of H over the pose and this landmark (and
+    // of the bearing, the next row, when the sensor's view is not all around).
     Eigen::Matrix<double, 1, 5> h;
     h << cand.H_pose.row(0), cand.H_landmark.row(0);
     const std::vector<int> at{0, 1, 2, cand.offset, cand.offset + 1};
     const double var = (h * in.P(at, at) * h.transpose())(0, 0) + in.sensor_cov(0, 0);
-    const double reach_m = setup_.association.sensor_range_m;
-    if (!(cand.z_hat(0) + kPruneViewSigmas * std::sqrt(std::max(0.0, var)) <= reach_m)) continue;
+    double bearing_var = 0.0;
+    if (setup_.association.sensor_half_fov_rad > 0.0) {
+      h << cand.H_pose.row(1), cand.H_landmark.row(1);
+      bearing_var = (h * in.P(at, at) * h.transpose())(0, 0) + in.sensor_cov(1, 1);
+    }
+    if (!predicted_in_view(setup_.association, cand.z_hat(0), var, cand.z_hat(1), bearing_var)) {
+      continue;
+    }
     const int unseen = ++unseen_in_view_[cand.id];
     if (unseen - sighting_count_[cand.id] >= prune_misses) to_remove->push_back(cand.id);
   }

@@ -31,7 +31,7 @@ Status ParticleFilter::predict(const Control& u, double dt_s) {
   for (Pose2& p : poses_) {
     const Eigen::Vector2d du = rng_.gaussian<2>(control_sqrt_);
     const Control noisy{u.v_mps + du(0), u.omega_radps + du(1)};
-    p = motion_step(p, noisy, dt_s) + rng_.gaussian<3>(process_sqrt_);
+    p = setup_.motion->step(p, noisy, dt_s) + rng_.gaussian<3>(process_sqrt_);
     p(2) = wrap_angle(p(2));
     if (!p.allFinite()) return Status::failure("pf prediction produced a non-finite particle");
   }

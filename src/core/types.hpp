@@ -8,7 +8,9 @@ namespace slamlab {
 // Robot pose (x_m, y_m, theta_rad) in the world frame; theta wrapped to (-pi, pi].
 using Pose2 = Eigen::Vector3d;
 
-// Velocity command u = (v, omega), held constant over one control period.
+// A control u held constant over one control period: two numbers whose meaning is the motion
+// model's (core/motion_model.hpp). Unicycle: velocity command (v [m/s], omega [rad/s]). Car:
+// v_mps is the encoder speed [m/s] and omega_radps the steering angle [rad].
 struct Control {
   double v_mps = 0.0;
   double omega_radps = 0.0;

@@ -46,7 +46,7 @@ Status UnscentedKalmanFilter::predict(const Control& u, double dt_s) {
   Eigen::Matrix<double, 3, Eigen::Dynamic> moved(3, points.cols());
   for (Eigen::Index c = 0; c < points.cols(); ++c) {
     const Control noisy{u.v_mps + points(3, c), u.omega_radps + points(4, c)};
-    moved.col(c) = motion_step(points.col(c).head<3>(), noisy, dt_s);
+    moved.col(c) = setup_.motion->step(points.col(c).head<3>(), noisy, dt_s);
   }
   const Eigen::Vector3d pose = weighted_mean(moved, w.mean, kPoseAngles);
   const Eigen::MatrixXd d_moved = deviations(moved, pose, kPoseAngles);

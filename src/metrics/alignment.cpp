@@ -1,5 +1,6 @@
 #include "metrics/alignment.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
@@ -38,6 +39,7 @@ std::optional<RigidTransform2> align_rigid_2d(const std::vector<Eigen::Vector2d>
 ReplayScores score_replay(const RunRecord& record, const FilterTrack& track) {
   ReplayScores s;
   s.metrics = compute_metrics(record, track);
+  if (!record.reference_fixes.empty()) s.reference = score_against_fixes(record, track);
   if (record.problem != Problem::kSlam || track.snapshots.empty() || !record.has_truth) return s;
   std::unordered_map<int, Eigen::Vector2d> truth;
   for (const Landmark& l : record.true_landmarks) truth[l.id] = Eigen::Vector2d(l.x_m, l.y_m);
@@ -62,6 +64,41 @@ ReplayScores score_replay(const RunRecord& record, const FilterTrack& track) {
   if (!track.mean.empty())
     s.position_rmse_aligned_m = std::sqrt(pos_sq / static_cast<double>(track.mean.size()));
   return s;
+}
+
+ReferenceScores score_against_fixes(const RunRecord& record, const FilterTrack& track) {
+  ReferenceScores r;
+  if (!track.snapshots.empty()) {
+    for (const LandmarkEstimate& l : track.snapshots.back().landmarks) {
+      ++r.landmarks_mapped;
+      if (l.observations < kSpuriousBelowSightings) ++r.landmarks_spurious;
+    }
+  }
+  const std::size_t ran = std::min(track.mean.size(), record.t_s.size());
+  if (ran < 2) return r;
+  std::vector<Eigen::Vector2d> est, ref;
+  std::size_t k = 1;
+  for (const PositionFix& f : record.reference_fixes) {
+    if (f.t_s < record.t_s[0] || f.t_s > record.t_s[ran - 1]) continue;
+    while (k + 1 < ran && record.t_s[k] < f.t_s) ++k;
+    const double t0 = record.t_s[k - 1];
+    const double t1 = record.t_s[k];
+    const double w = t1 > t0 ? std::clamp((f.t_s - t0) / (t1 - t0), 0.0, 1.0) : 1.0;
+    est.push_back((1.0 - w) * track.mean[k - 1].head<2>() + w * track.mean[k].head<2>());
+    ref.push_back(f.position_m);
+  }
+  r.fixes_scored = static_cast<int>(est.size());
+  r.alignment = align_rigid_2d(est, ref);
+  if (!r.alignment) return r;
+  double sq = 0.0, worst = 0.0;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    const double e2 = (r.alignment->apply(est[i]) - ref[i]).squaredNorm();
+    sq += e2;
+    worst = std::max(worst, e2);
+  }
+  r.reference_rmse_m = std::sqrt(sq / static_cast<double>(est.size()));
+  r.reference_max_error_m = std::sqrt(worst);
+  return r;
 }
 
 }  // namespace slamlab

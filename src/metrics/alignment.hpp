@@ -27,6 +27,24 @@ struct RigidTransform2 {
 std::optional<RigidTransform2> align_rigid_2d(const std::vector<Eigen::Vector2d>& from,
                                               const std::vector<Eigen::Vector2d>& to);
 
+// A SLAM estimate scored against sparse reference positions (record.reference_fixes, GPS in
+// its own frame): the estimated position at each fix time within the steps the track ran
+// (linear between the steps around it), the rigid motion T of align_rigid_2d taking those
+// onto the fixes, and reference_rmse_m = sqrt(mean_i |T(p(t_i)) - g_i|^2). The map: the final
+// landmark count, and as spurious those with fewer than kSpuriousBelowSightings sightings
+// (a trunk passed by is seen in several scans; one or two sightings are most likely
+// clutter that was never re-observed).
+inline constexpr int kSpuriousBelowSightings = 3;
+struct ReferenceScores {
+  int fixes_scored = 0;
+  std::optional<double> reference_rmse_m;
+  std::optional<double> reference_max_error_m;
+  std::optional<RigidTransform2> alignment;  // estimate's frame -> reference frame
+  int landmarks_mapped = 0;
+  int landmarks_spurious = 0;
+};
+ReferenceScores score_against_fixes(const RunRecord& record, const FilterTrack& track);
+
 // The spec's metrics (compute_metrics) and, for SLAM with truth, the scores after the best
 // alignment of the estimated map onto the true one: the final map's landmarks with a true
 // counterpart (same id) aligned by align_rigid_2d, then
@@ -39,6 +57,8 @@ struct ReplayScores {
   std::optional<double> landmark_rmse_aligned_m;
   std::optional<double> position_rmse_aligned_m;
   std::optional<RigidTransform2> alignment;
+  // Runs with record.reference_fixes: score_against_fixes.
+  std::optional<ReferenceScores> reference;
 };
 ReplayScores score_replay(const RunRecord& record, const FilterTrack& track);
 

@@ -49,6 +49,13 @@ struct SampleSnapshot {
 };
 inline constexpr int kMaxRecordedSamples = 1000;
 
+// A reference position (GPS) at t_s in the reference's own frame: sparse truth for a run
+// without a true pose per step, scored after the best rigid alignment (metrics/alignment.hpp).
+struct PositionFix {
+  double t_s = 0.0;
+  Eigen::Vector2d position_m = Eigen::Vector2d::Zero();
+};
+
 // What one estimator produced over a run.
 struct FilterTrack {
   std::string name;                         // "ekf", "ukf", ...
@@ -109,6 +116,13 @@ struct RunRecord {
   // Simulations: per step, the truth of each sighting of scan (same lengths). Empty for a
   // replay, whose sightings' truth is unknown.
   std::vector<std::vector<SightingTruth>> scan_truth;
+  // Runs without a true pose per step (has_truth false) may carry sparse reference positions
+  // instead, time ordered, within the steps' time span (Victoria Park's GPS).
+  std::vector<PositionFix> reference_fixes;
+  // The same fixes moved into the map frame for the pictures (by the inverse of one
+  // estimator's alignment onto them), and what the legend calls them; empty: not drawn.
+  std::vector<PositionFix> reference_fixes_drawn;
+  std::string reference_label;
 
   std::vector<FilterTrack> filters;
   int snapshot_every = 1;  // steps between the filters' landmark snapshots

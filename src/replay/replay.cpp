@@ -259,6 +259,8 @@ RunInputs replay_inputs(const ReplayInput& recorded, const ReplayOptions& option
     for (std::size_t k = 0; k < n; ++k)
       record.true_pose[k] = *interpolate_truth(input.truth, times[k]);
   }
+  for (const PositionFix& f : input.position_fixes)
+    if (f.t_s >= start && f.t_s <= end) record.reference_fixes.push_back(f);
   record.sensor_max_range_m = input.sensor_max_range_m.value_or(max_range);
   if (input.dt_s) {
     record.dt_s = *input.dt_s;
@@ -277,6 +279,7 @@ RunInputs replay_inputs(const ReplayInput& recorded, const ReplayOptions& option
                                           : Pose2::Zero();
   setup.initial_cov = options.initial_cov;
   setup.noise = options.noise;
+  if (input.motion) setup.motion = input.motion;
   if (options.problem == Problem::kLocalization) setup.known_map = input.landmarks;
   setup.unscented = options.unscented;
   setup.innovation_gate.probability = options.gate_probability;
@@ -295,7 +298,9 @@ RunInputs replay_inputs(const ReplayInput& recorded, const ReplayOptions& option
   param("steps (distinct event times)", std::to_string(n));
   param("sightings outside the span (dropped)", std::to_string(dropped));
   const NoiseModel& m = options.noise;
-  param("control noise std v (m/s), omega (rad/s)",
+  const bool car = setup.motion->name() == "car";
+  param(car ? "control noise std speed (m/s), steering (rad)"
+            : "control noise std v (m/s), omega (rad/s)",
         number_text(std::sqrt(m.control_cov(0, 0))) + ", " +
             number_text(std::sqrt(m.control_cov(1, 1))));
   param("process noise std x, y (m), theta (rad)",

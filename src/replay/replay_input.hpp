@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -42,10 +43,13 @@ struct ReplayInput {
   std::string source_path;     // folder or file it was read from
   double time_origin_s = 0.0;  // what t = 0 is (MRCLAM: Unix time of the start)
   std::vector<ControlEvent> controls;
-  std::vector<SightingEvent> sightings;  // landmark sightings only
-  std::vector<TruthSample> truth;        // may be empty
-  std::vector<Landmark> landmarks;       // the map (known map / map truth); may be empty
-  std::optional<double> end_s;           // the end of the last command's hold, when the file says
+  std::vector<SightingEvent> sightings;     // landmark sightings only
+  std::vector<TruthSample> truth;           // may be empty
+  std::vector<PositionFix> position_fixes;  // sparse reference positions (GPS); may be empty
+  // How the vehicle moves under its controls; null: the unicycle.
+  std::shared_ptr<const MotionModel> motion;
+  std::vector<Landmark> landmarks;  // the map (known map / map truth); may be empty
+  std::optional<double> end_s;      // the end of the last command's hold, when the file says
 
   // What a slamlab log may carry so that its replay reproduces the run it came from.
   std::optional<Problem> problem;

@@ -21,6 +21,26 @@ std::string replay_metrics_json(const RunRecord& record, const std::vector<Repla
     };
     f["landmark_rmse_aligned_m"] = number(s.landmark_rmse_aligned_m);
     f["position_rmse_aligned_m"] = number(s.position_rmse_aligned_m);
+    if (s.reference) {
+      const ReferenceScores& r = *s.reference;
+      nlohmann::ordered_json g;
+      g["scored_against"] =
+          "reference fixes (GPS), estimate interpolated to each fix time, after the best rigid "
+          "alignment of the estimated positions onto the fixes";
+      g["fixes_scored"] = r.fixes_scored;
+      g["position_rmse_m"] = number(r.reference_rmse_m);
+      g["position_max_error_m"] = number(r.reference_max_error_m);
+      if (r.alignment) {
+        g["alignment"] = {
+            {"rotation_rad", r.alignment->rotation_rad},
+            {"translation_m", {r.alignment->translation_m.x(), r.alignment->translation_m.y()}}};
+      }
+      g["landmarks_mapped"] = r.landmarks_mapped;
+      g["landmarks_spurious"] = r.landmarks_spurious;
+      g["spurious_definition"] =
+          "mapped with fewer than " + std::to_string(kSpuriousBelowSightings) + " sightings";
+      f["reference"] = g;
+    }
     if (s.alignment) {
       f["alignment"] = {
           {"rotation_rad", s.alignment->rotation_rad},

@@ -24,6 +24,7 @@ RunInputs simulated_inputs(const SimulationOptions& sim, const SimulatedRun& run
   setup.problem = problem;
   setup.initial_pose = sim.robot.initial_pose;
   setup.initial_cov = sim.robot.initial_cov;
+  setup.motion = sim.robot.motion;
   setup.noise.control_cov = sim.robot.control_noise_cov;
   setup.noise.process_cov = sim.robot.process_noise_cov;
   setup.noise.sensor_cov = sim.sensor.noise_cov;

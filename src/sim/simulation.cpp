@@ -126,8 +126,9 @@ SimulatedRun simulate(const SimulationOptions& options) {
   const Eigen::Matrix3d process_sqrt = noise_sqrt(options.robot.process_noise_cov, "process noise");
   const Eigen::Matrix2d sensor_sqrt = noise_sqrt(options.sensor.noise_cov, "sensor noise");
 
+  if (!options.robot.motion) throw std::invalid_argument("simulation: no motion model");
   WaypointController controller(options.path, options.robot.speed_mps,
-                                options.robot.max_turn_rate_radps);
+                                options.robot.max_turn_rate_radps, options.robot.car);
   SimulatedRun run;
   Pose2 pose = options.robot.initial_pose;
   pose(2) = wrap_angle(pose(2));
@@ -151,7 +152,7 @@ SimulatedRun simulate(const SimulationOptions& options) {
     if (!command) break;
     const Eigen::Vector2d u_noise = control_noise.gaussian<2>(control_sqrt);
     const Control actual{command->v_mps + u_noise(0), command->omega_radps + u_noise(1)};
-    pose = motion_step(pose, actual, options.dt_s);
+    pose = options.robot.motion->step(pose, actual, options.dt_s);
     pose += process_noise.gaussian<3>(process_sqrt);
     pose(2) = wrap_angle(pose(2));
     scan_at(static_cast<double>(k) * options.dt_s, *command, pose);

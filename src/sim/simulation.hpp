@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/estimator_registry.hpp"  // EstimatorOptions
+#include "core/motion_model.hpp"
 #include "core/types.hpp"
 #include "record/run_record.hpp"
 
@@ -19,6 +20,10 @@ struct RobotOptions {
   double max_turn_rate_radps = 0.0;                             // |omega| limit
   Eigen::Matrix2d control_noise_cov = Eigen::Matrix2d::Zero();  // M
   Eigen::Matrix3d process_noise_cov = Eigen::Matrix3d::Zero();  // R
+  // How the robot moves (the truth's model and the estimators'). A car (car set) is steered
+  // by pure pursuit toward the waypoints; its pose is the laser's (core/motion_model.hpp).
+  std::shared_ptr<const MotionModel> motion = unicycle_model();
+  std::optional<CarGeometry> car;
 };
 
 struct SensorOptions {

@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -171,6 +173,41 @@ TEST_F(UserCommands, ReplayMrclamCutBeatsDeadReckoning) {
                                 "9", "--out", (dir_ / "bad").string()},
                                dir_);
   EXPECT_EQ(bad.status, 2);
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+}
+
+TEST_F(UserCommands, ReplayVictoriaCutMapsTreesAndScoresAgainstGps) {
+  const fs::path out = dir_ / "victoria";
+  const auto r = run_slamlab({"replay", "victoria", SLAMLAB_TEST_DATA_DIR "/victoria", "--filters",
+                              "ekf", "--every", "40", "--out", out.string(), "--progress", "never"},
+                             dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json m = nlohmann::json::parse(read_file(out / "metrics.json"));
+  EXPECT_EQ(m.at("has_truth"), false);
+  const nlohmann::json& g = m.at("filters").at("ekf").at("reference");
+  // The cut's 12 s: the car drives about 12 m past trees from 5 to 70 m away.
+  EXPECT_GT(g.at("landmarks_mapped").get<int>(), 0);
+  EXPECT_GT(g.at("fixes_scored").get<int>(), 20);
+  // GPS noise is decimetres and 12 m of odometry drift about as much: an aligned error above
+  // 1.5 m means a track of the wrong shape or scale (a unicycle reading the steering angle as
+  // a turn rate turns 15 times too fast).
+  const double rmse = g.at("position_rmse_m").get<double>();
+  EXPECT_TRUE(std::isfinite(rmse));
+  EXPECT_LT(rmse, 1.5);
+  EXPECT_TRUE(fs::is_regular_file(out / "report.html"));
+  EXPECT_TRUE(fs::is_regular_file(out / "figures/ekf.png"));
+  EXPECT_FALSE(fs::is_empty(out / "frames"));
+  // A malformed line: exit 2 naming file and line, nothing written.
+  const fs::path broken = dir_ / "broken";
+  fs::create_directories(broken);
+  for (const char* f : {"DRS.txt", "measurements.dat", "GPS.txt", "Sensors_manager.txt"})
+    fs::copy_file(fs::path(SLAMLAB_TEST_DATA_DIR "/victoria") / f, broken / f);
+  std::ofstream(broken / "GPS.txt", std::ios::app) << "12.5 1.0\n";
+  const auto bad = run_slamlab({"replay", "victoria", broken.string(), "--out",
+                                (dir_ / "bad").string(), "--progress", "never"},
+                               dir_);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("GPS.txt:45"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(dir_ / "bad"));
 }
 

@@ -234,6 +234,12 @@ constexpr int kSeedSets = 4;
 #endif
 
 const std::vector<double> kScales{1.0, 0.75, 1.25};
+// The car: 2 sets (1 under the sanitizers), no power check (the seed scenarios carry it).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kCarSeedSets = 1;
+#else
+constexpr int kCarSeedSets = 2;
+#endif
 
 // The seed scenarios with their verdicts, run once for all the tests below.
 const std::vector<Judged>& localization() {
@@ -251,6 +257,17 @@ const std::vector<Judged>& slam_from_zero_covariance() {
     Scenario s = load("seed-slam.json");
     s.sim.robot.initial_cov.setZero();
     return judge_sets(s, kSeedSets, kScales);
+  }();
+  return j;
+}
+
+const std::vector<Judged>& car_slam_from_zero_covariance() {
+  // The car of scenarios/car-slam.json (the Victoria Park car's model): the same checks with
+  // the other motion model, from zero Sigma_0 as above.
+  static const std::vector<Judged> j = [] {
+    Scenario s = load("car-slam.json");
+    s.sim.robot.initial_cov.setZero();
+    return judge_sets(s, kCarSeedSets, {1.0});
   }();
   return j;
 }
@@ -286,6 +303,10 @@ TEST(Consistency, SeedLocalization) { expect_consistent(localization()[0]); }
 
 TEST(Consistency, SeedSlamWithZeroInitialCovariance) {
   expect_consistent(slam_from_zero_covariance()[0]);
+}
+
+TEST(Consistency, CarSlamWithZeroInitialCovariance) {
+  expect_consistent(car_slam_from_zero_covariance()[0]);
 }
 
 TEST(ConsistencyTestsHavePower, OverconfidentByAQuarterFails) {
@@ -355,6 +376,25 @@ TEST(SeedSlam, LandmarkErrorsAreAboutACentimetre) {
     EXPECT_LT(*m.landmark_rmse_m, 0.015);
     std::cout << "[ measured ] " << t.name << ": landmark RMSE " << *m.landmark_rmse_m << " m\n";
   }
+}
+
+TEST(CarSlam, MapsEveryTreeToDecimetresAndClosesTheLoop) {
+  Scenario s = load("car-slam.json");
+  const RunRecord record = run_ekf_and_ukf(s);
+  for (const FilterTrack& t : record.filters) {
+    SCOPED_TRACE(t.name);
+    ASSERT_EQ(t.status, TrackStatus::kOk);
+    const FilterMetrics m = compute_metrics(record, t);
+    EXPECT_EQ(m.landmarks_mapped, static_cast<int>(s.sim.landmarks.size()));
+    ASSERT_TRUE(m.landmark_rmse_m.has_value());
+    EXPECT_LT(*m.landmark_rmse_m, 0.3);
+    EXPECT_LT(m.position_rmse_m, 0.3);
+    EXPECT_LT(m.heading_rmse_rad, 0.01);
+    std::cout << "[ measured ] car-slam " << t.name << ": position RMSE " << m.position_rmse_m
+              << " m, landmark RMSE " << *m.landmark_rmse_m << " m\n";
+  }
+  // The car came back to where it started: the path was driven, not cut short.
+  EXPECT_LT(record.true_pose.back().head<2>().norm(), 5.0);
 }
 
 }  // namespace
