@@ -10,6 +10,7 @@
 
 #include "core/angles.hpp"
 #include "core/estimator_registry.hpp"
+#include "core/motion_model.hpp"
 #include "io/input_checks.hpp"
 #include "record/number_text.hpp"
 #include "replay/input_error.hpp"
@@ -400,6 +401,20 @@ ReplayInput read_slamlab_log(const std::string& path) {
     } else if (key == "prune_misses") {
       association_setting(l, 2);
       association.prune_misses = parse_int(path, l, 1);
+    } else if (key == "motion") {
+      // motion car L H A B: the car model's geometry (no line: the unicycle).
+      expect_columns(path, l, 6);
+      if (l.fields[1] != "car") {
+        throw ReplayInputError(path, l.number,
+                               "column 2: expected car, found " + quoted(l.fields[1]));
+      }
+      CarGeometry g;
+      g.wheelbase_m = parse_double(path, l, 2);
+      g.encoder_offset_m = parse_double(path, l, 3);
+      g.laser_forward_m = parse_double(path, l, 4);
+      g.laser_left_m = parse_double(path, l, 5);
+      if (const auto why = car_geometry_problem(g)) throw ReplayInputError(path, l.number, *why);
+      log.motion = std::make_shared<CarModel>(g);
     } else {
       throw ReplayInputError(path, l.number, "unknown keyword " + quoted(key));
     }
@@ -456,6 +471,11 @@ std::string slamlab_log_text(const ReplayInput& log) {
   }
   if (log.sensor_max_range_m) out += "sensor_range " + num(*log.sensor_max_range_m) + "\n";
   if (log.dt_s) out += "dt " + num(*log.dt_s) + "\n";
+  if (const auto* car = dynamic_cast<const CarModel*>(log.motion.get())) {
+    const CarGeometry& g = car->geometry();
+    out += "motion car " + num(g.wheelbase_m) + " " + num(g.encoder_offset_m) + " " +
+           num(g.laser_forward_m) + " " + num(g.laser_left_m) + "\n";
+  }
   if (log.initial_pose) line("initial_pose", *log.initial_pose);
   if (log.initial_cov) line("initial_cov", *log.initial_cov);
   if (log.noise) {
@@ -537,6 +557,7 @@ ReplayInput log_from_record(const RunRecord& record, const EstimatorSetup& setup
   log.initial_pose = setup.initial_pose;
   log.initial_cov = setup.initial_cov;
   log.noise = setup.noise;
+  log.motion = setup.motion;
   log.unscented = setup.unscented;
   log.innovation_gate = setup.innovation_gate;
   log.association = setup.association;

@@ -533,7 +533,8 @@ std::vector<BadCase> bad_cases() {
       // Unknown keys, with a suggestion when one is near.
       {"UnknownRobotKeyTypo", with(R"("speed": 0.1)", R"("sped": 0.1)"),
        "robot.sped: expected one of the keys pose, pose_std, pose_cov, speed, max_turn_rate, "
-       "control_noise_std, control_noise_cov, process_noise_std, process_noise_cov, found "
+       "control_noise_std, control_noise_cov, process_noise_std, process_noise_cov, model, "
+       "wheelbase, encoder_offset, laser_offset, max_steering, found "
        "unknown key \"sped\"; did you mean 'speed'?"},
       {"UnknownTopKeyTransposed", with(R"("mode")", R"("seeed": 3, "mode")"),
        "seeed: expected one of the keys name, description, mode, filters, seed, dt, duration, "
@@ -564,7 +565,8 @@ std::vector<BadCase> bad_cases() {
        "did you mean 'x'?"},
       {"UnknownKeyBeatsMissingKey", with(R"("speed": 0.1)", R"("Speed": 0.1)"),
        "robot.Speed: expected one of the keys pose, pose_std, pose_cov, speed, max_turn_rate, "
-       "control_noise_std, control_noise_cov, process_noise_std, process_noise_cov, found "
+       "control_noise_std, control_noise_cov, process_noise_std, process_noise_cov, model, "
+       "wheelbase, encoder_offset, laser_offset, max_steering, found "
        "unknown key \"Speed\"; did you mean 'speed'?"},
       // Both forms of one covariance.
       {"BothStdAndCov",
