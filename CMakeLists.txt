@@ -61,6 +61,8 @@ if(SLAMLAB_FUZZ)
   set(fuzz_skipped_dirs render src/app)
 endif()
 
+# The smoother's solver (Ceres) sits below core, whose graph estimator uses it.
+add_subdirectory(src/graph)
 add_subdirectory(src/core)
 if(SLAMLAB_BUILD_APP)
   find_package(nlohmann_json 3.10 REQUIRED)

@@ -15,6 +15,8 @@ packages=(
   # The Python module (python/), its tests and the example notebook (examples/)
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
   jupyter-nbconvert python3-ipykernel python3-nbclient python3-nbformat
+  # The smoother `graph` (src/graph): Ceres, with SuiteSparse's sparse Cholesky
+  libceres-dev
 )
 
 missing=()

@@ -25,6 +25,8 @@ endfunction()
 # tests/ mirrors the libraries: each group tests one library and links it alone (its own
 # dependencies come with it), so a test that reaches past its library fails to compile.
 slamlab_test_group(core LIBS slamlab::core)
+# The smoother's solver and graph files; core for the shared numeric-Jacobian helper.
+slamlab_test_group(graph LIBS slamlab::graph slamlab::core)
 slamlab_test_group(io LIBS slamlab::io)
 slamlab_test_group(metrics LIBS slamlab::metrics)
 slamlab_test_group(scenario LIBS slamlab::scenario)

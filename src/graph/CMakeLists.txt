@@ -1,0 +1,15 @@
+# The smoother's solver: pose-landmark graphs, their analytic factors and the Ceres solve,
+# and the g2o and victoria_park.txt graph files. Eigen-only headers: Ceres is included in the
+# .cpp files alone, so the targets that include these headers do not compile Ceres' templates.
+find_package(Ceres 2.0 REQUIRED)
+file(GLOB graph_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+slamlab_library(graph
+  SOURCES ${graph_sources}
+  PUBLIC_DEPS Eigen3::Eigen
+  PRIVATE_DEPS Ceres::ceres)
+target_compile_definitions(slamlab_graph PUBLIC EIGEN_MAX_STATIC_ALIGN_BYTES=16)
+
+install(TARGETS slamlab_graph EXPORT slamlabTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+file(GLOB graph_headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
+install(FILES ${graph_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/slamlab/graph)
