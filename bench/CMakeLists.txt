@@ -14,3 +14,5 @@ slamlab_benchmark(bench_view3d slamlab::render slamlab::metrics slamlab::record 
 slamlab_benchmark(bench_particles slamlab::core)
 slamlab_benchmark(bench_provisional slamlab::scenario slamlab::sim slamlab::core)
 target_compile_definitions(bench_provisional PRIVATE SLAMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+slamlab_benchmark(bench_graph slamlab::graph)
+target_compile_definitions(bench_graph PRIVATE SLAMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -37,6 +37,8 @@ slamlab_test_group(render LIBS slamlab::render)
 # written by results. These test how the libraries work together, so they link them all.
 slamlab_test_group(estimation LIBS slamlab::sim slamlab::scenario slamlab::metrics
                                    slamlab::results slamlab::replay)
+# The smoother `graph` on whole simulated runs (its own group: built without the others').
+slamlab_test_group(smoother LIBS slamlab::sim slamlab::scenario slamlab::metrics)
 # The inputs the fuzz targets once crashed on, through the targets' own checks (fuzz/).
 slamlab_test_group(fuzz LIBS slamlab::fuzz_checks)
 # Long simulated runs, every step checked and the memory watched: 10^5 localization steps

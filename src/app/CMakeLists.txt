@@ -20,3 +20,6 @@ install(TARGETS slamlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The replay command (src/replay).
 target_sources(slamlab PRIVATE replay_command.cpp noise_file.cpp)
 target_link_libraries(slamlab PRIVATE slamlab::replay)
+# The graph command (src/graph).
+target_sources(slamlab PRIVATE graph_command.cpp export_files.cpp)
+target_link_libraries(slamlab PRIVATE slamlab::graph slamlab::io)

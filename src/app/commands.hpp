@@ -29,7 +29,8 @@ struct RunArgs {
   std::string save_log;  // also write the run as a slamlab log (replay with `replay log`)
   bool view3d = false;   // or the scenario's render.view3d
   std::string camera = "fixed";
-  bool camera_given = false;  // --camera on the command line: refused without the 3-D view
+  bool camera_given = false;         // --camera on the command line: refused without the 3-D view
+  std::vector<std::string> exports;  // --export: "tum", "g2o" (app/export_files.hpp)
 };
 
 struct MonteCarloArgs {

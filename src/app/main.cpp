@@ -8,6 +8,8 @@
 #include <map>
 
 #include "app/commands.hpp"
+#include "app/export_files.hpp"
+#include "app/graph_command.hpp"
 #include "app/replay_command.hpp"
 #include "core/estimator_registry.hpp"
 #include "scenario/scenario.hpp"
@@ -77,6 +79,12 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--save-log", run.save_log,
                       "Also write the run's commands, sightings and true poses as a slamlab log "
                       "(read back by 'slamlab replay log FILE')");
+  run_cmd
+      ->add_option("--export", run.exports,
+                   "Also write OUT/export/<filter>.tum (TUM trajectories: timestamp tx ty tz qx qy "
+                   "qz qw) and/or OUT/export/run.g2o (the run's odometry and sightings): tum,g2o")
+      ->delimiter(',')
+      ->check(CLI::IsMember(export_formats()));
   run_cmd->add_flag("--view3d", run.view3d,
                     "Also draw the 3-D view (OSMesa): frames3d/, figures/<filter>_3d.png, report");
   CLI::Option* camera =
@@ -143,6 +151,8 @@ int main(int argc, char** argv) {
   CLI::App* replay_cmd = add_replay_subcommand(app, replay);
   FitArgs fit;
   CLI::App* fit_cmd = add_fit_subcommand(app, fit);
+  GraphArgs graph_args;
+  CLI::App* graph_cmd = add_graph_subcommand(app, graph_args);
 
   try {
     app.parse(argc, argv);
@@ -166,6 +176,7 @@ int main(int argc, char** argv) {
       return montecarlo_command(mc);
     }
     if (*fit_cmd) return fit_command(fit);
+    if (*graph_cmd) return graph_command(graph_args);
     if (*replay_cmd) {
       replay.command_line = command_line;
       return replay_command(replay);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "app/commands.hpp"
+#include "app/export_files.hpp"
 #include "app/noise_file.hpp"
 #include "app/outputs.hpp"
 #include "core/estimator_registry.hpp"
@@ -45,6 +46,11 @@ void add_common_options(CLI::App* cmd, ReplayArgs& args) {
   cmd->add_flag("--no-frames", args.no_frames, "Do not draw the PNG frame sequence");
   cmd->add_option("--every", args.every, "Draw a frame every K steps (default: about 200 frames)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--export", args.exports,
+                  "Also write OUT/export/<filter>.tum (TUM trajectories) and/or OUT/export/run.g2o "
+                  "(the run's odometry and sightings): tum,g2o")
+      ->delimiter(',')
+      ->check(CLI::IsMember(export_formats()));
   cmd->add_option("--jobs", args.jobs, "Threads for encoding frames")->check(CLI::Range(1, 256));
   cmd->add_option("--out", args.out_dir, "Output folder (default out/<name>)");
   cmd->add_option("--progress", args.progress, "Progress on stderr: auto, always or never")
@@ -94,6 +100,7 @@ void apply_overrides(const ReplayArgs& args, ReplayOptions* o) {
 
 struct Replayed {
   RunRecord record;
+  EstimatorSetup setup;  // the common setup the estimators were made from (for --export g2o)
   std::vector<ReplayScores> scores;
 };
 
@@ -109,7 +116,9 @@ Replayed replay_and_score(const ReplayInput& input, const ReplayOptions& options
   Progress progress(args.progress, label);
   loop.progress = [&](int done, int total) { progress.update(done, total); };
   Replayed r;
-  r.record = run_estimators(replay_inputs(input, options), loop);
+  RunInputs run_inputs = replay_inputs(input, options);
+  r.setup = run_inputs.setup;
+  r.record = run_estimators(std::move(run_inputs), loop);
   progress.finish();
   r.record.command_line = args.command_line;
   for (const FilterTrack& track : r.record.filters)
@@ -129,6 +138,7 @@ void write_outputs(const Replayed& r, const ReplayArgs& args, const std::string&
   std::vector<FilterMetrics> metrics;
   for (const ReplayScores& s : r.scores) metrics.push_back(s.metrics);
   render_outputs(r.record, metrics, out, out_dir);
+  write_exports(r.record, r.setup, args.exports, out_dir);
   for (const ReplayScores& s : r.scores) {
     if (s.metrics.status != TrackStatus::kOk) {
       std::fprintf(stderr, "slamlab: %s diverged at step %d: %s\n", s.metrics.name.c_str(),

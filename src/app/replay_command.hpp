@@ -35,6 +35,7 @@ struct ReplayArgs {
   std::optional<int> gate_reopen_after;    // rejected sightings in a row before a reopen
   bool fit_noise = false;                  // print the noise fitted to the truth, then stop
   std::string noise_file;                  // mrclam: noise and calibration instead of the defaults
+  std::vector<std::string> exports;        // --export: "tum", "g2o" (app/export_files.hpp)
   std::string command_line;
 };
 

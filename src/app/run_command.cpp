@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "app/commands.hpp"
+#include "app/export_files.hpp"
 #include "app/outputs.hpp"
 #include "app/replay_command.hpp"
 #include "app/scenario_setup.hpp"
@@ -101,6 +102,8 @@ int run_command(const RunArgs& args) {
   out.view3d = args.view3d || scenario.render.view3d;
   out.camera = args.camera;
   write_run_outputs(record, metrics, out, folder.staging());
+  write_exports(record, estimator_setup(scenario.sim, scenario.problem, scenario.unscented),
+                args.exports, folder.staging());
   folder.commit();
 
   for (const FilterMetrics& m : metrics) {

@@ -179,7 +179,10 @@ RunRecord simulate_and_estimate(const Scenario& s, int every_steps,
   }
   record.scenario_name = s.name;
   record.description = s.description;
+  // The scenario's rows first, then what the estimators reported (the smoother's final solve).
+  std::vector<std::pair<std::string, std::string>> reported = std::move(record.parameters);
   record.parameters = scenario_parameters(s);
+  for (auto& row : reported) record.parameters.push_back(std::move(row));
   return record;
 }
 

@@ -3,7 +3,8 @@
 file(GLOB core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 slamlab_library(core
   SOURCES ${core_sources}
-  PUBLIC_DEPS Eigen3::Eigen Threads::Threads)
+  PUBLIC_DEPS Eigen3::Eigen Threads::Threads
+  PRIVATE_DEPS slamlab_graph)
 # Fixed-size Eigen members must have the same layout in slamlab and in the software that
 # links it, whatever -march either is built with.
 target_compile_definitions(slamlab_core PUBLIC EIGEN_MAX_STATIC_ALIGN_BYTES=16)

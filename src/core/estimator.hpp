@@ -5,9 +5,11 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/association_params.hpp"
+#include "core/graph_params.hpp"
 #include "core/innovation_gate_params.hpp"
 #include "core/particle_params.hpp"
 #include "core/provisional_params.hpp"
@@ -41,6 +43,8 @@ struct EstimatorSetup {
   ParticleParams particles;
   // SLAM estimators (ekf, ukf, fastslam1, fastslam2): tentative landmarks before the state.
   ProvisionalParams provisional;
+  // The smoother (graph) only.
+  GraphParams graph;
   // Seed of the estimator's own random numbers (particle filters); the run derives it from
   // the scenario seed and the filter's name (not its place in the list), so runs repeat bit for
   // bit.
@@ -77,6 +81,16 @@ struct Innovation {
   std::optional<double> nis() const;
 };
 
+// A smoother's final estimate of a whole run: one pose mean and covariance per step fed,
+// and the final map.
+struct SmoothedEstimate {
+  std::vector<Pose2> mean;
+  std::vector<Eigen::Matrix3d> pose_cov;
+  std::vector<LandmarkEstimate> landmarks;
+  // What the final solve reports (name, value), for the run's parameters.
+  std::vector<std::pair<std::string, std::string>> notes;
+};
+
 // The one interface of every estimator: predict with a control over dt, update with the
 // sightings of one scan, read the mean and covariance. Sample-based filters report
 // their weighted sample mean and covariance here.
@@ -110,6 +124,14 @@ class Estimator {
   // SLAM with tentative landmarks (ProvisionalParams): those outside the state now
   // (sample-based: the highest-weight particle's). Empty when the list is off.
   virtual std::vector<LandmarkEstimate> provisional_landmarks() const { return {}; }
+  // Smoothers: after the last step, the estimate of every step given all the steps (the
+  // run loop then records it in place of the estimate made as the run went). A failed
+  // final solve is a failure Status. Filters: nullopt, and they are not asked.
+  virtual bool smooths() const { return false; }
+  virtual std::optional<SmoothedEstimate> finish(Status* status) {
+    *status = Status::ok();
+    return std::nullopt;
+  }
 };
 
 // Made from the table of core/estimator_registry.hpp (which says more).

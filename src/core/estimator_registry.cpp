@@ -5,6 +5,7 @@
 #include "core/dead_reckoning.hpp"
 #include "core/ekf.hpp"
 #include "core/fastslam.hpp"
+#include "core/graph_slam.hpp"
 #include "core/particle_filter.hpp"
 #include "core/random.hpp"
 #include "core/ukf.hpp"
@@ -69,6 +70,14 @@ std::vector<EstimatorInfo> build_registry() {
        [](const EstimatorSetup& s) {
          return std::make_unique<FastSlam>(s, FastSlam::Version::k2);
        }},
+      {"graph",
+       {kSlam},
+       false,
+       false,
+       "smoother: full SLAM by nonlinear least squares over every scan's pose (Ceres)",
+       0xE69F00u,
+       {S::kGraph},
+       make<GraphSlam>},
       {"dr",
        {kLoc, kSlam},
        false,
@@ -143,6 +152,7 @@ bool estimator_settings_valid(const EstimatorInfo& info, const EstimatorSetup& s
   if (info.reads(S::kAssociation) && !setup.association.is_valid(why)) return false;
   if (info.reads(S::kInnovationGate) && !setup.innovation_gate.is_valid(why)) return false;
   if (info.reads(S::kProvisional) && !setup.provisional.is_valid(why)) return false;
+  if (info.reads(S::kGraph) && !graph_setup_valid(setup, why)) return false;
   return true;
 }
 

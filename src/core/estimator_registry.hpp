@@ -18,7 +18,14 @@ namespace slamlab {
 
 // The settings families of EstimatorSetup; an estimator reads only the ones its entry lists,
 // and only those are checked (is_valid) when it is made.
-enum class EstimatorSetting { kUnscented, kParticles, kAssociation, kInnovationGate, kProvisional };
+enum class EstimatorSetting {
+  kUnscented,
+  kParticles,
+  kAssociation,
+  kInnovationGate,
+  kProvisional,
+  kGraph
+};
 
 struct EstimatorInfo {
   std::string name;               // as the scenario, the command line and the outputs spell it
@@ -76,6 +83,7 @@ struct EstimatorOptions {
   std::vector<std::pair<std::string, AssociationMethod>> association_by_filter;
   ParticleParams particles;
   ProvisionalParams provisional;  // sensor.confirm_sightings, sensor.confirm_window_s
+  GraphParams graph;              // the scenario's graph section
 
   AssociationMethod method_for(const std::string& estimator) const {
     return association_method_for(association_by_filter, estimator, association.method);

@@ -21,8 +21,8 @@ bool parse_g2o(std::istream& in, const std::string& file_name, PoseGraph* graph,
 // `LANDMARK i l x y c11 c12 c22` (landmark l in pose i's frame). The six and three values
 // are read as the upper triangle of a covariance (GTSAM's reading: the odometry triple
 // 1e-4, 4e-6, 4e-6 is then sigma 1 cm, 2 mm, 2 mrad per step, the size of one step of a
-// car at 40 Hz; read as a square-root information the same numbers would mean sigma 100 m
-// per 2.5 cm step). The file has no vertices: poses start from chaining the odometry at
+// car at 40 Hz; read as iSAM's square-root information the same numbers would mean sigma
+// 10^4 m per step). The file has no vertices: poses start from chaining the odometry at
 // the origin, each landmark from its first sighting.
 bool parse_victoria_graph(std::istream& in, const std::string& file_name, PoseGraph* graph,
                           std::string* why);

@@ -371,6 +371,9 @@ SolveSummary solve_graph(PoseGraph* graph, const SolveOptions& options,
   solver.parameter_tolerance = options.parameter_tolerance;
   solver.gradient_tolerance = options.gradient_tolerance;
   solver.num_threads = 1;  // same input, same bits
+  // Steps that raise the cost a little are taken when they lead on: on the Victoria Park
+  // graph from chained odometry, 169 iterations to a cost of 295,358 instead of 194 to 323,203.
+  solver.use_nonmonotonic_steps = true;
   solver.logging_type = ceres::SILENT;
   solver.minimizer_progress_to_stdout = false;
   ceres::Solver::Summary summary;

@@ -46,6 +46,8 @@ RunRecord run_estimators(RunInputs inputs, const RunLoopOptions& options) {
       record.parameters.emplace_back(name + ": sightings gated out",
                                      std::to_string(g->gated_out_count()));
     }
+    for (auto& note : track.smoother_notes) record.parameters.push_back(std::move(note));
+    track.smoother_notes.clear();
     record.filters.push_back(std::move(track));
     if (options.progress) options.progress(f + 1, total);
   }
@@ -111,6 +113,28 @@ void feed_estimator(Estimator* estimator, const RunRecord& record, bool slam, in
       if (k % every == 0 || last) {
         track->snapshots.push_back(
             LandmarkSnapshot{k, std::move(map), estimator->provisional_landmarks()});
+      }
+    }
+  }
+  if (estimator->smooths() && track->status == TrackStatus::kOk && !track->mean.empty()) {
+    // The smoother's final solve replaces the estimate it made as the run went: metrics,
+    // figures and the report then use the smoothed trajectory, its marginal covariances and
+    // the smoothed map. Its time is counted with the steps'.
+    const auto start = Clock::now();
+    Status status = Status::ok();
+    std::optional<SmoothedEstimate> smoothed = estimator->finish(&status);
+    busy += Clock::now() - start;
+    const int last = static_cast<int>(track->mean.size()) - 1;
+    if (!status || !smoothed || smoothed->mean.size() != track->mean.size()) {
+      track->status = TrackStatus::kDiverged;
+      track->reason = status ? "the smoother gave no estimate of every step" : status.reason();
+      track->diverged_step = last;
+    } else {
+      track->mean = std::move(smoothed->mean);
+      track->pose_cov = std::move(smoothed->pose_cov);
+      track->smoother_notes = std::move(smoothed->notes);
+      if (slam && !track->snapshots.empty() && track->snapshots.back().step == last) {
+        track->snapshots.back().landmarks = std::move(smoothed->landmarks);
       }
     }
   }

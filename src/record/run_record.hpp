@@ -78,6 +78,9 @@ struct FilterTrack {
   // SLAM with pruning: the ids of the landmarks the estimator removed from its map
   // over the steps it ran (Estimator::removed_landmarks at the end).
   std::vector<int> removed_landmarks;
+  // Smoothers: what the final solve reported (name, value); run_estimators moves them into
+  // the record's parameters.
+  std::vector<std::pair<std::string, std::string>> smoother_notes;
 };
 
 // The spine of the program: what went into the estimators and what came out, step by step.

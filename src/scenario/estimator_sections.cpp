@@ -101,4 +101,38 @@ void read_particles(const JsonReader& reader, const json& particles, ParticlePar
   }
   check_settings(reader, particles, "particles", *out);
 }
+
+void read_graph(const JsonReader& reader, const json& graph, GraphParams* out) {
+  static const std::vector<std::string> keys = {"resolve_every", "robust", "robust_scale",
+                                                "max_iterations"};
+  reader.check_object(graph, "graph", keys,
+                      "an object with resolve_every, robust, robust_scale, max_iterations");
+  if (const json* every = find(graph, "resolve_every")) {
+    out->resolve_every =
+        reader.integer(*every, "graph.resolve_every",
+                       "an integer from 0 (solve only at the end) to 1000000 steps", 0, 1000000);
+  }
+  if (const json* robust = find(graph, "robust")) {
+    const std::string expected = "\"none\", \"huber\" or \"cauchy\"";
+    const std::string name = reader.string(*robust, "graph.robust", expected);
+    if (name == "none") {
+      out->loss = GraphParams::Loss::kNone;
+    } else if (name == "huber") {
+      out->loss = GraphParams::Loss::kHuber;
+    } else if (name == "cauchy") {
+      out->loss = GraphParams::Loss::kCauchy;
+    } else {
+      reader.fail("graph.robust", expected, *robust);
+    }
+  }
+  if (const json* scale = find(graph, "robust_scale")) {
+    out->loss_scale =
+        reader.number(*scale, "graph.robust_scale", "a number > 0 (standard deviations)",
+                      [](double x) { return std::isfinite(x) && x > 0.0; });
+  }
+  if (const json* iterations = find(graph, "max_iterations")) {
+    out->max_iterations =
+        reader.integer(*iterations, "graph.max_iterations", "an integer from 1 to 10000", 1, 10000);
+  }
+}
 }  // namespace slamlab::scenario_input

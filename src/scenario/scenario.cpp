@@ -19,9 +19,9 @@ using namespace scenario_input;
 
 // The top-level keys, in the order messages list them; each section's own keys are beside
 // its reader (scenario_sections.hpp).
-const std::vector<std::string> kTopKeys = {"name", "description", "mode",      "filters",  "seed",
-                                           "dt",   "duration",    "landmarks", "robot",    "sensor",
-                                           "path", "ukf",         "render",    "particles"};
+const std::vector<std::string> kTopKeys = {
+    "name",  "description", "mode", "filters", "seed",   "dt",        "duration", "landmarks",
+    "robot", "sensor",      "path", "ukf",     "render", "particles", "graph"};
 
 std::string default_name(const std::string& file_label) {
   std::string base = std::filesystem::path(file_label).filename().string();
@@ -124,6 +124,9 @@ Scenario parse_scenario(const std::string& json_text, const std::string& file_la
   }
   if (const json* particles = find(doc, "particles")) {
     read_particles(reader, *particles, &sim.estimators.particles);
+  }
+  if (const json* graph = find(doc, "graph")) {
+    read_graph(reader, *graph, &sim.estimators.graph);
   }
   if (const json* render = find(doc, "render")) {
     read_render(reader, *render, &scenario.render);

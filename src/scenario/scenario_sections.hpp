@@ -27,6 +27,9 @@ void read_sensor(const JsonReader& reader, const json& sensor, Problem problem,
 std::vector<std::string> read_filters(const JsonReader& reader, const json& list, Problem problem);
 void read_unscented(const JsonReader& reader, const json& ukf, UnscentedParams* out);
 void read_particles(const JsonReader& reader, const json& particles, ParticleParams* out);
+// The smoother's section: resolve_every, robust ("none", "huber", "cauchy"), robust_scale,
+// max_iterations.
+void read_graph(const JsonReader& reader, const json& graph, GraphParams* out);
 // "render" (render_section.cpp).
 void read_render(const JsonReader& reader, const json& render, RenderSettings* out);
 

@@ -32,6 +32,7 @@ RunInputs simulated_inputs(const SimulationOptions& sim, const SimulatedRun& run
   setup.association = sim.estimators.association;
   setup.particles = sim.estimators.particles;
   setup.provisional = sim.estimators.provisional;
+  setup.graph = sim.estimators.graph;
   in.association_by_estimator = sim.estimators.association_by_filter;
   return in;
 }

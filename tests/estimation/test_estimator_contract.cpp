@@ -225,6 +225,11 @@ TEST_P(EstimatorContract, RefusesABadSettingWithAReason) {
         bad.provisional.confirm_sightings = 0;
         EXPECT_FALSE(bad.provisional.is_valid(nullptr));
         break;
+      case EstimatorSetting::kGraph:
+        EXPECT_TRUE(bad.graph.is_valid(nullptr));
+        bad.graph.resolve_every = -1;
+        EXPECT_FALSE(bad.graph.is_valid(nullptr));
+        break;
     }
     why.clear();
     EXPECT_EQ(make_estimator(info->name, bad, &why), nullptr);
@@ -261,15 +266,15 @@ TEST(EstimatorRegistry, NamesAreUniqueAndInTableOrder) {
     in_order.push_back(info.name);
   }
   EXPECT_EQ(estimator_names(), in_order);
-  EXPECT_EQ(estimator_names(),
-            (std::vector<std::string>{"ekf", "ukf", "pf", "fastslam1", "fastslam2", "dr"}));
+  EXPECT_EQ(estimator_names(), (std::vector<std::string>{"ekf", "ukf", "pf", "fastslam1",
+                                                         "fastslam2", "graph", "dr"}));
 }
 
 TEST(EstimatorRegistry, KnowsWhatEachEstimatorSolvesAndItsColour) {
   EXPECT_EQ(estimator_names_for(Problem::kLocalization),
             (std::vector<std::string>{"ekf", "ukf", "pf", "dr"}));
   EXPECT_EQ(estimator_names_for(Problem::kSlam),
-            (std::vector<std::string>{"ekf", "ukf", "fastslam1", "fastslam2", "dr"}));
+            (std::vector<std::string>{"ekf", "ukf", "fastslam1", "fastslam2", "graph", "dr"}));
   EXPECT_TRUE(estimator_is_sample_based("pf"));
   EXPECT_TRUE(estimator_is_sample_based("fastslam2"));
   EXPECT_FALSE(estimator_is_sample_based("ekf"));
