@@ -9,10 +9,14 @@ from conftest import SCENARIOS
 
 import slamlab
 
+# The smoother is left out: what run() records for it is its final solve over the whole run
+# (Estimator::finish), not the estimate it gives step by step
+# (tests/smoother/test_graph_smoother.cpp checks that one).
+SMOOTHERS = {"graph"}
 CASES = [(mode, name) for mode, scenario in [("slam", "seed-slam"),
                                              ("localization", "seed-localization")]
          for name in slamlab.estimator_names()
-         if mode in slamlab.estimator_info(name)["problems"]]
+         if mode in slamlab.estimator_info(name)["problems"] and name not in SMOOTHERS]
 
 
 @pytest.fixture(scope="module")

@@ -356,7 +356,7 @@ std::vector<BadCase> association_cases() {
       {"SlamFilterInLocalization",
        with(R"("mode": "slam")", R"("mode": "localization", "filters": ["fastslam2"])"),
        "filters[0]: expected a filter for mode \"localization\" (" +
-           filter_names_except({"fastslam1", "fastslam2"}) +
+           filter_names_except({"fastslam1", "fastslam2", "graph"}) +
            "), found the string \"fastslam2\", which builds a map (mode \"slam\")"},
   };
 }
@@ -537,7 +537,8 @@ std::vector<BadCase> bad_cases() {
        "unknown key \"sped\"; did you mean 'speed'?"},
       {"UnknownTopKeyTransposed", with(R"("mode")", R"("seeed": 3, "mode")"),
        "seeed: expected one of the keys name, description, mode, filters, seed, dt, duration, "
-       "landmarks, robot, sensor, path, ukf, render, particles, found unknown key \"seeed\"; did "
+       "landmarks, robot, sensor, path, ukf, render, particles, graph, found unknown key "
+       "\"seeed\"; did "
        "you mean 'seed'?"},
       {"UnknownKeyFarFromAll", with(R"("max_range": 0.5)", R"("max_range": 0.5, "colour": 1)"),
        "sensor.colour: expected one of the keys max_range, noise_std, noise_cov, association, "
