@@ -16,3 +16,5 @@ slamlab_benchmark(bench_provisional slamlab::scenario slamlab::sim slamlab::core
 target_compile_definitions(bench_provisional PRIVATE SLAMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 slamlab_benchmark(bench_victoria slamlab::replay slamlab::metrics slamlab::record slamlab::core)
 target_compile_definitions(bench_victoria PRIVATE SLAMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+slamlab_benchmark(bench_graph slamlab::graph)
+target_compile_definitions(bench_graph PRIVATE SLAMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

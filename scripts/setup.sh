@@ -19,6 +19,8 @@ packages=(
   jupyter-nbconvert python3-ipykernel python3-nbclient python3-nbformat
   # Shards run by GNU parallel and by a one-node Slurm (tests/app/test_sweep.cpp, test_cluster.cpp)
   parallel slurm-wlm
+  # The smoother `graph` (src/graph): Ceres, with SuiteSparse's sparse Cholesky
+  libceres-dev
 )
 
 missing=()

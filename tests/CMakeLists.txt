@@ -25,6 +25,8 @@ endfunction()
 # tests/ mirrors the libraries: each group tests one library and links it alone (its own
 # dependencies come with it), so a test that reaches past its library fails to compile.
 slamlab_test_group(core LIBS slamlab::core)
+# The smoother's solver and graph files; core for the shared numeric-Jacobian helper.
+slamlab_test_group(graph LIBS slamlab::graph slamlab::core)
 slamlab_test_group(io LIBS slamlab::io)
 slamlab_test_group(metrics LIBS slamlab::metrics)
 slamlab_test_group(scenario LIBS slamlab::scenario)
@@ -35,6 +37,8 @@ slamlab_test_group(render LIBS slamlab::render)
 # written by results. These test how the libraries work together, so they link them all.
 slamlab_test_group(estimation LIBS slamlab::sim slamlab::scenario slamlab::metrics
                                    slamlab::results slamlab::replay)
+# The smoother `graph` on whole simulated runs (its own group: built without the others').
+slamlab_test_group(smoother LIBS slamlab::sim slamlab::scenario slamlab::metrics)
 # The inputs the fuzz targets once crashed on, through the targets' own checks (fuzz/).
 slamlab_test_group(fuzz LIBS slamlab::fuzz_checks)
 # Long simulated runs, every step checked and the memory watched: 10^5 localization steps
