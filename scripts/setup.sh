@@ -21,6 +21,10 @@ packages=(
   parallel slurm-wlm
   # The smoother `graph` (src/graph): Ceres, with SuiteSparse's sparse Cholesky
   libceres-dev
+  # Netlib's reference BLAS and LAPACK, chosen below in place of ATLAS (which libceres-dev
+  # pulls in): ATLAS picks its kernels by the alignment of the arrays it is given, so the
+  # smoother's marginal covariances differed in the last bits between identical runs.
+  libblas3 liblapack3
 )
 
 missing=()
@@ -35,6 +39,19 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get update -q
   $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
+# Same seed, same bytes: the reference BLAS and LAPACK (see the package list) for every program
+# that loads libblas.so.3 and liblapack.so.3 (Debian's alternatives; undo with
+# `update-alternatives --auto libblas.so.3-x86_64-linux-gnu` and the same for liblapack).
+multiarch=$(dpkg-architecture -qDEB_HOST_MULTIARCH 2>/dev/null || gcc -dumpmachine)
+for lib in blas lapack; do
+  target=/usr/lib/$multiarch/$lib/lib$lib.so.3
+  current=$(readlink -f "/usr/lib/$multiarch/lib$lib.so.3" 2>/dev/null || true)
+  if [ -e "$target" ] && [ "$current" != "$(readlink -f "$target")" ]; then
+    SUDO=""
+    [ "$(id -u)" = 0 ] || SUDO="sudo"
+    $SUDO update-alternatives --quiet --set "lib$lib.so.3-$multiarch" "$target"
+  fi
+done
 
 [ "${1:-}" = "--no-build" ] && exit 0
 

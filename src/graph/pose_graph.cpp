@@ -336,17 +336,37 @@ SolveSummary solve_graph(PoseGraph* graph, const SolveOptions& options,
   for (std::size_t i = 0; i < graph->landmarks.size(); ++i) {
     landmark_index[graph->landmarks[i].id] = i;
   }
-  // Parameter blocks live in the graph's own vectors (Eigen::Vector3d / Vector2d are
-  // contiguous doubles), so the solution needs no copying back.
-  auto pose_ptr = [&](int id) { return graph->poses[pose_index.at(id)].pose.data(); };
-  auto landmark_ptr = [&](int id) {
-    return graph->landmarks[landmark_index.at(id)].position_m.data();
+  // Every parameter block in one buffer, poses then landmarks in the graph's order: Ceres
+  // orders blocks by their addresses in places (the covariance), so blocks in two vectors
+  // placed wherever the allocator put them gave results that differed in the last bits with
+  // the program's allocation history (a run and its log replay, the CLI and Python).
+  const std::size_t pose_count = graph->poses.size();
+  std::vector<double> values(3 * pose_count + 2 * graph->landmarks.size());
+  for (std::size_t i = 0; i < pose_count; ++i) {
+    Eigen::Map<Eigen::Vector3d>{&values[3 * i]} = graph->poses[i].pose;
+  }
+  for (std::size_t i = 0; i < graph->landmarks.size(); ++i) {
+    Eigen::Map<Eigen::Vector2d>{&values[3 * pose_count + 2 * i]} = graph->landmarks[i].position_m;
+  }
+  auto pose_block = [&](std::size_t i) { return &values[3 * i]; };
+  auto landmark_block = [&](std::size_t i) { return &values[3 * pose_count + 2 * i]; };
+  auto pose_ptr = [&](int id) { return pose_block(pose_index.at(id)); };
+  auto landmark_ptr = [&](int id) { return landmark_block(landmark_index.at(id)); };
+  auto copy_back = [&] {
+    for (std::size_t i = 0; i < pose_count; ++i) {
+      graph->poses[i].pose = Eigen::Map<const Eigen::Vector3d>(pose_block(i));
+    }
+    for (std::size_t i = 0; i < graph->landmarks.size(); ++i) {
+      graph->landmarks[i].position_m = Eigen::Map<const Eigen::Vector2d>(landmark_block(i));
+    }
   };
 
   ceres::Problem::Options problem_options;
   ceres::Problem problem(problem_options);
-  for (PoseNode& p : graph->poses) problem.AddParameterBlock(p.pose.data(), 3);
-  for (LandmarkNode& l : graph->landmarks) problem.AddParameterBlock(l.position_m.data(), 2);
+  for (std::size_t i = 0; i < pose_count; ++i) problem.AddParameterBlock(pose_block(i), 3);
+  for (std::size_t i = 0; i < graph->landmarks.size(); ++i) {
+    problem.AddParameterBlock(landmark_block(i), 2);
+  }
   for (const OdometryEdge& e : graph->odometry) {
     problem.AddResidualBlock(new OdometryCost(e), make_loss(options.loss, options.loss_scale),
                              pose_ptr(e.from), pose_ptr(e.to));
@@ -358,7 +378,7 @@ SolveSummary solve_graph(PoseGraph* graph, const SolveOptions& options,
   if (graph->prior) {
     problem.AddResidualBlock(new PriorCost(*graph->prior), nullptr, pose_ptr(graph->prior->pose));
   } else {
-    problem.SetParameterBlockConstant(graph->poses.front().pose.data());
+    problem.SetParameterBlockConstant(pose_block(0));
   }
 
   ceres::Solver::Options solver;
@@ -390,16 +410,17 @@ SolveSummary solve_graph(PoseGraph* graph, const SolveOptions& options,
                     summary.message;
   out.residual_count = summary.num_residuals;
   out.parameter_count = summary.num_parameters;
+  copy_back();
   for (PoseNode& p : graph->poses) p.pose(2) = wrap(p.pose(2));
   if (!out.usable || !covariances || !options.covariances) return out;
 
   std::vector<std::pair<const double*, const double*>> blocks;
   const std::size_t first_pose = options.last_pose_covariance_only ? graph->poses.size() - 1 : 0;
   for (std::size_t i = first_pose; i < graph->poses.size(); ++i) {
-    blocks.emplace_back(graph->poses[i].pose.data(), graph->poses[i].pose.data());
+    blocks.emplace_back(pose_block(i), pose_block(i));
   }
-  for (const LandmarkNode& l : graph->landmarks) {
-    blocks.emplace_back(l.position_m.data(), l.position_m.data());
+  for (std::size_t i = 0; i < graph->landmarks.size(); ++i) {
+    blocks.emplace_back(landmark_block(i), landmark_block(i));
   }
   ceres::Covariance::Options cov_options;
   cov_options.algorithm_type = ceres::SPARSE_QR;
@@ -413,13 +434,13 @@ SolveSummary solve_graph(PoseGraph* graph, const SolveOptions& options,
   }
   for (std::size_t i = first_pose; i < graph->poses.size(); ++i) {
     Eigen::Matrix<double, 3, 3, Eigen::RowMajor> c;
-    const double* block = graph->poses[i].pose.data();
+    const double* block = pose_block(i);
     covariance.GetCovarianceBlock(block, block, c.data());
     covariances->poses[i] = c;
   }
   for (std::size_t i = 0; i < graph->landmarks.size(); ++i) {
     Eigen::Matrix<double, 2, 2, Eigen::RowMajor> c;
-    const double* block = graph->landmarks[i].position_m.data();
+    const double* block = landmark_block(i);
     covariance.GetCovarianceBlock(block, block, c.data());
     covariances->landmarks[i] = c;
   }
