@@ -11,6 +11,7 @@
 #include "metrics/montecarlo.hpp"
 #include "record/number_text.hpp"
 #include "render/cairo_util.hpp"
+#include "render/pdf_document.hpp"
 #include "render/plot.hpp"
 #include "render/plots.hpp"
 #include "render/report_assets.hpp"
@@ -544,7 +545,8 @@ std::vector<std::string> plotted_metrics(const SweepResult& r) {
 
 bool is_sweep_output(const std::string& relative) {
   return relative == "sweep.json" || relative == "sweep.csv" || relative == "sweep_runtime.csv" ||
-         relative == "sweep_report.html" || relative.rfind("plots", 0) == 0;
+         relative == "sweep_report.html" || relative == "sweep_report.pdf" ||
+         relative.rfind("plots", 0) == 0;
 }
 
 void write_sweep_outputs(const SweepResult& r, const std::string& dir_text) {
@@ -705,6 +707,66 @@ void write_sweep_outputs(const SweepResult& r, const std::string& dir_text) {
   }
   out << "</body></html>\n";
   write_file_atomically((dir / "sweep_report.html").string(), out.str());
+
+  // The same report on A4 pages: the table of the page, then the plots as vectors.
+  render::PdfDocument pdf("slamlab " SLAMLAB_VERSION " \u00b7 sweep of " + s.base.scenario);
+  pdf.heading(s.base.scenario + ": sweep of " + keys_text + " (" + s.base.mode + ")", 1);
+  render::PdfTable run_table;
+  run_table.header = {"what", "value"};
+  run_table.first_column_bold = true;
+  run_table.rows = {{"scenario", s.base.scenario}, {"problem", s.base.mode}};
+  for (const VaryKey& k : s.keys) {
+    std::string values;
+    for (const json& v : k.values) values += (values.empty() ? "" : ", ") + value_text(v);
+    run_table.rows.push_back({k.key, values + (k.log_spaced ? " (log spaced)" : "")});
+  }
+  run_table.rows.push_back(
+      {"runs per cell",
+       std::to_string(s.base.runs) + " (seeds " + std::to_string(s.base.first_seed) + " to " +
+           std::to_string(s.base.first_seed + s.base.runs - 1) + ", the same in every cell)"});
+  run_table.rows.push_back({"command line", s.base.command_line});
+  pdf.heading("What was run", 2);
+  pdf.table(run_table);
+  pdf.heading("Results", 2);
+  pdf.paragraph(
+      "Mean \u00b1 standard deviation over the runs that did not diverge; ANEES is the average "
+      "pose NEES over runs and steps, against the 95% chi-square band of a consistent filter.",
+      true);
+  render::PdfTable results;
+  for (const VaryKey& k : s.keys) results.header.push_back(k.key);
+  const std::size_t key_columns = results.header.size();
+  for (const char* h : {"filter", "diverged", "position RMSE [m]", "heading RMSE [rad]"}) {
+    results.header.push_back(h);
+  }
+  if (s.base.mode == "slam") results.header.push_back("landmark RMSE [m]");
+  for (const char* h : {"ANEES", "95% band", "steps in band"}) results.header.push_back(h);
+  results.align.assign(results.header.size(), render::PdfTable::Align::kRight);
+  results.align[key_columns] = render::PdfTable::Align::kLeft;
+  for (const CellSummary& c : cells) {
+    for (const MonteCarloFilterSummary& m : c.filters) {
+      std::vector<std::string> row;
+      for (const json& v : c.values) row.push_back(value_text(v));
+      row.push_back(m.name);
+      row.push_back(std::to_string(m.diverged) + " of " + std::to_string(m.runs));
+      row.push_back(pm(m.position_rmse_m));
+      row.push_back(pm(m.heading_rmse_rad));
+      if (s.base.mode == "slam") {
+        row.push_back(m.landmark_rmse_m ? pm(*m.landmark_rmse_m) : "\u2014");
+      }
+      row.push_back(m.anees ? sig(*m.anees) : "\u2014");
+      row.push_back(sig(m.band.lower) + " \u2013 " + sig(m.band.upper));
+      row.push_back(m.steps_in_band ? sig(100 * *m.steps_in_band) + " %" : "\u2014");
+      results.rows.push_back(std::move(row));
+    }
+  }
+  pdf.table(results);
+  pdf.new_page();
+  pdf.heading("Plots", 2);
+  for (const Figure& fig : figures) {
+    pdf.figure(fig.draw, fig.width_px, fig.height_px,
+               fig.caption + " (plots/" + fig.name + ".png, .svg, .pdf)", 0.4);
+  }
+  if (!pdf.save((dir / "sweep_report.pdf").string(), &error)) throw std::runtime_error(error);
 }
 
 void print_sweep_summary(const SweepResult& r) {

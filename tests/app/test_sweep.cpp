@@ -11,6 +11,7 @@
 #include <regex>
 
 #include "support/cli.hpp"
+#include "support/pdf_tools.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -185,6 +186,41 @@ TEST_F(Sweep, SweepShardsMergeToTheBytesOfOneProcess) {
                                          "' --vary sensor.max_range=0.35,0.6 --runs 4 "
                                          "--progress never",
                                      "sweep");
+}
+
+// The sweep report on A4 pages: fonts embedded, every cell's ANEES of sweep.json in the table
+// (to the report's 4 significant digits), and the plots as vectors on their own pages.
+TEST_F(Sweep, ReportPdfHoldsTheTableAndThePlots) {
+  ASSERT_EQ(run_in(dir_, "sweep '" + scenario_.string() +
+                             "' --vary sensor.max_range=0.35,0.6 --runs 3 --progress never "
+                             "--out s"),
+            0)
+      << read_file(dir_ / "err.txt");
+  const fs::path pdf = dir_ / "s/sweep_report.pdf";
+  ASSERT_TRUE(fs::exists(pdf));
+  const int pages = slamlab::testing::pdf_pages(pdf);
+  ASSERT_GE(pages, 2);
+  const std::string info = slamlab::testing::command_output("pdfinfo '" + pdf.string() + "'");
+  EXPECT_NE(info.find("595.276 x 841.89 pts (A4)"), std::string::npos) << info;
+  const auto fonts = slamlab::testing::pdf_fonts(pdf);
+  ASSERT_FALSE(fonts.empty());
+  for (const auto& f : fonts) EXPECT_TRUE(f.embedded) << f.name;
+  const std::string text = slamlab::testing::pdf_text(pdf);
+  const auto sweep = nlohmann::json::parse(read_file(dir_ / "s/sweep.json"));
+  int checked = 0;
+  for (const auto& cell : sweep["cells"]) {
+    for (const auto& [name, f] : cell["filters"].items()) {
+      ASSERT_TRUE(f["anees"].is_number()) << name;
+      char anees[32];
+      std::snprintf(anees, sizeof anees, "%.4g", f["anees"].get<double>());
+      EXPECT_NE(text.find(anees), std::string::npos) << name << " ANEES " << anees;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 4);
+  EXPECT_NE(text.find("sensor.max_range"), std::string::npos);
+  // The plots are drawn as vectors: no raster image anywhere in the report.
+  EXPECT_EQ(slamlab::testing::pdf_image_count(pdf, 1, pages), 0);
 }
 
 TEST_F(Sweep, MergeRefusesPartsThatDoNotBelongTogether) {
