@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "render/legend.hpp"
 #include "render/plot.hpp"
 #include "render/polyline.hpp"
+#include "render/style.hpp"
 
 namespace slamlab::render {
 
@@ -293,12 +295,20 @@ void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout,
     cairo_set_line_width(cr, 1.8 * unit);
     cairo_stroke(cr);
   }
-  for (const SceneEstimate& e : scene.estimates) {
+  // Several estimators: each path its own dash pattern as well as colour, so the figure
+  // reads in black and white (the legend shows the same patterns).
+  for (std::size_t i = 0; i < scene.estimates.size(); ++i) {
+    const SceneEstimate& e = scene.estimates[i];
     if (e.trajectory_m.size() < 2) continue;
     polyline(cr, view, e.trajectory_m);
     set_colour(cr, e.colour, 0.95);
     cairo_set_line_width(cr, 1.8 * unit);
+    std::vector<double> dash;
+    if (scene.estimates.size() > 1) dash = series_dash(static_cast<int>(i));
+    for (double& d : dash) d *= 1.6 * unit;
+    cairo_set_dash(cr, dash.data(), static_cast<int>(dash.size()), 0);
     cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
   }
 
   // Particles, under the landmarks and ellipses: a dot with a short heading tick each, its

@@ -1,5 +1,7 @@
 #include "render/legend.hpp"
 
+#include "render/style.hpp"
+
 namespace slamlab::render {
 
 bool any_pose_ellipsoid(const Scene& scene) {
@@ -20,9 +22,13 @@ std::vector<LegendEntry> scene_legend(const Scene& scene, ViewKind view) {
     entries.push_back({"true trajectory, robot", colours::kTruth, LegendEntry::Symbol::kLine});
   if (!scene.reference_points_m.empty() && !solid)
     entries.push_back({scene.reference_label, colours::kTruth, LegendEntry::Symbol::kRing});
-  for (const SceneEstimate& e : scene.estimates) {
+  for (std::size_t i = 0; i < scene.estimates.size(); ++i) {
+    const SceneEstimate& e = scene.estimates[i];
     entries.push_back({e.filter + (solid ? " estimate, robot" : " estimate"), e.colour,
                        LegendEntry::Symbol::kLine});
+    // The 2-D view dashes the paths of several estimators (draw_scene.cpp).
+    if (!solid && scene.estimates.size() > 1)
+      entries.back().dash = series_dash(static_cast<int>(i));
   }
   if (!solid) {
     for (const SceneEstimate& e : scene.estimates) {
