@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/cli.hpp"
+#include "support/sanitizers.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -35,6 +36,7 @@ long children_peak_rss_kib() {
 }
 
 TEST(LongRun, ResidentMemoryAndRunJsonGrowByAFewKilobytesPerStep) {
+  SLAMLAB_NORMAL_BUILD_ONLY("the soak tests run long runs");
   const fs::path dir = slamlab::testing::fresh_test_dir("slamlab_long_run_");
   std::ifstream in(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/seed-localization.json");
   nlohmann::json scenario = nlohmann::json::parse(in);

@@ -20,6 +20,7 @@
 #include "scenario/scenario.hpp"
 #include "sim/run_filters.hpp"
 #include "sim/simulation.hpp"
+#include "support/sanitizers.hpp"
 
 namespace slamlab {
 namespace {
@@ -255,6 +256,7 @@ TEST(FastSlamLandmarkGrid, AMeanMovedIntoAnotherCellIsFoundInIt) {
 }
 
 TEST(FastSlamLandmarkGrid, NearestAndJcbbGiveTheSameBitsAsThePassOverTheMap) {
+  SLAMLAB_NORMAL_BUILD_ONLY("the grid's own tests run the same lookups");
   // close-landmarks in SLAM: 24 landmarks 2 m apart or less on 13 x 5 m and clutter (a
   // fifth of a false sighting per scan), so the particles' maps grow by clutter landmarks
   // and the association has choices. Reaches (and cells) of 3 m (the run's 1.5 x the 2 m

@@ -16,6 +16,7 @@
 #include "scenario/scenario.hpp"
 #include "sim/run_filters.hpp"
 #include "sim/simulation.hpp"
+#include "support/sanitizers.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -60,6 +61,11 @@ class ShippedScenarioLog : public ::testing::TestWithParam<std::string> {
 };
 
 TEST_P(ShippedScenarioLog, ReplaysEveryEstimatorBitForBit) {
+  if (GetParam().rfind("seed-", 0) != 0 && GetParam() != "slam-hall-clutter.json") {
+    SLAMLAB_NORMAL_BUILD_ONLY(
+        "the seed scenarios and slam-hall-clutter (association, pruning, tentative landmarks) "
+        "replay");
+  }
   Scenario s = load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/" + GetParam());
   s.filters = estimator_names_for(s.problem);
   // The first 400 steps carry every setting the log must: the whole runs would cost minutes.

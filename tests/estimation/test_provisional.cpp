@@ -172,6 +172,7 @@ TEST(ProvisionalLandmarks, UnconfirmedLandmarkExpiresOutsideTheState) {
 
 // The list off (one sighting confirms) leaves every bit as it was, whatever the window.
 TEST(ProvisionalLandmarks, OffIsBitIdentical) {
+  SLAMLAB_NORMAL_BUILD_ONLY("the other tentative-landmark tests run the same code");
   const Scenario s =
       load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/slam-clutter.json");
   FilterRunOptions options;

@@ -19,6 +19,7 @@
 #include "render/plots.hpp"
 #include "render/polyline.hpp"
 #include "render/surfaces.hpp"
+#include "support/sanitizers.hpp"
 
 namespace slamlab::render {
 namespace {
@@ -270,6 +271,7 @@ RunRecord long_run_slow_covariance(int steps, const std::vector<std::string>& fi
 class PlotFileSize : public ::testing::TestWithParam<int> {};
 
 TEST_P(PlotFileSize, StaysUnder500KB) {
+  if (GetParam() > 100000) SLAMLAB_NORMAL_BUILD_ONLY("the shorter runs draw the same plots");
   const RunRecord record = long_run_slow_covariance(GetParam(), {"ekf", "ukf"});
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record);
   const std::vector<const FilterMetrics*> both = {&metrics[0], &metrics[1]};

@@ -11,3 +11,13 @@
 #else
 #define SLAMLAB_SKIP_UNDER_SANITIZERS() static_cast<void>(0)
 #endif
+
+// The longest of the other tests (half a minute or more under the sanitizers, which keep CI
+// inside its time): the normal build runs them; the sanitizer build runs the shorter tests
+// of the same code, named in `covered_by`.
+#if defined(__SANITIZE_ADDRESS__)
+#define SLAMLAB_NORMAL_BUILD_ONLY(covered_by) \
+  GTEST_SKIP() << "long: runs in the normal build; under the sanitizers " covered_by
+#else
+#define SLAMLAB_NORMAL_BUILD_ONLY(covered_by) static_cast<void>(0)
+#endif
