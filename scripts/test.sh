@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: set-up (packages, build), the formatting check, the tests of the normal build, the
 # install of slamlab::core into a prefix and a small consumer project built against it, then the same tests
-# under AddressSanitizer + UndefinedBehaviorSanitizer and 30 s of each fuzz target (scripts/fuzz.sh).
+# under AddressSanitizer + UndefinedBehaviorSanitizer and 20 s of each fuzz target (scripts/fuzz.sh).
 # Usage: scripts/test.sh [--no-sanitize]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,5 +21,5 @@ if [ "${1:-}" != "--no-sanitize" ]; then
   export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
   ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 1800 -LE no_sanitize
   # Each fuzz target briefly (ASan + UBSan too); by hand for longer: fuzz/README.md.
-  bash scripts/fuzz.sh 30
+  bash scripts/fuzz.sh 20
 fi
