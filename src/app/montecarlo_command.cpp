@@ -34,15 +34,7 @@ int montecarlo_command(const MonteCarloArgs& args) {
   };
 
   if (shard) {
-    // A part beside the other shards' parts: only its own file is written, so shards may
-    // share the folder.
-    const std::filesystem::path path =
-        std::filesystem::path(out_dir) / part_file_name("montecarlo", *shard);
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec || !std::filesystem::is_directory(out_dir)) {
-      throw UsageError("--out: cannot create the folder " + out_dir);
-    }
+    const std::string path = part_path(out_dir, "montecarlo", *shard);
     run_all();
     std::vector<std::pair<long, nlohmann::json>> records;
     for (long i : items) records.emplace_back(i, sample_json(runs[static_cast<std::size_t>(i)]));
@@ -50,7 +42,7 @@ int montecarlo_command(const MonteCarloArgs& args) {
     const std::string identity = identity_hash("montecarlo\n" + scenario_identity_text(scenario) +
                                                "runs " + std::to_string(args.runs));
     write_file_atomically(
-        path.string(),
+        path,
         make_part("montecarlo", identity, *shard, args.runs, setup_json, records).dump() + "\n");
     std::printf("shard %d of %d (%zu of %d runs) in %s\n", shard->index, shard->count, items.size(),
                 args.runs, path.c_str());

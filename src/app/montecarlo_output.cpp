@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <thread>
 
@@ -309,6 +310,15 @@ nlohmann::json make_part(const std::string& kind, const std::string& identity, c
 std::string part_file_name(const std::string& kind, const Shard& shard) {
   return kind + "_part_" + std::to_string(shard.index) + "_of_" + std::to_string(shard.count) +
          ".json";
+}
+
+std::string part_path(const std::string& out_dir, const std::string& kind, const Shard& shard) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec || !std::filesystem::is_directory(out_dir)) {
+    throw UsageError("--out: cannot create the folder " + out_dir);
+  }
+  return (std::filesystem::path(out_dir) / part_file_name(kind, shard)).string();
 }
 
 }  // namespace slamlab

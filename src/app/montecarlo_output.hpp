@@ -85,5 +85,8 @@ nlohmann::json make_part(const std::string& kind, const std::string& identity, c
                          long items, const nlohmann::json& setup,
                          const std::vector<std::pair<long, nlohmann::json>>& records);
 std::string part_file_name(const std::string& kind, const Shard& shard);
+// Where a shard writes its part: part_file_name in out_dir, which it creates (a UsageError
+// naming --out when it cannot). Shards may share the folder: each writes only its own file.
+std::string part_path(const std::string& out_dir, const std::string& kind, const Shard& shard);
 
 }  // namespace slamlab

@@ -82,13 +82,7 @@ int sweep_command(const SweepArgs& args) {
   };
 
   if (shard) {
-    const std::filesystem::path path =
-        std::filesystem::path(out_dir) / part_file_name("sweep", *shard);
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec || !std::filesystem::is_directory(out_dir)) {
-      throw UsageError("--out: cannot create the folder " + out_dir);
-    }
+    const std::string path = part_path(out_dir, "sweep", *shard);
     run_all();
     std::vector<std::pair<long, nlohmann::json>> records;
     for (long item : mine) {
@@ -101,9 +95,8 @@ int sweep_command(const SweepArgs& args) {
     const std::string identity = identity_hash("sweep\n" + scenario_identity_text(base) + "runs " +
                                                std::to_string(args.runs) + "\nvary " + keys.dump());
     write_file_atomically(
-        path.string(),
-        make_part("sweep", identity, *shard, items, sweep_setup_json(setup), records).dump() +
-            "\n");
+        path, make_part("sweep", identity, *shard, items, sweep_setup_json(setup), records).dump() +
+                  "\n");
     std::printf("shard %d of %d (%zu of %ld runs) in %s\n", shard->index, shard->count, mine.size(),
                 items, path.c_str());
     return 0;

@@ -24,16 +24,10 @@ using replay_detail::TextLine;
 
 constexpr int kFirstLandmarkSubject = 6;  // subjects 1-5 are the robots
 
-struct Lines {
-  std::string path;
-  std::vector<TextLine> lines;
-};
+using Lines = replay_detail::DataFile;
 
 Lines load(const std::filesystem::path& dir, const std::string& file) {
-  Lines l;
-  l.path = (dir / file).string();
-  l.lines = split_lines(read_text_file(l.path));
-  return l;
+  return replay_detail::load_data_file(dir.string(), file);
 }
 
 // Sorts by time keeping the file order of equal times; counts lines that went backwards.

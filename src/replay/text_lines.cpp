@@ -109,4 +109,11 @@ double parse_distance(const std::string& path, const TextLine& line, std::size_t
       "a number from 0 to 1e6");
 }
 
+DataFile load_data_file(const std::string& dir, const std::string& file) {
+  DataFile f;
+  f.path = (std::filesystem::path(dir) / file).string();
+  f.lines = split_lines(read_text_file(f.path));
+  return f;
+}
+
 }  // namespace slamlab::replay_detail

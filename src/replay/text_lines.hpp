@@ -34,4 +34,12 @@ double parse_distance(const std::string& path, const TextLine& line, std::size_t
 // ReplayInputError unless the line has exactly `columns` fields.
 void expect_columns(const std::string& path, const TextLine& line, std::size_t columns);
 
+// The data lines of one file of a dataset folder, with the file's path for the messages.
+struct DataFile {
+  std::string path;
+  std::vector<TextLine> lines;
+};
+// read_text_file and split_lines of dir/file.
+DataFile load_data_file(const std::string& dir, const std::string& file);
+
 }  // namespace slamlab::replay_detail

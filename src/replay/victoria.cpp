@@ -24,15 +24,11 @@ using replay_detail::read_text_file;
 using replay_detail::split_lines;
 using replay_detail::TextLine;
 
-struct Lines {
-  std::string path;
-  std::vector<TextLine> lines;
-};
+using Lines = replay_detail::DataFile;
 
+// Every Victoria Park file has data: an empty one is a broken copy.
 Lines load(const std::filesystem::path& dir, const std::string& file) {
-  Lines l;
-  l.path = (dir / file).string();
-  l.lines = split_lines(read_text_file(l.path));
+  Lines l = replay_detail::load_data_file(dir.string(), file);
   if (l.lines.empty()) throw ReplayInputError(l.path, 0, "no data lines");
   return l;
 }
