@@ -18,3 +18,7 @@ slamlab_benchmark(bench_victoria slamlab::replay slamlab::metrics slamlab::recor
 target_compile_definitions(bench_victoria PRIVATE SLAMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 slamlab_benchmark(bench_graph slamlab::graph)
 target_compile_definitions(bench_graph PRIVATE SLAMLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Not a benchmark: draws the scale figure of bench/README.md from measured results.
+add_executable(scale_plot scale_plot.cpp)
+target_link_libraries(scale_plot PRIVATE slamlab::render)
+slamlab_target_defaults(scale_plot)

@@ -25,6 +25,22 @@ void BM_CovariancePass(benchmark::State& state) {
   state.counters["dim"] = dim;
 }
 
+// The dense update's floor: one batched rank-30 update (15 sightings, 2 rows each) of the
+// lower triangle by Eigen's symmetric rank-k kernel, on one thread. GaussianState's dense
+// downdate is this call (two threads from 600 states on).
+void BM_RankUpdateFloor(benchmark::State& state) {
+  const int dim = 3 + 2 * static_cast<int>(state.range(0));
+  Eigen::MatrixXd P = Eigen::MatrixXd::Identity(dim, dim);
+  // Small entries: the downdates of all iterations keep P well away from overflow.
+  const Eigen::MatrixXd W = 1e-6 * Eigen::MatrixXd::Random(dim, 2 * kVisible);
+  for (auto _ : state) {
+    P.selfadjointView<Eigen::Lower>().rankUpdate(W, -1.0);
+    benchmark::DoNotOptimize(P.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["dim"] = dim;
+}
+
 // One SLAM step: predict, then the update with kVisible sightings of mapped landmarks.
 // The time per iteration is the mean over many steps, so the compressed filter's occasional
 // global updates are in it, amortized.
@@ -64,8 +80,10 @@ void BM_UkfPredict(benchmark::State& s) { slam_step(s, "ukf", true, false); }
 void BM_UkfUpdate(benchmark::State& s) { slam_step(s, "ukf", false, true); }
 void BM_UkfStepDense(benchmark::State& s) { slam_step(s, "ukf", true, true, true); }
 
-#define SLAMLAB_MAP_SIZES Arg(10)->Arg(100)->Arg(500)->Arg(1000)->Unit(benchmark::kMicrosecond)
+#define SLAMLAB_MAP_SIZES \
+  Arg(10)->Arg(100)->Arg(200)->Arg(500)->Arg(1000)->Unit(benchmark::kMicrosecond)
 BENCHMARK(BM_CovariancePass)->SLAMLAB_MAP_SIZES;
+BENCHMARK(BM_RankUpdateFloor)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_EkfStep)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_EkfPredict)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_EkfUpdate)->SLAMLAB_MAP_SIZES;
@@ -74,6 +92,20 @@ BENCHMARK(BM_UkfStep)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_UkfPredict)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_UkfUpdate)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_UkfStepDense)->SLAMLAB_MAP_SIZES;
+// The dense steps again with the CPU of all the process's threads (the downdate runs on two
+// from 600 states on), to set beside BM_RankUpdateFloor's one thread on a loaded machine.
+BENCHMARK(BM_EkfStepDense)
+    ->Name("BM_EkfStepDenseProcessCpu")
+    ->Arg(200)
+    ->Arg(1000)
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_UkfStepDense)
+    ->Name("BM_UkfStepDenseProcessCpu")
+    ->Arg(200)
+    ->Arg(1000)
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -148,14 +148,16 @@ Status GaussianState::update(const std::vector<int>& idx, const Eigen::MatrixXd&
 Status GaussianState::dense_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
                                    const Eigen::LLT<Eigen::MatrixXd>& llt,
                                    const Eigen::VectorXd& nu) {
-  // H touches idx.size() of the state's columns: C = P H^T costs O(n d m), never O(n^2 m).
-  const Eigen::MatrixXd C = columns(idx) * H.transpose();
-  // W = C L^-T; then K nu = W L^-1 nu and K S K^T = W W^T.
-  const Eigen::MatrixXd W = llt.matrixL().solve(C.transpose()).transpose();
+  // With S = L L^T and C = P H^T: W = C L^-T, then K nu = W L^-1 nu and K S K^T = W W^T.
+  // H touches idx.size() = d of the state's columns, so W = P(:, idx) (L^-1 H)^T is one
+  // n x d x m product, never O(n^2 m); whitening H (m x d) first spares the triangular
+  // solve against all n rows of C, which cost more than the product.
+  const Eigen::MatrixXd whitened_H = llt.matrixL().solve(H);
+  const Eigen::MatrixXd W = columns(idx) * whitened_H.transpose();
   const Eigen::VectorXd whitened_nu = llt.matrixL().solve(nu);
   mean_.head(dim_).noalias() += W * whitened_nu;
   mean_(2) = wrap_angle(mean_(2));
-  lower_subtract(W, W);
+  lower_downdate(W);
   if (!mean_.head(dim_).allFinite()) return Status::failure("state mean is not finite");
   return check_variances(cov_.diagonal().head(dim_), nullptr);
 }
@@ -200,30 +202,36 @@ Status GaussianState::check_variances(const Eigen::Ref<const Eigen::VectorXd>& v
   return Status::ok();
 }
 
-void GaussianState::lower_subtract(const Eigen::MatrixXd& U, const Eigen::MatrixXd& V) {
-  // P -= U V^T on the lower triangle, as GEMMs over column panels: panel j gets rows j0..
-  // of the columns j0..j0+w. Those GEMMs run at the speed of the machine's best kernel, and
-  // panels are independent, so two threads share them. The partition depends on the
-  // dimension only, never on the thread count, so results are the same bit for bit.
+void GaussianState::lower_downdate(const Eigen::MatrixXd& W) {
+  // P -= W W^T on the lower triangle by Eigen's blocked symmetric rank-k kernel (SYRK):
+  // the triangle's flops only, at the speed of its GEMM kernel (bench_slam's
+  // BM_RankUpdateFloor is this call on the whole triangle). From kParallelMinDim on, the
+  // triangle splits at column c into the columns left of c (a triangle and the rectangle
+  // below it) and the triangle right of c, of equal work: (n - c)^2 = n^2 / 2. The split
+  // depends on the dimension only, never on the thread count, so results are the same bit
+  // for bit with one thread or two.
   const int n = dim_;
-  const int panels = (n + kPanelWidth - 1) / kPanelWidth;
-  auto run_panels = [&](int first, int stride) {
-    for (int p = first; p < panels; p += stride) {
-      const int j0 = p * kPanelWidth;
-      const int w = std::min(kPanelWidth, n - j0);
-      // Also writes the upper part of the diagonal block, which is never read.
-      cov_.block(j0, j0, n - j0, w).noalias() -=
-          U.middleRows(j0, n - j0) * V.middleRows(j0, w).transpose();
-    }
-  };
-  if (n < kParallelMinDim || threads_ < 2) {
-    run_panels(0, 1);
+  if (n < kParallelMinDim) {
+    cov_.topLeftCorner(n, n).selfadjointView<Eigen::Lower>().rankUpdate(W.topRows(n), -1.0);
     return;
   }
-  // Panels alternate between the threads; the lower trapezoid's work shrinks with j0, so
-  // interleaving balances it better than halves would.
-  std::thread helper(run_panels, 1, 2);
-  run_panels(0, 2);
+  const int c = static_cast<int>(n - std::lround(n / std::sqrt(2.0)));
+  auto left = [&] {
+    cov_.topLeftCorner(c, c).selfadjointView<Eigen::Lower>().rankUpdate(W.topRows(c), -1.0);
+    cov_.block(c, 0, n - c, c).noalias() -= W.middleRows(c, n - c) * W.topRows(c).transpose();
+  };
+  auto right = [&] {
+    cov_.block(c, c, n - c, n - c)
+        .selfadjointView<Eigen::Lower>()
+        .rankUpdate(W.middleRows(c, n - c), -1.0);
+  };
+  if (threads_ < 2) {
+    left();
+    right();
+    return;
+  }
+  std::thread helper(right);
+  left();
   helper.join();
 }
 
@@ -309,7 +317,7 @@ Status GaussianState::global_update() {
           eigen.eigenvectors().col(kept[c]) * std::sqrt(lambda(kept[c]));
     }
     const Eigen::MatrixXd W = P_BA0 * V;
-    lower_subtract(W, W);
+    lower_downdate(W);
     const Eigen::MatrixXd cross = P_BA0 * phi_.transpose();  // the current P(B, A)
     for (Eigen::Index k = 0; k < na; ++k) {
       const int j = active_[static_cast<std::size_t>(k)];

@@ -113,13 +113,12 @@ class GaussianState {
   int active_dim() const { return static_cast<int>(active_.size()); }
 
  private:
-  static constexpr int kPanelWidth = 128;
   // Below this state size a second thread costs more than it saves.
   static constexpr int kParallelMinDim = 600;
 
   void grow_to(int capacity);
-  // P -= U V^T on the lower triangle of the stored matrix (U V^T symmetric).
-  void lower_subtract(const Eigen::MatrixXd& U, const Eigen::MatrixXd& V);
+  // P -= W W^T on the lower triangle of the stored matrix (W: dim rows or more).
+  void lower_downdate(const Eigen::MatrixXd& W);
   void set_stored(int i, int j, double v) { (i >= j ? cov_(i, j) : cov_(j, i)) = v; }
   double stored(int i, int j) const { return i >= j ? cov_(i, j) : cov_(j, i); }
   Status check_variances(const Eigen::Ref<const Eigen::VectorXd>& variances,

@@ -248,6 +248,51 @@ TEST(GaussianState, UpdateEqualsTextbookJosephUpdateSparseH) {
   }
 }
 
+// From 600 states the dense downdate splits the triangle in two parts of equal work, one per
+// thread: a rank-30 update (15 sightings) there equals P - C S^-1 C^T, and one thread gives
+// the same bits as two.
+TEST(GaussianState, LargeDenseUpdateEqualsTheTextbookAndIsTheSameOnOneThreadOrTwo) {
+  RandomStream rng(31, 2);
+  const int landmarks = 320;  // 643 states
+  const int n = 3 + 2 * landmarks;
+  Eigen::VectorXd x = random_matrix(n, 1, &rng);
+  x(2) = 0.3;
+  const Eigen::MatrixXd P = random_spd(n, 1.0, &rng);
+  std::vector<int> idx{0, 1, 2};
+  for (int k = 0; k < 15; ++k) {
+    const int state = GaussianState::index_of_slot(20 * k + 3);
+    idx.push_back(state);
+    idx.push_back(state + 1);
+  }
+  const auto d = static_cast<Eigen::Index>(idx.size());
+  const Eigen::MatrixXd H = random_matrix(30, static_cast<int>(d), &rng);
+  const Eigen::MatrixXd R = random_spd(30, 0.5, &rng);
+  const Eigen::VectorXd nu = 0.1 * random_matrix(30, 1, &rng);
+  Eigen::MatrixXd H_full = Eigen::MatrixXd::Zero(30, n);
+  for (Eigen::Index c = 0; c < d; ++c) H_full.col(idx[static_cast<std::size_t>(c)]) = H.col(c);
+  const Eigen::MatrixXd C = P * H_full.transpose();
+  const Eigen::MatrixXd S = H_full * C + R;
+
+  GaussianState one = state_from(x, P), two = state_from(x, P);
+  GaussianState::Compression off;
+  off.min_dim = 1 << 30;
+  one.set_compression(off);
+  two.set_compression(off);
+  one.set_threads(1);
+  two.set_threads(2);
+  ASSERT_TRUE(one.update(idx, H, S, nu));
+  ASSERT_TRUE(two.update(idx, H, S, nu));
+
+  Eigen::VectorXd x_expected = x + C * S.llt().solve(nu);
+  x_expected(2) = wrap_angle(x_expected(2));
+  const Eigen::MatrixXd P_expected = P - C * S.llt().solve(C.transpose());
+  EXPECT_TRUE(matrices_near(one.mean(), x_expected, 1e-12));
+  const Eigen::MatrixXd P_one = full_cov(one);
+  EXPECT_TRUE(matrices_near(P_one, P_expected, 1e-12));
+  EXPECT_EQ(P_one, full_cov(two));
+  EXPECT_EQ(one.mean(), two.mean());
+}
+
 TEST(GaussianState, UpdateRefusesAnIndefiniteSAndChangesNothing) {
   RandomStream rng(3, 3);
   const Eigen::VectorXd x = random_matrix(5, 1, &rng);
