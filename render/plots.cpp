@@ -1,7 +1,9 @@
 #include "render/plots.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "metrics/chi_square.hpp"
 #include "render/cairo_util.hpp"
@@ -178,6 +180,118 @@ PlotPage nees_page(const RunRecord& record, const std::vector<int>& filters,
   }
   // Very small NEES values (a start at zero covariance) would squeeze the band: floor at 1e-3.
   spec.y_min = std::max(lo, 1e-3);
+  spec.y_max = hi;
+  page.panels.push_back(spec);
+  return page;
+}
+
+bool has_nis(const RunRecord& record, const std::vector<int>& filters) {
+  for (int i : filters)
+    if (!record.filters[static_cast<std::size_t>(i)].nis.empty()) return true;
+  return false;
+}
+
+PlotPage nis_page(const RunRecord& record, const std::vector<int>& filters) {
+  PlotPage page;
+  std::vector<int> with_nis;  // the title names only the estimators drawn
+  for (int i : filters)
+    if (has_nis(record, {i})) with_nis.push_back(i);
+  page.title = display_title(record) + " \u2014 NIS / dof of " + names_of(record, with_nis);
+  if (with_nis.empty()) return page;
+  PlotSpec spec;
+  spec.x_label = "time [s]";
+  spec.y_label = "NIS / dof";
+  spec.log_y = true;
+  spec.note = "dof = 2 \u00d7 sightings, log scale";
+  if (!record.t_s.empty()) {
+    spec.x_min = record.t_s.front();
+    spec.x_max = std::max(record.t_s.back(), record.t_s.front() + 1e-9);
+  }
+  // The band of each update step's dof, from the first filter with an innovation; the
+  // quantiles are cached by dof (a run has few distinct sighting counts).
+  std::vector<std::pair<int, ChiSquareBand>> bands;
+  auto band_of = [&bands](int dof) {
+    for (const auto& [d, b] : bands)
+      if (d == dof) return b;
+    const ChiSquareBand b = chi_square_band(dof, 1, 0.95);
+    bands.emplace_back(dof, ChiSquareBand{b.lower / dof, b.upper / dof});
+    return bands.back().second;
+  };
+  Series shade;
+  shade.kind = Series::Kind::kBand;
+  shade.colour = colours::kBand;
+  for (int i : filters) {
+    const FilterTrack& track = record.filters[static_cast<std::size_t>(i)];
+    if (track.nis.empty()) continue;
+    shade.label = filters.size() > 1 ? "95% \u03c7\u00b2 band (" + track.name + "'s dof)"
+                                     : "95% \u03c7\u00b2 band";
+    for (std::size_t k = 0; k < track.nis_dof.size() && k < record.t_s.size(); ++k) {
+      if (track.nis_dof[k] <= 0) continue;
+      const ChiSquareBand b = band_of(track.nis_dof[k]);
+      shade.x.push_back(record.t_s[k]);
+      shade.y_lo.push_back(b.lower);
+      shade.y_hi.push_back(b.upper);
+    }
+    break;
+  }
+  double lo = 1.0, hi = 1.0;
+  for (std::size_t k = 0; k < shade.x.size(); ++k) {
+    lo = std::min(lo, shade.y_lo[k]);
+    hi = std::max(hi, shade.y_hi[k]);
+  }
+  if (!shade.x.empty()) spec.series.push_back(shade);
+  Series expected;
+  expected.label = "expected value 1";
+  expected.colour = Rgba::hex(0x757575);
+  expected.dashed = true;
+  expected.line_width_px = 1.0;
+  if (!record.t_s.empty()) {
+    expected.x = {record.t_s.front(), record.t_s.back()};
+    expected.y = {1.0, 1.0};
+    spec.series.push_back(expected);
+  }
+  for (std::size_t j = 0; j < filters.size(); ++j) {
+    const int index = filters[j];
+    const FilterTrack& track = record.filters[static_cast<std::size_t>(index)];
+    if (track.nis.empty()) continue;
+    Series line;
+    line.label = track.name + " NIS / dof";
+    line.colour = filter_colour(track.name, index);
+    line.line_width_px = 1.3;
+    for (std::size_t k = 0;
+         k < track.nis.size() && k < track.nis_dof.size() && k < record.t_s.size(); ++k) {
+      if (track.nis_dof[k] <= 0 || !std::isfinite(track.nis[k])) continue;
+      const double v = track.nis[k] / track.nis_dof[k];
+      line.x.push_back(record.t_s[k]);
+      line.y.push_back(v);
+      if (v > 0) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    }
+    if (filters.size() > 1 && !line.x.empty()) {
+      // Overlaid: markers of a shape per estimator, as on the NEES plot.
+      Series marks;
+      marks.kind = Series::Kind::kPoints;
+      marks.label = line.label;
+      marks.colour = line.colour;
+      marks.point_shape = series_point_shape(static_cast<int>(j));
+      line.label.clear();
+      const std::size_t n = line.x.size(), count = std::min<std::size_t>(n, 24);
+      for (std::size_t i = 0; i < count; ++i) {
+        const std::size_t k = std::min(n - 1, (2 * i + 1) * n / (2 * count) + j * n / (8 * count));
+        if (line.y[k] <= 0) continue;
+        marks.x.push_back(line.x[k]);
+        marks.y.push_back(line.y[k]);
+      }
+      spec.series.push_back(line);
+      spec.series.push_back(marks);
+      continue;
+    }
+    spec.series.push_back(line);
+  }
+  // A NIS of nearly 0 (a sighting exactly where predicted) would squeeze the band: floor.
+  spec.y_min = std::max(lo, 1e-4);
   spec.y_max = hi;
   page.panels.push_back(spec);
   return page;

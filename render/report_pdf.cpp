@@ -114,6 +114,11 @@ void plots(PdfDocument& doc, const RunRecord& record, const std::vector<FilterMe
   }
   plot(nees_page(record, filters, m), 380.0,
        "Pose NEES of " + what + " against time, with the 95% chi-square band for 3 dof.");
+  if (has_nis(record, filters)) {
+    plot(nis_page(record, filters), 380.0,
+         "NIS per degree of freedom of " + what +
+             " at each update step, with the 95% chi-square band of that step's dof.");
+  }
   if (record.problem == Problem::kSlam) {
     plot(landmark_page(record, filters, m), 380.0,
          "Final landmark error of " + what + " against the time the landmark was first seen.");

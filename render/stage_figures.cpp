@@ -94,8 +94,14 @@ bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& met
   };
   const bool truth = record.has_truth && !record.true_pose.empty();
   const bool slam = record.problem == Problem::kSlam;
+  std::vector<int> all(static_cast<std::size_t>(estimator_count));
+  for (int f = 0; f < estimator_count; ++f) all[static_cast<std::size_t>(f)] = f;
+  int nis_plots = 0;
+  for (int f = 0; f < estimator_count; ++f) nis_plots += has_nis(record, {f}) ? 1 : 0;
+  if (estimator_count > 1 && has_nis(record, all)) ++nis_plots;
   const int plot_total =
-      (estimator_count + (estimator_count > 1 ? 1 : 0)) * ((truth ? 1 : 0) + 1 + (slam ? 1 : 0));
+      (estimator_count + (estimator_count > 1 ? 1 : 0)) * ((truth ? 1 : 0) + 1 + (slam ? 1 : 0)) +
+      nis_plots;
   int plots_done = 0;
   auto plot_set = [&](const std::vector<int>& filters, const std::string& suffix,
                       std::vector<ReportImage>* images) {
@@ -119,6 +125,16 @@ bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& met
       return false;
     images->push_back(nees);
     progress("plots", ++plots_done, plot_total);
+    if (has_nis(record, filters)) {
+      ReportImage nis{"NIS per degree of freedom of " + what +
+                          " at each update step, with the 95% chi-square band of that step's "
+                          "dof (figures/nis_" +
+                          suffix + ".png)",
+                      "", ""};
+      if (!write_plot(nis_page(record, filters), "nis_" + suffix, 520, &nis)) return false;
+      images->push_back(nis);
+      progress("plots", ++plots_done, plot_total);
+    }
     if (slam) {
       ReportImage lm{"Final landmark error of " + what +
                          " against the time the landmark was first seen (figures/landmarks_" +
@@ -138,8 +154,6 @@ bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& met
       return false;
     }
   }
-  std::vector<int> all(static_cast<std::size_t>(estimator_count));
-  for (int f = 0; f < estimator_count; ++f) all[static_cast<std::size_t>(f)] = f;
   return estimator_count <= 1 || plot_set(all, "comparison", &report->comparison);
 }
 

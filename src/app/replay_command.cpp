@@ -399,8 +399,10 @@ int replay_log(const ReplayArgs& args) {
 // row per filter, no files written.
 void evaluate(const std::vector<ReplayInput>& inputs, const std::vector<int>& robots,
               const MrclamNoiseDefaults& noise) {
-  std::printf("%-6s %-9s %9s %7s %9s %11s\n", "robot", "filter", "pos_rmse", "anees", "nees<95%",
-              "map_aligned");
+  // anis: mean NIS per update step (each step's dof is 2 x its sightings; anis_exp the mean
+  // dof, what a consistent filter gives); nis_in: share of update steps in their 95 % band.
+  std::printf("%-6s %-9s %9s %7s %9s %7s %8s %7s %11s\n", "robot", "filter", "pos_rmse", "anees",
+              "nees<95%", "anis", "anis_exp", "nis_in", "map_aligned");
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     for (Problem problem : {Problem::kLocalization, Problem::kSlam}) {
       ReplayOptions o = mrclam_replay_options(problem, noise);
@@ -413,10 +415,11 @@ void evaluate(const std::vector<ReplayInput>& inputs, const std::vector<int>& ro
       for (const FilterTrack& t : r.filters) {
         const ReplayScores s = score_replay(r, t);
         const std::string name = t.name + (problem == Problem::kSlam ? "-slam" : "");
-        std::printf("%-6d %-9s %9s %7s %9s %11s%s\n", robots[i], name.c_str(),
+        std::printf("%-6d %-9s %9s %7s %9s %7s %8s %7s %11s%s\n", robots[i], name.c_str(),
                     fmt(s.metrics.position_rmse_m).c_str(), fmt(s.metrics.anees).c_str(),
                     fmt(share_below_bound(s.metrics.nees)).c_str(),
-                    fmt(s.landmark_rmse_aligned_m).c_str(),
+                    fmt(s.metrics.nis.anis()).c_str(), fmt(s.metrics.nis.anis_expected()).c_str(),
+                    fmt(s.metrics.nis.in_95_band()).c_str(), fmt(s.landmark_rmse_aligned_m).c_str(),
                     s.metrics.status == TrackStatus::kOk ? "" : " diverged");
       }
     }

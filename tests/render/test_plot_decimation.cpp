@@ -37,6 +37,24 @@ RunRecord long_run(int steps, const std::vector<std::string>& filters) {
   return fake::fake_run(o);
 }
 
+// Gives each track a deterministic NIS: one or two sightings at two of every three steps
+// (dof 2 or 4, so the band changes from step to step; with one_sighting always dof 2),
+// none at the third, values spread over three decades.
+RunRecord with_nis(RunRecord record, bool one_sighting = false) {
+  for (FilterTrack& track : record.filters) {
+    const std::size_t n = track.mean.size();
+    track.nis.assign(n, std::numeric_limits<double>::quiet_NaN());
+    track.nis_dof.assign(n, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k % 3 == 2) continue;
+      track.nis_dof[k] = k % 3 == 0 || one_sighting ? 2 : 4;
+      track.nis[k] =
+          track.nis_dof[k] * std::pow(10.0, 1.5 * std::sin(0.37 * static_cast<double>(k)));
+    }
+  }
+  return record;
+}
+
 // Turns decimation off in every panel: the reference drawn from every point.
 PlotPage undecimated(PlotPage page) {
   for (PlotSpec& spec : page.panels) spec.decimate = false;
@@ -208,14 +226,17 @@ TEST(PolylineThinning, EveryPointStaysWithinTheToleranceAndFewRemain) {
 // mean channel difference stays under 3 of 255; seen at arm's length (3x3 box blur) no
 // pixel differs by more than 96 and fewer than 6 % by more than 24.
 TEST(PlotDecimation, LooksLikeThePlotOfEveryPoint) {
-  const RunRecord record = long_run(67000, {"ekf"});
+  // The NIS with one sighting per update, as on MRCLAM (a band that changes its dof at every
+  // step is drawn in PlotFileSize; undecimated, Cairo takes a minute to fill it).
+  const RunRecord record = with_nis(long_run(67000, {"ekf"}), true);
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record);
   const std::vector<const FilterMetrics*> m = {&metrics[0]};
   struct Case {
     PlotPage page;
     int height_px;
   };
-  for (const Case& c : {Case{error_page(record, {0}), 900}, Case{nees_page(record, {0}, m), 520}}) {
+  for (const Case& c : {Case{error_page(record, {0}), 900}, Case{nees_page(record, {0}, m), 520},
+                        Case{nis_page(record, {0}), 520}}) {
     SCOPED_TRACE(c.page.title);
     SurfacePtr decimated = raster(c.page, 1200, c.height_px);
     SurfacePtr full = raster(undecimated(c.page), 1200, c.height_px);
@@ -224,6 +245,43 @@ TEST(PlotDecimation, LooksLikeThePlotOfEveryPoint) {
     EXPECT_LT(d.mean, 3.0);
     EXPECT_LT(blurred.share_over_threshold, 0.06);
     EXPECT_LE(blurred.largest, 96);
+  }
+}
+
+// The NIS plot's data: each update step's NIS over its dof, the band of that dof
+// (chi-square quantiles written out for 2 and 4 dof), nothing at a step without sightings,
+// and no panel for estimators without an innovation.
+TEST(NisPlot, DrawsNisPerDofInsideTheBandOfEachStepsDof) {
+  RunRecord record = with_nis(long_run(30, {"ekf", "pf"}));
+  record.filters[1].nis.clear();  // the pf: no innovation
+  record.filters[1].nis_dof.clear();
+  EXPECT_TRUE(nis_page(record, {1}).panels.empty());
+  EXPECT_FALSE(has_nis(record, {1}));
+  EXPECT_TRUE(has_nis(record, {0, 1}));
+  const PlotPage page = nis_page(record, {0});
+  ASSERT_EQ(page.panels.size(), 1u);
+  const PlotSpec& spec = page.panels[0];
+  EXPECT_TRUE(spec.log_y);
+  const Series* band = nullptr;
+  const Series* line = nullptr;
+  for (const Series& s : spec.series) {
+    if (s.kind == Series::Kind::kBand) band = &s;
+    if (s.label == "ekf NIS / dof") line = &s;
+  }
+  ASSERT_TRUE(band && line);
+  ASSERT_EQ(line->x.size(), 20u);  // two of every three of the 30 steps
+  ASSERT_EQ(band->x.size(), 20u);
+  // chi2 quantiles 0.025 / 0.975: 2 dof 0.0506356 / 7.377759; 4 dof 0.4844186 / 11.143287.
+  const FilterTrack& t = record.filters[0];
+  std::size_t i = 0;
+  for (std::size_t k = 0; k < t.nis.size(); ++k) {
+    if (t.nis_dof[k] == 0) continue;
+    EXPECT_EQ(line->x[i], record.t_s[k]);
+    EXPECT_DOUBLE_EQ(line->y[i], t.nis[k] / t.nis_dof[k]);
+    const bool two = t.nis_dof[k] == 2;
+    EXPECT_NEAR(band->y_lo[i], two ? 0.0506356 / 2 : 0.4844186 / 4, 1e-6);
+    EXPECT_NEAR(band->y_hi[i], two ? 7.377759 / 2 : 11.143287 / 4, 1e-6);
+    ++i;
   }
 }
 
@@ -272,7 +330,7 @@ class PlotFileSize : public ::testing::TestWithParam<int> {};
 
 TEST_P(PlotFileSize, StaysUnder500KB) {
   if (GetParam() > 100000) SLAMLAB_NORMAL_BUILD_ONLY("the shorter runs draw the same plots");
-  const RunRecord record = long_run_slow_covariance(GetParam(), {"ekf", "ukf"});
+  const RunRecord record = with_nis(long_run_slow_covariance(GetParam(), {"ekf", "ukf"}));
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record);
   const std::vector<const FilterMetrics*> both = {&metrics[0], &metrics[1]};
   struct Case {
@@ -281,7 +339,8 @@ TEST_P(PlotFileSize, StaysUnder500KB) {
   };
   for (const Case& c : {Case{error_page(record, {0}), 900}, Case{error_page(record, {0, 1}), 900},
                         Case{nees_page(record, {0}, {&metrics[0]}), 520},
-                        Case{nees_page(record, {0, 1}, both), 520}}) {
+                        Case{nees_page(record, {0, 1}, both), 520},
+                        Case{nis_page(record, {0}), 520}, Case{nis_page(record, {0, 1}), 520}}) {
     const DrawFunction draw = [&c](cairo_t* cr, double w, double h) {
       draw_page(cr, c.page, w, h);
     };

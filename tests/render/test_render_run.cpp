@@ -41,8 +41,12 @@ RenderOptions quick_options() {
 }
 
 TEST(RenderRun, WritesFramesFiguresPlotsAndReport) {
-  const RunRecord record =
-      fake::fake_run(fake::FakeRunOptions{101, Problem::kSlam, {"ekf", "ukf"}, 4.0});
+  RunRecord record = fake::fake_run(fake::FakeRunOptions{101, Problem::kSlam, {"ekf", "ukf"}, 4.0});
+  // An innovation for the ekf only: its NIS plot, and the comparison's, are drawn; the ukf,
+  // standing for an estimator without one, gets none.
+  FilterTrack& ekf = record.filters[0];
+  ekf.nis.assign(ekf.mean.size(), 2.0);
+  ekf.nis_dof.assign(ekf.mean.size(), 2);
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record);
   const fs::path out = fresh_dir("run");
   // A stale frame from an earlier, longer run must not survive (it would enter the video).
@@ -69,6 +73,10 @@ TEST(RenderRun, WritesFramesFiguresPlotsAndReport) {
       EXPECT_TRUE(fs::exists(out / "figures" / (std::string(plot) + f + ".svg")));
     }
   }
+  EXPECT_TRUE(fs::exists(out / "figures" / "nis_ekf.png"));
+  EXPECT_TRUE(fs::exists(out / "figures" / "nis_ekf.svg"));
+  EXPECT_FALSE(fs::exists(out / "figures" / "nis_ukf.png"));
+  EXPECT_TRUE(fs::exists(out / "figures" / "nis_comparison.svg"));
   EXPECT_FALSE(fs::exists(out / "frames" / "ekf" / "frame_000999.png"));
   for (const char* ext : {".png", ".svg", ".pdf"})
     EXPECT_TRUE(fs::exists(out / "figures" / (std::string("comparison") + ext)));
@@ -78,6 +86,8 @@ TEST(RenderRun, WritesFramesFiguresPlotsAndReport) {
   EXPECT_FALSE(fs::exists(out / "report.html.tmp"));
   const std::string html = slurp(out / "report.html");
   ASSERT_FALSE(html.empty());
+  EXPECT_NE(html.find("(figures/nis_ekf.png)"), std::string::npos);
+  EXPECT_EQ(html.find("(figures/nis_ukf.png)"), std::string::npos);
   // Without ffmpeg: a note, no video, frames still there.
   EXPECT_FALSE(result.notes.empty());
   EXPECT_EQ(html.find("<video"), std::string::npos);
