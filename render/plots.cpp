@@ -185,6 +185,10 @@ PlotPage nees_page(const RunRecord& record, const std::vector<int>& filters,
   return page;
 }
 
+// Updates further apart than this are not joined by the NIS line (MRCLAM's robots go
+// 20-170 s without a sighting; a simulated sensor sees something every step).
+constexpr double kNisGapS = 2.0;
+
 bool has_nis(const RunRecord& record, const std::vector<int>& filters) {
   for (int i : filters)
     if (!record.filters[static_cast<std::size_t>(i)].nis.empty()) return true;
@@ -262,6 +266,11 @@ PlotPage nis_page(const RunRecord& record, const std::vector<int>& filters) {
          k < track.nis.size() && k < track.nis_dof.size() && k < record.t_s.size(); ++k) {
       if (track.nis_dof[k] <= 0 || !std::isfinite(track.nis[k])) continue;
       const double v = track.nis[k] / track.nis_dof[k];
+      // A blind stretch (no update for longer than kNisGapS) is a gap, not a line across it.
+      if (!line.x.empty() && record.t_s[k] - line.x.back() > kNisGapS) {
+        line.x.push_back(line.x.back());
+        line.y.push_back(kNaN);
+      }
       line.x.push_back(record.t_s[k]);
       line.y.push_back(v);
       if (v > 0) {
@@ -280,7 +289,7 @@ PlotPage nis_page(const RunRecord& record, const std::vector<int>& filters) {
       const std::size_t n = line.x.size(), count = std::min<std::size_t>(n, 24);
       for (std::size_t i = 0; i < count; ++i) {
         const std::size_t k = std::min(n - 1, (2 * i + 1) * n / (2 * count) + j * n / (8 * count));
-        if (line.y[k] <= 0) continue;
+        if (!std::isfinite(line.y[k]) || line.y[k] <= 0) continue;
         marks.x.push_back(line.x[k]);
         marks.y.push_back(line.y[k]);
       }

@@ -90,6 +90,19 @@ TEST_F(Dataset6, KnownMapLocalizationIsAccurateAndConsistent) {
       EXPECT_GE(*m.anees, 1.0) << what;
       EXPECT_LE(*m.anees, b.anees_max) << what;
       EXPECT_GE(share_below_bound(m.nees), b.share_min) << what;
+      // The NIS at the level the README reports: every update step scored, and the time
+      // average far below its band (ANIS 0.35-0.60 against 3.0-3.8: the sensor variances are
+      // inflated for correlated sightings). A sensor model that fixes this moves these
+      // bounds to the band, and the README's tables with them.
+      ASSERT_TRUE(m.nis.anis() && m.nis.anis_band()) << what;
+      EXPECT_GT(m.nis.steps, 500) << what;
+      EXPECT_GE(*m.nis.anis_expected(), 3.0) << what;
+      EXPECT_LE(*m.nis.anis_expected(), 3.85) << what;
+      EXPECT_LT(*m.nis.anis(), m.nis.anis_band()->lower) << what;
+      EXPECT_GE(*m.nis.anis(), 0.3) << what;
+      EXPECT_LE(*m.nis.anis(), 0.65) << what;
+      EXPECT_GE(*m.nis.in_95_band(), 0.40) << what;
+      EXPECT_LE(*m.nis.in_95_band(), 0.57) << what;
     }
   }
 }

@@ -38,15 +38,16 @@ RunRecord long_run(int steps, const std::vector<std::string>& filters) {
 }
 
 // Gives each track a deterministic NIS: one or two sightings at two of every three steps
-// (dof 2 or 4, so the band changes from step to step; with one_sighting always dof 2),
-// none at the third, values spread over three decades.
+// (dof 2 or 4, so the band changes from step to step), none at the third, values spread
+// over three decades. With one_sighting: dof 2 at one step in 30 only, as on MRCLAM
+// (robot 2: 1 977 update steps of 66 975).
 RunRecord with_nis(RunRecord record, bool one_sighting = false) {
   for (FilterTrack& track : record.filters) {
     const std::size_t n = track.mean.size();
     track.nis.assign(n, std::numeric_limits<double>::quiet_NaN());
     track.nis_dof.assign(n, 0);
     for (std::size_t k = 0; k < n; ++k) {
-      if (k % 3 == 2) continue;
+      if (one_sighting ? k % 30 != 0 : k % 3 == 2) continue;
       track.nis_dof[k] = k % 3 == 0 || one_sighting ? 2 : 4;
       track.nis[k] =
           track.nis_dof[k] * std::pow(10.0, 1.5 * std::sin(0.37 * static_cast<double>(k)));
@@ -226,8 +227,8 @@ TEST(PolylineThinning, EveryPointStaysWithinTheToleranceAndFewRemain) {
 // mean channel difference stays under 3 of 255; seen at arm's length (3x3 box blur) no
 // pixel differs by more than 96 and fewer than 6 % by more than 24.
 TEST(PlotDecimation, LooksLikeThePlotOfEveryPoint) {
-  // The NIS with one sighting per update, as on MRCLAM (a band that changes its dof at every
-  // step is drawn in PlotFileSize; undecimated, Cairo takes a minute to fill it).
+  // The NIS as sparse as on MRCLAM (the dense NIS, with a band that changes its dof at
+  // every step, is drawn in PlotFileSize: undecimated it takes Cairo ten times longer).
   const RunRecord record = with_nis(long_run(67000, {"ekf"}), true);
   const std::vector<FilterMetrics> metrics = fake::fake_metrics(record);
   const std::vector<const FilterMetrics*> m = {&metrics[0]};
@@ -282,6 +283,14 @@ TEST(NisPlot, DrawsNisPerDofInsideTheBandOfEachStepsDof) {
     EXPECT_NEAR(band->y_lo[i], two ? 0.0506356 / 2 : 0.4844186 / 4, 1e-6);
     EXPECT_NEAR(band->y_hi[i], two ? 7.377759 / 2 : 11.143287 / 4, 1e-6);
     ++i;
+  }
+  // A blind stretch of 10 s from step 15 on: the line breaks there (one NaN), once.
+  for (std::size_t k = 15; k < record.t_s.size(); ++k) record.t_s[k] += 10.0;
+  const PlotPage gapped = nis_page(record, {0});
+  for (const Series& s : gapped.panels[0].series) {
+    if (s.label != "ekf NIS / dof") continue;
+    EXPECT_EQ(s.x.size(), 21u);
+    EXPECT_EQ(std::count_if(s.y.begin(), s.y.end(), [](double v) { return std::isnan(v); }), 1);
   }
 }
 
@@ -340,7 +349,7 @@ TEST_P(PlotFileSize, StaysUnder500KB) {
   for (const Case& c : {Case{error_page(record, {0}), 900}, Case{error_page(record, {0, 1}), 900},
                         Case{nees_page(record, {0}, {&metrics[0]}), 520},
                         Case{nees_page(record, {0, 1}, both), 520},
-                        Case{nis_page(record, {0}), 520}, Case{nis_page(record, {0, 1}), 520}}) {
+                        Case{nis_page(record, {0, 1}), 520}}) {  // its band and both lines
     const DrawFunction draw = [&c](cairo_t* cr, double w, double h) {
       draw_page(cr, c.page, w, h);
     };
