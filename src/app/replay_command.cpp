@@ -467,7 +467,8 @@ CLI::App* add_fit_subcommand(CLI::App& app, FitArgs& args) {
   mrclam->add_option("--out", args.out, "Noise file to write (read by 'replay mrclam --noise')");
   mrclam->add_option("--evaluate", args.evaluate,
                      "Then replay these robots (all, or a list) with the noise and print RMSE, "
-                     "ANEES and the share of steps below the 95% NEES bound");
+                     "ANEES, the share of steps below the 95% NEES bound, ANIS with its "
+                     "expected value and the share of update steps in their NIS band");
   mrclam->add_option("--use", args.use,
                      "Do not fit: evaluate with 'defaults' (the shipped noise) or a noise file");
   return fit;
