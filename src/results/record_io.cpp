@@ -3,6 +3,7 @@
 #include "io/input_checks.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -46,13 +47,31 @@ class Reader {
   [[noreturn]] void fail(const std::string& path, const std::string& what) const {
     throw std::invalid_argument(input_checks::printable(file_ + ": " + path + ": " + what));
   }
+  // "expected <what>, found <the value>", the value quoted short or named by its type.
+  [[noreturn]] void expected(const std::string& path, const std::string& what,
+                             const Json& found) const {
+    fail(path, "expected " + what + ", found " + describe(found));
+  }
   const Json& at(const Json& j, const std::string& key, const std::string& path) const {
     if (!j.is_object() || !j.contains(key)) fail(path + key, "missing");
     return j.at(key);
   }
   double number(const Json& j, const std::string& path) const {
-    if (!j.is_number()) fail(path, "expected a number");
+    if (!j.is_number()) expected(path, "a number", j);
     return j.get<double>();
+  }
+  // A position or distance of the world (landmarks, waypoints, true poses): the scenario's
+  // coordinate rule, so that a record holds nothing the scenario reader would refuse.
+  double coordinate(const Json& j, const std::string& path) const {
+    const double x = number(j, path);
+    if (!input_checks::coordinate_in_range(x)) expected(path, input_checks::kCoordinateRule, j);
+    return x;
+  }
+  // A bearing or heading: finite.
+  double finite(const Json& j, const std::string& path) const {
+    const double x = number(j, path);
+    if (!std::isfinite(x)) expected(path, "a finite number", j);
+    return x;
   }
   int integer(const Json& j, const std::string& path) const {
     const auto fits = [&j] {
@@ -61,23 +80,44 @@ class Reader {
       const std::int64_t x = j.get<std::int64_t>();
       return x >= std::numeric_limits<int>::min() && x <= kMax;
     };
-    if (!j.is_number_integer() || !fits()) fail(path, "expected an integer of 32 bits");
+    if (!j.is_number_integer() || !fits()) expected(path, "an integer of 32 bits", j);
     return j.get<int>();
   }
   std::string string(const Json& j, const std::string& path) const {
-    if (!j.is_string()) fail(path, "expected a string");
+    if (!j.is_string()) expected(path, "a string", j);
     return j.get<std::string>();
   }
   const Json& array(const Json& j, const std::string& path, std::size_t size = 0) const {
     if (!j.is_array() || (size && j.size() != size)) {
-      fail(path, size ? "expected a list of " + std::to_string(size) : "expected a list");
+      expected(path, size ? "a list of " + std::to_string(size) : "a list", j);
     }
     return j;
   }
+  static std::string describe(const Json& j) {
+    switch (j.type()) {
+      case Json::value_t::array:
+        return "a list of " + std::to_string(j.size());
+      case Json::value_t::object:
+        return "an object";
+      case Json::value_t::null:
+        return "null";
+      case Json::value_t::string:
+        return input_checks::quoted(j.get<std::string>());
+      default:
+        return input_checks::printable(j.dump(), input_checks::kMaxQuotedChars);
+    }
+  }
+  // An estimate: finite (a diverged filter's track ends before its first non-finite pose).
   Pose2 pose(const Json& j, const std::string& path) const {
     array(j, path, 3);
-    return Pose2(number(j[0], path + "[0]"), number(j[1], path + "[1]"),
-                 number(j[2], path + "[2]"));
+    return Pose2(finite(j[0], path + "[0]"), finite(j[1], path + "[1]"),
+                 finite(j[2], path + "[2]"));
+  }
+  // A true pose: a position within the world's coordinates.
+  Pose2 true_pose(const Json& j, const std::string& path) const {
+    array(j, path, 3);
+    return Pose2(coordinate(j[0], path + "[0]"), coordinate(j[1], path + "[1]"),
+                 finite(j[2], path + "[2]"));
   }
   Eigen::MatrixXd matrix(const Json& j, int n, const std::string& path) const {
     array(j, path, static_cast<std::size_t>(n));
@@ -96,8 +136,10 @@ class Reader {
     for (std::size_t i = 0; i < j.size(); ++i) {
       const std::string p = path + "[" + std::to_string(i) + "]";
       array(j[i], p, 4);
-      out.push_back(Sighting{integer(j[i][0], p + "[0]"), number(j[i][1], p + "[1]"),
-                             number(j[i][2], p + "[2]"), integer(j[i][3], p + "[3]")});
+      // Not only >= 0: the simulator's Gaussian range noise makes a sighting of a landmark
+      // closer than the noise negative now and then, and the record holds what it saw.
+      out.push_back(Sighting{integer(j[i][0], p + "[0]"), coordinate(j[i][1], p + "[1]"),
+                             finite(j[i][2], p + "[2]"), integer(j[i][3], p + "[3]")});
     }
     return out;
   }
@@ -337,6 +379,8 @@ std::string record_to_json(const RunRecord& r) {
 
 namespace {
 
+std::string num_text(double x) { return Json(x).dump(); }
+
 RunRecord read_record(const std::string& text, const Reader& in) {
   // Before the parser, which recurses once per level.
   if (const auto problem = input_checks::check_json_text(text)) {
@@ -375,10 +419,11 @@ RunRecord read_record(const std::string& text, const Reader& in) {
   if (!problem) in.fail("mode", "expected \"localization\" or \"slam\"");
   r.problem = *problem;
   const Json& seed = in.at(j, "seed", "");
-  if (!seed.is_number_unsigned()) in.fail("seed", "expected an integer >= 0");
+  if (!seed.is_number_unsigned()) in.expected("seed", "an integer >= 0", seed);
   r.seed = seed.get<std::uint64_t>();
-  r.dt_s = in.number(in.at(j, "dt_s", ""), "dt_s");
-  r.sensor_max_range_m = in.number(in.at(j, "sensor_max_range_m", ""), "sensor_max_range_m");
+  r.dt_s = in.finite(in.at(j, "dt_s", ""), "dt_s");
+  if (r.dt_s < 0.0) in.expected("dt_s", "a time step >= 0 (s)", j.at("dt_s"));
+  r.sensor_max_range_m = in.coordinate(in.at(j, "sensor_max_range_m", ""), "sensor_max_range_m");
   r.command_line = in.string(in.at(j, "command_line", ""), "command_line");
   const Json& parameters = in.array(in.at(j, "parameters", ""), "parameters");
   for (std::size_t i = 0; i < parameters.size(); ++i) {
@@ -391,16 +436,23 @@ RunRecord read_record(const std::string& text, const Reader& in) {
   for (std::size_t i = 0; i < landmarks.size(); ++i) {
     const std::string p = "true_landmarks[" + std::to_string(i) + "]";
     in.array(landmarks[i], p, 4);
-    r.true_landmarks.push_back(
-        Landmark{in.integer(landmarks[i][0], p + "[0]"), in.number(landmarks[i][1], p + "[1]"),
-                 in.number(landmarks[i][2], p + "[2]"), in.integer(landmarks[i][3], p + "[3]")});
+    r.true_landmarks.push_back(Landmark{
+        in.integer(landmarks[i][0], p + "[0]"), in.coordinate(landmarks[i][1], p + "[1]"),
+        in.coordinate(landmarks[i][2], p + "[2]"), in.integer(landmarks[i][3], p + "[3]")});
+  }
+  std::vector<int> landmark_ids;
+  for (const Landmark& l : r.true_landmarks) landmark_ids.push_back(l.id);
+  if (const auto twice = input_checks::first_duplicate(landmark_ids)) {
+    in.fail("true_landmarks[" + std::to_string(twice->second) + "][0]",
+            "expected each landmark id once, found " + std::to_string(landmark_ids[twice->second]) +
+                " again (already true_landmarks[" + std::to_string(twice->first) + "])");
   }
   const Json& waypoints = in.array(in.at(j, "waypoints_m", ""), "waypoints_m");
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
     const std::string p = "waypoints_m[" + std::to_string(i) + "]";
     in.array(waypoints[i], p, 2);
-    r.waypoints_m.emplace_back(in.number(waypoints[i][0], p + "[0]"),
-                               in.number(waypoints[i][1], p + "[1]"));
+    r.waypoints_m.emplace_back(in.coordinate(waypoints[i][0], p + "[0]"),
+                               in.coordinate(waypoints[i][1], p + "[1]"));
   }
   const Json& has_truth = in.at(j, "has_truth", "");
   if (!has_truth.is_boolean()) in.fail("has_truth", "expected true or false");
@@ -408,11 +460,16 @@ RunRecord read_record(const std::string& text, const Reader& in) {
   const Json& steps = in.array(in.at(j, "steps", ""), "steps");
   for (std::size_t k = 0; k < steps.size(); ++k) {
     const std::string p = "steps[" + std::to_string(k) + "].";
-    r.t_s.push_back(in.number(in.at(steps[k], "t", p), p + "t"));
-    r.true_pose.push_back(in.pose(in.at(steps[k], "true_pose", p), p + "true_pose"));
+    const Json& t = in.at(steps[k], "t", p);
+    r.t_s.push_back(in.finite(t, p + "t"));
+    if (k > 0 && r.t_s[k] < r.t_s[k - 1]) {
+      in.expected(p + "t", "a time not before the step's before (" + num_text(r.t_s[k - 1]) + ")",
+                  t);
+    }
+    r.true_pose.push_back(in.true_pose(in.at(steps[k], "true_pose", p), p + "true_pose"));
     const Json& u = in.array(in.at(steps[k], "command", p), p + "command", 2);
     r.command.push_back(
-        Control{in.number(u[0], p + "command[0]"), in.number(u[1], p + "command[1]")});
+        Control{in.finite(u[0], p + "command[0]"), in.finite(u[1], p + "command[1]")});
     r.scan.push_back(in.scan(in.at(steps[k], "scan", p), p + "scan"));
     if (steps[k].contains("truth")) {  // simulated runs
       const Json& truth = in.array(steps[k].at("truth"), p + "truth");
@@ -472,7 +529,7 @@ RunRecord read_record(const std::string& text, const Reader& in) {
           e.id = in.integer(in.at(marks[m], "id", mp), mp + "id");
           const Json& mm = in.array(in.at(marks[m], "mean", mp), mp + "mean", 2);
           e.mean_m =
-              Eigen::Vector2d(in.number(mm[0], mp + "mean[0]"), in.number(mm[1], mp + "mean[1]"));
+              Eigen::Vector2d(in.finite(mm[0], mp + "mean[0]"), in.finite(mm[1], mp + "mean[1]"));
           e.cov_m2 = in.matrix(in.at(marks[m], "cov", mp), 2, mp + "cov");
           e.observations = in.integer(in.at(marks[m], "observations", mp), mp + "observations");
           out->push_back(e);

@@ -109,4 +109,68 @@ TEST(RecordReader, AWronglyTypedFieldNamesTheFileAndKey) {
       << wide;
 }
 
+// A record with a landmark, a waypoint and a sighting, for the value rules.
+std::string world_text() {
+  RunRecord r;
+  r.scenario_name = "tiny";
+  r.problem = Problem::kLocalization;
+  r.dt_s = 0.5;
+  r.t_s = {0.0, 0.5};
+  r.true_pose = {Pose2(1.25, 0, 0), Pose2(1.5, 0, 0)};
+  r.command = {Control{}, Control{}};
+  r.scan = {Scan{}, Scan{Sighting{7, 2.5, 0.25, 0}}};
+  r.true_landmarks = {Landmark{7, 3.75, 0.0, 0}, Landmark{8, 4.75, 0.0, 0}};
+  r.waypoints_m = {Eigen::Vector2d(6.25, 0.0)};
+  return record_to_json(r);
+}
+
+TEST(RecordReader, WorldCoordinatesFollowTheScenarioRules) {
+  const std::string text = world_text();
+  EXPECT_EQ(record_from_json(text, "run.json").true_landmarks.size(), 2u);
+  const struct {
+    const char* from;
+    const char* to;
+    const char* message;
+  } cases[] = {
+      {"[7,3.75,", "[7,1e308,",
+       "true_landmarks[0][1]: expected a number from -1e6 to 1e6, found 1e+308"},
+      {"[6.25,", "[-2e6,",
+       "waypoints_m[0][0]: expected a number from -1e6 to 1e6, found -2000000.0"},
+      {"[1.5,0.0,0.0]", "[1.5,1e7,0.0]",
+       "steps[1].true_pose[1]: expected a number from -1e6 to 1e6, found 10000000.0"},
+      {"[7,2.5,", "[7,3e6,",
+       "steps[1].scan[0][1]: expected a number from -1e6 to 1e6, found 3000000.0"},
+      {"\"t\":0.5", "\"t\":-0.5", "steps[1].t: expected a time not before the step's before (0.0)"},
+      {"[8,4.75,", "[7,4.75,",
+       "true_landmarks[1][0]: expected each landmark id once, found 7 again (already "
+       "true_landmarks[0])"},
+  };
+  for (const auto& c : cases) {
+    const std::string message = refusal(replaced(text, c.from, c.to));
+    EXPECT_NE(message.find(std::string("out/run.json: ") + c.message), std::string::npos)
+        << c.to << ": " << message;
+  }
+}
+
+TEST(RecordReader, AWrongTypeSaysWhatWasFound) {
+  const struct {
+    const char* from;
+    const char* to;
+    const char* message;
+  } cases[] = {
+      {"\"seed\":0", "\"seed\":\"x\"", "seed: expected an integer >= 0, found \"x\""},
+      {"\"dt_s\":0.1", "\"dt_s\":[1]", "dt_s: expected a number, found a list of 1"},
+      {"\"dt_s\":0.1", "\"dt_s\":null", "dt_s: expected a number, found null"},
+      {"\"mean\":[[0.0,0.0,0.0]]", "\"mean\":[{}]",
+       "filters[0].mean[0]: expected a list of 3, found an object"},
+      {"\"diverged_step\":-1", "\"diverged_step\":0.5",
+       "filters[0].diverged_step: expected an integer of 32 bits, found 0.5"},
+  };
+  for (const auto& c : cases) {
+    const std::string message = refusal(replaced(good_text(), c.from, c.to));
+    EXPECT_NE(message.find(std::string("out/run.json: ") + c.message), std::string::npos)
+        << c.to << ": " << message;
+  }
+}
+
 }  // namespace
