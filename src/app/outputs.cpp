@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "app/commands.hpp"
+#include "io/atomic_file.hpp"
 #include "io/input_checks.hpp"
 #include "render/render.hpp"
 #include "results/record_io.hpp"
@@ -58,15 +59,17 @@ OutputFolder::OutputFolder(const std::string& out_dir) : out_dir_(out_dir) {
   }
   std::error_code ec;
   if (fs::exists(folder, ec) && !fs::is_directory(folder, ec)) {
-    throw UsageError(out_dir + ": cannot write the results there: it is a file, not a folder");
+    throw OutputFolderError(out_dir +
+                            ": cannot write the results there: it is a file, not a folder");
   }
   fs::create_directories(folder.parent_path(), ec);
   const fs::path staging =
       folder.parent_path() / (staging_prefix(folder) + std::to_string(::getpid()));
   fs::remove_all(staging, ec);
   if (!fs::create_directory(staging, ec)) {
-    throw UsageError(out_dir + ": cannot write the results there (" +
-                     (ec ? ec.message() : std::string("cannot create a folder beside it")) + ")");
+    throw OutputFolderError(out_dir + ": cannot write the results there (" +
+                            (ec ? ec.message() : std::string("cannot create a folder beside it")) +
+                            ")");
   }
   remove_abandoned_staging(folder);
   out_dir_ = folder.string();
@@ -122,6 +125,25 @@ void OutputFolder::commit() {
   if (ec)
     throw std::runtime_error("cannot move the results into " + out_dir_ + ": " + ec.message());
   committed_ = true;
+}
+
+void check_output_file(const std::string& path, const std::string& option) {
+  const fs::path file = fs::absolute(fs::path(path)).lexically_normal();
+  const auto refuse = [&](const std::string& why) {
+    throw OutputFolderError(option + " " + path + ": cannot write the file there: " + why);
+  };
+  std::error_code ec;
+  if (file.filename().empty() || fs::is_directory(file, ec)) refuse("it is a folder");
+  fs::create_directories(file.parent_path(), ec);
+  if (!fs::is_directory(file.parent_path(), ec)) {
+    refuse(file.parent_path().string() + " is not a folder");
+  }
+  // The writer's own temporary name, created and removed: the test is the write itself.
+  const std::string probe = temporary_path_for(file.string());
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) refuse(std::strerror(errno));
+  ::close(fd);
+  ::unlink(probe.c_str());
 }
 
 void check_frame_count(std::uint64_t steps, int requested, const std::string& key) {

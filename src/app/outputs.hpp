@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -33,10 +34,19 @@ struct OutputOptions {
 // and it never holds files of two runs. A command that fails leaves the previous folder as
 // it was and removes its staging folder; one killed leaves only its staging folder, which
 // the next command on the same folder removes.
+// An output folder that cannot be written (a file in its place, no permission): not bad
+// input but something that stops the work, exit status 1 (spec/cli.md). An invalid_argument,
+// so the Python module raises ValueError for it as for bad arguments.
+class OutputFolderError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
 class OutputFolder {
  public:
-  // Creates the parent and the staging folder: a UsageError naming out_dir when it cannot be
-  // written (or is a file), so a command checks this before any work.
+  // Creates the parent and the staging folder: an OutputFolderError naming out_dir when it
+  // cannot be written (or is a file), so a command checks this before any work; a
+  // UsageError when out_dir names no folder at all ("/", "").
   explicit OutputFolder(const std::string& out_dir);
   ~OutputFolder();
   OutputFolder(const OutputFolder&) = delete;
@@ -76,6 +86,11 @@ int frame_interval(int steps, int requested);
 // The frames of a run of at most `steps` steps drawn every `requested` steps (0: about 200);
 // more than input_checks::kMaxFrames is refused as a UsageError naming `key`, before any
 // work.
+// Whether a file named on the command line (--save-log) can be written, checked before
+// any work by creating and removing its temporary: an OutputFolderError naming option and
+// path when it cannot (a folder in its place, a file in its folder's, no permission).
+void check_output_file(const std::string& path, const std::string& option);
+
 void check_frame_count(std::uint64_t steps, int requested, const std::string& key);
 
 }  // namespace slamlab

@@ -75,6 +75,7 @@ int run_command(const RunArgs& args) {
                       args.every > 0 ? "--every" : scenario.source_path + ": render.every");
   }
   OutputFolder folder(out_dir);
+  if (!args.save_log.empty()) check_output_file(args.save_log, "--save-log");
   Progress progress(args.progress, "estimating");
 
   int every = 1;

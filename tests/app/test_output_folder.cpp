@@ -1,6 +1,7 @@
 // The output folder through the real executable: a run killed (SIGKILL) at several points
 // leaves the folder as the previous run wrote it or as the new run finished it, never a mix,
-// and no temporaries in it; an --out that cannot be written is refused before any work.
+// and no temporaries in it; an --out or --save-log that cannot be written stops the command
+// (exit status 1) before any work.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -138,16 +139,38 @@ TEST_F(OutputFolder, AKilledRunLeavesTheOldResultsOrTheNewWhole) {
     EXPECT_EQ(e.path().filename().string().find(".out.staging-"), std::string::npos) << e.path();
 }
 
-TEST_F(OutputFolder, AnOutThatCannotBeWrittenIsRefusedBeforeTheRun) {
+// Not bad input but a folder that stops the work: exit status 1 (spec/cli.md), one message.
+TEST_F(OutputFolder, AnOutThatCannotBeWrittenStopsWithStatus1BeforeTheRun) {
   const fs::path file = dir_ / "a-file";
   std::ofstream(file) << "x";
   for (const fs::path& out : {file, file / "below"}) {
     const auto r = run_slamlab(run_args("1", out), dir_);
-    EXPECT_EQ(r.status, 2) << out;
-    EXPECT_NE(r.err.find(out.string()), std::string::npos) << r.err;
+    EXPECT_EQ(r.status, 1) << out;
+    EXPECT_EQ(r.err.rfind("slamlab: " + out.string() + ": cannot write the results there", 0), 0u)
+        << r.err;
     EXPECT_EQ(r.out, "") << "the run started before the output folder was checked";
   }
   EXPECT_EQ(read_file(file), "x");
+  // --out itself bad (no folder named) stays a usage error.
+  EXPECT_EQ(run_slamlab(run_args("1", "/"), dir_).status, 2);
+}
+
+TEST_F(OutputFolder, ALogThatCannotBeWrittenStopsWithStatus1BeforeTheRun) {
+  const fs::path file = dir_ / "a-file";
+  std::ofstream(file) << "x";
+  for (const fs::path& log : {dir_ / "a-folder", file / "run.log"}) {
+    fs::create_directories(dir_ / "a-folder");
+    std::vector<std::string> args = run_args("1", dir_ / "out");
+    args.insert(args.end(), {"--save-log", log.string()});
+    const auto r = run_slamlab(args, dir_);
+    EXPECT_EQ(r.status, 1) << log;
+    EXPECT_EQ(r.err.rfind("slamlab: --save-log " + log.string() + ": cannot write", 0), 0u)
+        << r.err;
+    EXPECT_EQ(r.out, "") << "the run started before the log's place was checked";
+    EXPECT_FALSE(fs::exists(dir_ / "out"));
+  }
+  EXPECT_EQ(read_file(file), "x");
+  EXPECT_TRUE(fs::is_empty(dir_ / "a-folder"));
 }
 
 TEST_F(OutputFolder, RenderRedrawsTheFolderAndKeepsItsResults) {
