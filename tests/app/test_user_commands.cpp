@@ -1,6 +1,6 @@
 // The commands as a user runs them, through the real executable: a run with frames (every
 // file there, of a sensible size, each PNG well formed), --every, bench, replay mrclam on
-// the shipped cut, --camera without --view3d.
+// the shipped cut, --view3d with either camera, --camera without --view3d.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -209,6 +209,43 @@ TEST_F(UserCommands, ReplayVictoriaCutMapsTreesAndScoresAgainstGps) {
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("GPS.txt:45"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(dir_ / "bad"));
+}
+
+// --view3d through the executable: 3-D frames at the 2-D frames' steps, each a whole PNG of
+// the frame size, the 3-D figure, the report's second player; --camera follow moves the
+// camera, so its frames differ from the fixed camera's while the 2-D frames stay the same.
+TEST_F(UserCommands, View3dDrawsTheThreeDimensionalFramesAndTheCameraMoves) {
+  const auto run = [&](const std::string& camera) {
+    const fs::path out = dir_ / camera;
+    const auto r = run_slamlab(
+        {"run", kScenarios + "seed-slam.json", "--filters", "ekf", "--view3d", "--camera", camera,
+         "--every", "200", "--no-pdf", "--out", out.string(), "--progress", "never"},
+        dir_);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return out;
+  };
+  const fs::path follow = run("follow");
+  const int steps = steps_of(follow);
+  const auto frames = static_cast<std::size_t>((steps - 1) / 200 + 1 + ((steps - 1) % 200 != 0));
+  EXPECT_EQ(count_files(follow / "frames/ekf", ".png"), frames);
+  EXPECT_EQ(count_files(follow / "frames3d/ekf", ".png"), frames);
+  for (const auto& e : fs::directory_iterator(follow / "frames3d/ekf"))
+    EXPECT_EQ(png_problem(e.path(), 1280, 720), "") << e.path();
+  EXPECT_EQ(png_problem(follow / "figures/ekf_3d.png", 1280, 720), "");
+  const std::string report = read_file(follow / "report.html");
+  EXPECT_NE(report.find("(figures/ekf_3d.png)"), std::string::npos) << "no 3-D figure";
+  std::size_t players = 0;
+  for (std::size_t at = 0; (at = report.find("class=\"player\"", at)) != std::string::npos; ++at)
+    ++players;
+  EXPECT_EQ(players, 2u) << "the report should play the 2-D and the 3-D frames";
+
+  const fs::path fixed = run("fixed");
+  for (const char* frame : {"frame_000001.png", "frame_000003.png"}) {
+    EXPECT_NE(read_file(follow / "frames3d/ekf" / frame), read_file(fixed / "frames3d/ekf" / frame))
+        << frame;
+    EXPECT_EQ(read_file(follow / "frames/ekf" / frame), read_file(fixed / "frames/ekf" / frame))
+        << frame;
+  }
 }
 
 TEST_F(UserCommands, CameraNeedsTheThreeDimensionalView) {
