@@ -1,5 +1,6 @@
 // Soak: one estimator over a long simulated run of a shipped scenario, checked at every step
-// (pose mean finite; pose covariance finite, symmetric and positive definite; SLAM: every
+// (pose mean finite; pose covariance finite, symmetric and positive definite, semi-definite
+// at the start of a SLAM run, the map's anchor; SLAM: every
 // landmark estimate too at each snapshot; no divergence), with the resident memory sampled
 // as it goes and required flat once warmed up. The run is simulated and fed in chunks
 // through the library's run loop (simulate, simulated_inputs, feed_estimator), each chunk
@@ -13,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -54,10 +56,19 @@ std::string case_name(const ::testing::TestParamInfo<SoakCase>& info) {
          std::to_string(info.param.steps);
 }
 
+// Every estimator of the problem but a smoother (graph): it keeps and solves the whole
+// history by design, so neither flat memory nor a track fed chunk by chunk applies to it
+// (its final solve gives every step since the start); tests/smoother covers its runs.
 std::vector<SoakCase> soak_cases(Problem problem, long steps) {
   std::vector<SoakCase> cases;
-  for (const std::string& name : estimator_names_for(problem))
+  for (const std::string& name : estimator_names_for(problem)) {
+    EstimatorSetup setup;
+    setup.problem = problem;
+    std::string why;
+    const std::unique_ptr<Estimator> estimator = make_estimator(name, setup, &why);
+    if (estimator && estimator->smooths()) continue;
     cases.push_back({name, problem, steps});
+  }
   return cases;
 }
 
@@ -76,12 +87,19 @@ long resident_kib() {
   return -1;
 }
 
-// Empty when P is finite, symmetric (to rounding) and positive definite; else what is wrong.
+// Empty when P is finite, symmetric (to rounding) and positive definite (semi-definite when
+// `semi`: the first step of a SLAM run, whose pose is the map's anchor with covariance 0);
+// else what is wrong.
 template <typename Matrix>
-std::string covariance_problem(const Matrix& p) {
+std::string covariance_problem(const Matrix& p, bool semi = false) {
   if (!p.allFinite()) return "not finite";
   const double scale = p.cwiseAbs().maxCoeff();
   if ((p - p.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) return "not symmetric";
+  if (semi) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(p, Eigen::EigenvaluesOnly);
+    if (eigen.eigenvalues().minCoeff() < -1e-12 * scale) return "not positive semi-definite";
+    return {};
+  }
   Eigen::LLT<Eigen::MatrixXd> llt(p);
   if (llt.info() != Eigen::Success) return "not positive definite";
   return {};
@@ -131,7 +149,8 @@ TEST_P(Soak, EveryStepSoundAndMemoryFlat) {
     ASSERT_EQ(track.mean.size(), run.steps.size());
     for (std::size_t k = 0; k < track.mean.size(); ++k) {
       ASSERT_TRUE(track.mean[k].allFinite()) << "step " << step + static_cast<long>(k);
-      const std::string problem = covariance_problem(track.pose_cov[k]);
+      const bool anchor = slam && step == 0 && k == 0;
+      const std::string problem = covariance_problem(track.pose_cov[k], anchor);
       ASSERT_TRUE(problem.empty()) << "step " << step + static_cast<long>(k) << ": pose covariance "
                                    << problem << ": " << matrix_text(track.pose_cov[k]);
     }
