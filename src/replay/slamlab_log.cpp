@@ -220,6 +220,7 @@ ReplayInput read_slamlab_log(const std::string& path) {
   bool has_noise = false;
   AssociationParams association;
   int association_line = 0;  // the last line that set an association setting
+  int dt_line = 0;
   ParticleParams particles;
   std::map<std::string, int> seen_at;  // keys that may appear once: their line
   std::map<int, int> landmark_at;      // landmark id: its line
@@ -321,6 +322,7 @@ ReplayInput read_slamlab_log(const std::string& path) {
       once(l);
       expect_columns(path, l, 2);
       log.dt_s = checked<double>(path, l, 1, positive, "a time step > 0 (s)");
+      dt_line = l.number;
     } else if (key == "initial_pose") {
       once(l);
       log.initial_pose = parse_matrix<Eigen::Vector3d>(path, l);
@@ -442,6 +444,18 @@ ReplayInput read_slamlab_log(const std::string& path) {
   stable_sort_by_time(&log.controls);
   stable_sort_by_time(&log.sightings);
   stable_sort_by_time(&log.truth);
+  // The scenario's rule for dt: the span it divides is at most kMaxSteps steps of it (a dt
+  // of 1e-300 would call a run of a minute 10^301 steps in the report).
+  if (log.dt_s) {
+    const double first_s = log.controls.front().t_s;
+    const double span_s = std::max(log.end_s.value_or(first_s) - first_s, *log.dt_s);
+    if (!input_checks::step_count(span_s, *log.dt_s)) {
+      throw ReplayInputError(path, dt_line,
+                             "dt: expected at most " + std::to_string(input_checks::kMaxSteps) +
+                                 " steps of it from the first command to the end, found " +
+                                 format_significant(span_s / *log.dt_s, 3));
+    }
+  }
   log.notes = {{"log", path}};
   return log;
 }

@@ -83,6 +83,12 @@ TEST_F(SlamlabLogReader, RefusesWhatTheScenarioRefuses) {
   EXPECT_NE(refusal("slamlab-log 3\n" + kEvents, 1).find("version"), std::string::npos);
   EXPECT_NE(refusal(kHead + "u 0 0.1 0\nz 0.5 1 1.0 0.1 -2\nend 1\n", 3).find("signature"),
             std::string::npos);
+  // The scenario's step rule for dt (duration / dt at most 10^7), here over the log's span.
+  EXPECT_NE(refusal(kHead + "dt 1e-300\n" + kEvents, 2)
+                .find("dt: expected at most 10000000 steps of it from the first command to the "
+                      "end, found 1.00e+300"),
+            std::string::npos);
+  EXPECT_NO_THROW(read_slamlab_log(write(kHead + "dt 1e-7\n" + kEvents)));
 }
 
 TEST_F(SlamlabLogReader, RefusesALogWithoutItsEnd) {
