@@ -13,6 +13,7 @@
 #include <string>
 
 #include "support/cli.hpp"
+#include "support/sanitizers.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -215,6 +216,7 @@ TEST_F(UserCommands, ReplayVictoriaCutMapsTreesAndScoresAgainstGps) {
 // the frame size, the 3-D figure, the report's second player; --camera follow moves the
 // camera, so its frames differ from the fixed camera's while the 2-D frames stay the same.
 TEST_F(UserCommands, View3dDrawsTheThreeDimensionalFramesAndTheCameraMoves) {
+  SLAMLAB_NORMAL_BUILD_ONLY("tests/render's View3d tests draw the same 3-D view and frames");
   const auto run = [&](const std::string& camera) {
     const fs::path out = dir_ / camera;
     const auto r = run_slamlab(
