@@ -48,6 +48,12 @@ Eigen::Matrix<double, N, N> noise_sqrt(const Eigen::Matrix<double, N, N>& cov, c
   return root;
 }
 
+// A range sensor reports no negative range: a landmark closer than the noise reads as 0 m
+// (every reader, the log's included, refuses a negative range as nonsense).
+double measured_range(double true_range_m, double noise_m) {
+  return std::max(0.0, true_range_m + noise_m);
+}
+
 }  // namespace
 
 Scan scan_landmarks(const Pose2& pose, const std::vector<Landmark>& landmarks,
@@ -59,7 +65,8 @@ Scan scan_landmarks(const Pose2& pose, const std::vector<Landmark>& landmarks,
     if ((position - pose.head<2>()).norm() > sensor.max_range_m) continue;
     const Eigen::Vector2d z = observe_landmark(pose, position);
     const Eigen::Vector2d e = noise->gaussian<2>(noise_sqrt_cov);
-    scan.push_back(Sighting{l.id, z(0) + e(0), wrap_angle(z(1) + e(1)), l.signature});
+    scan.push_back(
+        Sighting{l.id, measured_range(z(0), e(0)), wrap_angle(z(1) + e(1)), l.signature});
   }
   return scan;
 }
@@ -93,7 +100,8 @@ Scan scan_world(const Pose2& pose, const std::vector<Landmark>& landmarks,
       reported_id = landmarks[other].id;
     }
     if (!seen) continue;
-    scan.push_back(Sighting{reported_id, z(0) + e(0), wrap_angle(z(1) + e(1)), l.signature});
+    scan.push_back(
+        Sighting{reported_id, measured_range(z(0), e(0)), wrap_angle(z(1) + e(1)), l.signature});
     truth->push_back(SightingTruth{false, l.id});
   }
   if (clutter) {

@@ -199,6 +199,31 @@ TEST(Simulation, SeesExactlyTheLandmarksWithinMaxRange) {
   EXPECT_EQ(missed_inside, 0);
 }
 
+// Range noise larger than a landmark's distance would read as a negative range, which every
+// reader (the log's included) refuses: the sensor reports 0 m instead, and the bearing keeps
+// its own noise.
+TEST(Simulation, ARangeNoiseLargerThanTheDistanceReadsAsZeroNotNegative) {
+  const Pose2 pose(1.0, 2.0, 0.3);
+  const std::vector<Landmark> landmarks{{7, 1.05, 2.0, 0}, {8, 3.0, 2.0, 0}};
+  SensorOptions sensor;
+  sensor.max_range_m = 5.0;
+  const Eigen::Matrix2d noise_sqrt = Eigen::Vector2d(0.3, 0.01).asDiagonal();
+  RandomStream noise(4, 9);
+  int zero = 0, far_below_true = 0;
+  for (int i = 0; i < 2000; ++i) {
+    for (const Sighting& o : scan_landmarks(pose, landmarks, sensor, noise_sqrt, &noise)) {
+      ASSERT_GE(o.range_m, 0.0) << "draw " << i << ", landmark " << o.landmark_id;
+      if (o.landmark_id == 7 && o.range_m == 0.0) ++zero;
+      if (o.landmark_id == 8 && o.range_m < 2.0 - 0.9) ++far_below_true;
+    }
+  }
+  // P(0.05 + N(0, 0.3^2) < 0) = 0.43: about 870 of 2000, never none.
+  EXPECT_GT(zero, 700);
+  EXPECT_LT(zero, 1050);
+  // The far landmark's noise is untouched: 3 sigma below its range is rare.
+  EXPECT_LT(far_below_true, 10);
+}
+
 // ---------------------------------------------------------------------------------------
 // Random streams
 
