@@ -32,7 +32,10 @@ Status GaussianFilter::update(const Scan& scan) {
   std::unordered_set<int> starting;
   std::vector<int> to_remove;
   if (setup_.association.method != AssociationMethod::kKnown) {
-    associate_scan(scan, &sightings, &new_landmarks, &to_remove);
+    // An empty scan is no evidence against a landmark (as in FastSlam::update): in a replay
+    // most steps are control events without a laser scan, and counting them as misses would
+    // prune every landmark between two scans.
+    if (!scan.empty()) associate_scan(scan, &sightings, &new_landmarks, &to_remove);
   } else {
     for (std::size_t i = 0; i < scan.size(); ++i) {
       const Sighting& o = scan[i];

@@ -144,3 +144,30 @@ TEST_F(BrokenVictoria, MissingFileIsNamed) {
 }
 
 }  // namespace
+
+// Most of a replay's steps are control events (40 Hz) between laser scans (4.7 Hz): their
+// empty scans must not count as misses of the landmarks in view, or pruning removes every
+// tree before the next scan can pair with it (then about a third of the cut's sightings
+// paired, and 11 trees stayed mapped).
+TEST(VictoriaReplay, EkfPairsMostSightingsAndKeepsItsTrees) {
+  const ReplayInput in = slamlab::read_victoria(kCut);
+  const slamlab::ReplayOptions options = slamlab::victoria_replay_options({});
+  slamlab::RunLoopOptions loop;
+  loop.estimators = options.estimators();
+  const slamlab::RunRecord r = slamlab::run_estimators(slamlab::replay_inputs(in, options), loop);
+  ASSERT_FALSE(r.filters.empty());
+  const slamlab::FilterTrack& ekf = r.filters.front();
+  ASSERT_EQ(ekf.name, "ekf");
+  ASSERT_EQ(ekf.status, slamlab::TrackStatus::kOk);
+  int sightings = 0, matched = 0;
+  for (const auto& step : ekf.association) {
+    for (const auto& a : step) {
+      ++sightings;
+      matched += a.kind == slamlab::SightingAssociation::Kind::kMatched;
+    }
+  }
+  ASSERT_GT(sightings, 400);
+  EXPECT_GE(matched, 0.8 * sightings) << matched << " of " << sightings;
+  ASSERT_FALSE(ekf.snapshots.empty());
+  EXPECT_GE(ekf.snapshots.back().landmarks.size(), 18u);
+}
