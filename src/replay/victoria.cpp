@@ -124,9 +124,13 @@ ReplayInput read_victoria(const std::string& dataset_dir, const VictoriaReadOpti
     expect_columns(gps.path, line, 3);
     const double t = parse_time(gps, line);
     if (!in.position_fixes.empty()) check_order(gps, line, t, in.position_fixes.back().t_s);
+    // The file's (x, y) is the mirror image of the car model's frame: where the steering turns
+    // the car left (alpha +0.6 rad at 156 to 160 s), its fixes turn clockwise. Read as
+    // (column 3, column 2), the fixes are in a frame of the car's handedness, so a rigid
+    // alignment can score the estimate against them.
     in.position_fixes.push_back(PositionFix{
         t,
-        Eigen::Vector2d(parse_coordinate(gps.path, line, 1), parse_coordinate(gps.path, line, 2))});
+        Eigen::Vector2d(parse_coordinate(gps.path, line, 2), parse_coordinate(gps.path, line, 1))});
   }
   stats.gps_fixes = static_cast<int>(in.position_fixes.size());
 

@@ -33,7 +33,8 @@ struct VictoriaReadStats {
 //    time forming one laser scan; the bearing converted to the vehicle frame (minus pi/2:
 //    the file's pi/2 is straight ahead); detections outside the range window dropped; no
 //    identities (landmark_id -1);
-//  - GPS.txt: sparse reference positions in GPS's own frame (position_fixes; no true pose);
+//  - GPS.txt: sparse reference positions in GPS's own frame (position_fixes; no true pose),
+//    read as (column 3, column 2): the file's (x, y) is the mirror image of the car's frame;
 //  - Sensors_manager.txt: the order of events (time, sensor 1 GPS / 2 DRS / 3 laser, record
 //    index): checked against GPS.txt and DRS.txt (each record listed once, in order, at its
 //    own time) and for the laser the order of its scan numbers (it also counts the empty

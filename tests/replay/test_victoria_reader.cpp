@@ -54,7 +54,9 @@ TEST(VictoriaReader, ReadsTheCut) {
     EXPECT_LE(s.z.range_m, 70.0);
     EXPECT_LE(std::abs(s.z.bearing_rad), 0.5 * slamlab::kPi + 1e-12);
   }
-  EXPECT_EQ(in.position_fixes.back().position_m, Eigen::Vector2d(7.45, 9.84));
+  // GPS.txt's last line of the cut is "9.409 7.45 9.84": read as (column 3, column 2), the
+  // handedness of the car model's frame (victoria.cpp).
+  EXPECT_EQ(in.position_fixes.back().position_m, Eigen::Vector2d(9.84, 7.45));
 }
 
 TEST(VictoriaReader, RangeWindowIsAnOption) {
