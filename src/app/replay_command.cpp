@@ -332,6 +332,7 @@ int replay_victoria(const ReplayArgs& args) {
   options.association.method =
       args.association == "nearest" ? AssociationMethod::kNearest : AssociationMethod::kJcbb;
   if (args.prune_misses) options.association.prune_misses = *args.prune_misses;
+  if (args.prune_range_m) options.association.sensor_range_m = *args.prune_range_m;
   if (args.confirm_sightings) options.provisional.confirm_sightings = *args.confirm_sightings;
   if (args.particles) options.particles.count = *args.particles;
   apply_overrides(args, &options);
@@ -518,6 +519,11 @@ CLI::App* add_replay_subcommand(CLI::App& app, ReplayArgs& args) {
                    "Remove a landmark missed in view this many times more than seen "
                    "(0: never; default 10)")
       ->check(CLI::Range(0, 1000000));
+  victoria
+      ->add_option("--prune-range", args.prune_range_m,
+                   "Count a miss only for a landmark predicted within this range [m] (default " +
+                       format_double(kVictoriaPruneRangeM) + ")")
+      ->check(CLI::PositiveNumber);
   victoria
       ->add_option("--confirm", args.confirm_sightings,
                    "Sightings that confirm a tentative landmark (1: no tentative list; "

@@ -44,6 +44,7 @@ struct ReplayArgs {
   double max_range_m = 70.0;
   std::string association = "jcbb";
   std::optional<int> prune_misses, confirm_sightings, particles;
+  std::optional<double> prune_range_m;
   std::vector<std::string> exports;  // --export: "tum", "g2o" (app/export_files.hpp)
   std::string command_line;
 };

@@ -1,5 +1,6 @@
 #include "replay/victoria.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -217,6 +218,7 @@ ReplayOptions victoria_replay_options(const VictoriaReadOptions& read) {
   o.association.prune_misses = kVictoriaPruneMisses;
   o.association.sensor_half_fov_rad = 0.5 * kPi;
   o.association.sensor_min_range_m = read.min_range_m;
+  o.association.sensor_range_m = std::min(kVictoriaPruneRangeM, read.max_range_m);
   o.provisional.confirm_sightings = kVictoriaConfirmSightings;
   o.provisional.confirm_window_s = 3.0;
   o.particles.count = 50;

@@ -52,13 +52,16 @@ CarGeometry victoria_car();
 // SLAM on Victoria Park as the published filters set it up (README, noise settings): EKF
 // SLAM, no identities (JCBB), noise variances speed 0.2 (m/s)^2, steering 0.025 rad^2, range
 // 0.025 m^2, bearing 2.5e-5 rad^2, and for the laser's view (the pruning's in-view test) its
-// half field of view pi/2 and the reader's range window.
+// half field of view pi/2, the reader's minimum range and kVictoriaPruneRangeM (or the reader's
+// maximum if nearer): 92 % of the detections are nearer than 40 m, trees farther away are
+// mostly hidden or missed, so a miss there is no evidence against a tree.
 // Beyond the README's settings: a small additive process noise per step, tentative
 // landmarks confirmed by a second sighting, and landmark pruning (README.md of this folder).
 inline constexpr double kVictoriaProcessStdM = 0.0;
 inline constexpr double kVictoriaProcessStdRad = 0.0;
 inline constexpr int kVictoriaConfirmSightings = 2;
 inline constexpr int kVictoriaPruneMisses = 10;
+inline constexpr double kVictoriaPruneRangeM = 40.0;
 struct ReplayOptions;
 ReplayOptions victoria_replay_options(const VictoriaReadOptions& read);
 

@@ -173,3 +173,13 @@ TEST(VictoriaReplay, EkfPairsMostSightingsAndKeepsItsTrees) {
   ASSERT_FALSE(ekf.snapshots.empty());
   EXPECT_GE(ekf.snapshots.back().landmarks.size(), 18u);
 }
+
+// Misses count only where the laser plausibly detects a trunk: within 40 m, or the reader's
+// maximum range when that is nearer.
+TEST(VictoriaReplay, PruningCountsMissesWithinFortyMetres) {
+  slamlab::VictoriaReadOptions read;
+  EXPECT_EQ(slamlab::victoria_replay_options(read).association.sensor_range_m, 40.0);
+  EXPECT_EQ(slamlab::victoria_replay_options(read).association.sensor_min_range_m, 5.0);
+  read.max_range_m = 30.0;
+  EXPECT_EQ(slamlab::victoria_replay_options(read).association.sensor_range_m, 30.0);
+}
