@@ -54,7 +54,9 @@ TEST(VictoriaReader, ReadsTheCut) {
     EXPECT_LE(s.z.range_m, 70.0);
     EXPECT_LE(std::abs(s.z.bearing_rad), 0.5 * slamlab::kPi + 1e-12);
   }
-  EXPECT_EQ(in.position_fixes.back().position_m, Eigen::Vector2d(7.45, 9.84));
+  // GPS.txt's last line of the cut is "9.409 7.45 9.84": read as (column 3, column 2), the
+  // handedness of the car model's frame (victoria.cpp).
+  EXPECT_EQ(in.position_fixes.back().position_m, Eigen::Vector2d(9.84, 7.45));
 }
 
 TEST(VictoriaReader, RangeWindowIsAnOption) {
@@ -144,3 +146,40 @@ TEST_F(BrokenVictoria, MissingFileIsNamed) {
 }
 
 }  // namespace
+
+// Most of a replay's steps are control events (40 Hz) between laser scans (4.7 Hz): their
+// empty scans must not count as misses of the landmarks in view, or pruning removes every
+// tree before the next scan can pair with it (then about a third of the cut's sightings
+// paired, and 11 trees stayed mapped).
+TEST(VictoriaReplay, EkfPairsMostSightingsAndKeepsItsTrees) {
+  const ReplayInput in = slamlab::read_victoria(kCut);
+  const slamlab::ReplayOptions options = slamlab::victoria_replay_options({});
+  slamlab::RunLoopOptions loop;
+  loop.estimators = options.estimators();
+  const slamlab::RunRecord r = slamlab::run_estimators(slamlab::replay_inputs(in, options), loop);
+  ASSERT_FALSE(r.filters.empty());
+  const slamlab::FilterTrack& ekf = r.filters.front();
+  ASSERT_EQ(ekf.name, "ekf");
+  ASSERT_EQ(ekf.status, slamlab::TrackStatus::kOk);
+  int sightings = 0, matched = 0;
+  for (const auto& step : ekf.association) {
+    for (const auto& a : step) {
+      ++sightings;
+      matched += a.kind == slamlab::SightingAssociation::Kind::kMatched;
+    }
+  }
+  ASSERT_GT(sightings, 400);
+  EXPECT_GE(matched, 0.8 * sightings) << matched << " of " << sightings;
+  ASSERT_FALSE(ekf.snapshots.empty());
+  EXPECT_GE(ekf.snapshots.back().landmarks.size(), 18u);
+}
+
+// Misses count only where the laser plausibly detects a trunk: within 40 m, or the reader's
+// maximum range when that is nearer.
+TEST(VictoriaReplay, PruningCountsMissesWithinFortyMetres) {
+  slamlab::VictoriaReadOptions read;
+  EXPECT_EQ(slamlab::victoria_replay_options(read).association.sensor_range_m, 40.0);
+  EXPECT_EQ(slamlab::victoria_replay_options(read).association.sensor_min_range_m, 5.0);
+  read.max_range_m = 30.0;
+  EXPECT_EQ(slamlab::victoria_replay_options(read).association.sensor_range_m, 30.0);
+}
