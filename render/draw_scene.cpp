@@ -44,6 +44,22 @@ void polyline(cairo_t* cr, const WorldToPixel& view, const std::vector<Eigen::Ve
   append_polyline(cr, thin_for_drawing(points));
 }
 
+// A trajectory of the scene (track -1: the truth): through the thinner when there is one
+// and the scene says which record's path it is a prefix of.
+void trajectory(cairo_t* cr, const WorldToPixel& view, const Scene& scene, int track,
+                const std::vector<Eigen::Vector2d>& points_m, PathThinner* thinner) {
+  if (thinner == nullptr || scene.source == nullptr) {
+    polyline(cr, view, points_m);
+    return;
+  }
+  append_polyline(cr, thinner->thin(scene.source, track, view, points_m));
+}
+
+bool same_view(const WorldToPixel& a, const WorldToPixel& b) {
+  return a.scale_px_per_m == b.scale_px_per_m && a.origin_x_px == b.origin_x_px &&
+         a.origin_y_px == b.origin_y_px;
+}
+
 void ellipse_path(cairo_t* cr, const WorldToPixel& view, const Ellipse& e) {
   const Eigen::Vector2d c = view(e.center_m);
   const double a = std::max(e.semi_major_m * view.scale_px_per_m, 0.5);
@@ -214,8 +230,48 @@ void side_panel(cairo_t* cr, const Scene& scene, const FrameLayout& layout) {
 
 }  // namespace
 
+std::vector<PixelPoint> PathThinner::thin(const RunRecord* source, int track,
+                                          const WorldToPixel& view,
+                                          const std::vector<Eigen::Vector2d>& points_m) {
+  Path* path = nullptr;
+  for (Path& p : paths_)
+    if (p.source == source && p.track == track && same_view(p.view, view)) path = &p;
+  const std::size_t n = points_m.size();
+  if (path != nullptr && n > 0) {
+    // Not a prefix of what was added (another record at the same address): start again.
+    const std::size_t common = std::min(n, path->points_m.size());
+    if (common > 0 &&
+        (path->points_m[0] != points_m[0] || path->points_m[common - 1] != points_m[common - 1])) {
+      *path = Path{};
+      path->source = source;
+      path->track = track;
+      path->view = view;
+    }
+  }
+  if (path == nullptr) {
+    paths_.emplace_back();
+    path = &paths_.back();
+    path->source = source;
+    path->track = track;
+    path->view = view;
+  }
+  for (std::size_t i = path->points_m.size(); i < n; ++i) {
+    const Eigen::Vector2d& p = points_m[i];
+    path->points_m.push_back(p);
+    const std::size_t before = path->finite_after.empty() ? 0 : path->finite_after.back();
+    if (p.allFinite()) {
+      const Eigen::Vector2d q = view(p);
+      path->simplifier.add({q.x(), q.y()});
+      ++points_simplified_;
+    }
+    path->finite_after.push_back(before + (p.allFinite() ? 1 : 0));
+  }
+  if (n == 0) return {};
+  return snap_for_drawing(path->simplifier.prefix(path->finite_after[n - 1]));
+}
+
 void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout,
-                const WorldToPixel& view) {
+                const WorldToPixel& view, PathThinner* thinner) {
   const double f = layout.font_px;
   const double unit = f / 14.0;  // line widths and marker sizes follow the type size
   cairo_save(cr);
@@ -290,7 +346,7 @@ void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout,
 
   // Trajectories: truth under the estimates.
   if (scene.has_truth && scene.true_trajectory_m.size() > 1) {
-    polyline(cr, view, scene.true_trajectory_m);
+    trajectory(cr, view, scene, -1, scene.true_trajectory_m, thinner);
     set_colour(cr, colours::kTruth, 0.85);
     cairo_set_line_width(cr, 1.8 * unit);
     cairo_stroke(cr);
@@ -300,7 +356,8 @@ void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout,
   for (std::size_t i = 0; i < scene.estimates.size(); ++i) {
     const SceneEstimate& e = scene.estimates[i];
     if (e.trajectory_m.size() < 2) continue;
-    polyline(cr, view, e.trajectory_m);
+    trajectory(cr, view, scene, e.track_index, e.trajectory_m,
+               e.track_index >= 0 ? thinner : nullptr);
     set_colour(cr, e.colour, 0.95);
     cairo_set_line_width(cr, 1.8 * unit);
     std::vector<double> dash;
@@ -406,11 +463,12 @@ void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout,
   cairo_restore(cr);
 }
 
-SurfacePtr render_scene_image(const Scene& scene, int width_px, int height_px) {
+SurfacePtr render_scene_image(const Scene& scene, int width_px, int height_px,
+                              PathThinner* thinner) {
   SurfacePtr surface = make_image_surface(width_px, height_px);
   ContextPtr cr = make_context(surface.get());
   const FrameLayout layout = frame_layout(width_px, height_px);
-  draw_scene(cr.get(), scene, layout, frame_view(scene, layout));
+  draw_scene(cr.get(), scene, layout, frame_view(scene, layout), thinner);
   cairo_surface_flush(surface.get());
   return surface;
 }

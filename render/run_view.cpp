@@ -53,13 +53,14 @@ class MapPainter : public ViewPainter {
   Status frame(const Scene& scene, const std::string& path, std::string* player_png,
                std::string* error) override {
     {
-      SurfacePtr image = render_scene_image(scene, size_.width_px, size_.height_px);
+      SurfacePtr image = render_scene_image(scene, size_.width_px, size_.height_px, &paths_);
       if (!write_png(image.get(), path, error)) return Status::kWriteFailed;
     }
     if (player_png != nullptr) {
       // Smaller files matter more here: they go into the report. Level 6 packs them as
       // small as 9 (within 1%) at a quarter of its time (bench_render, player frames).
-      SurfacePtr small = render_scene_image(scene, size_.player_width_px, size_.player_height_px);
+      SurfacePtr small =
+          render_scene_image(scene, size_.player_width_px, size_.player_height_px, &paths_);
       const std::vector<unsigned char> png = encode_png(small.get(), PngSettings{6, 2});
       player_png->assign(png.begin(), png.end());
     }
@@ -68,9 +69,9 @@ class MapPainter : public ViewPainter {
 
   Status figure(const Scene& scene, const std::string& figures_dir, const std::string& base,
                 const std::string& what, ReportImage* image, std::string* error) override {
-    const DrawFunction draw = [&scene](cairo_t* cr, double w, double h) {
+    const DrawFunction draw = [this, &scene](cairo_t* cr, double w, double h) {
       const FrameLayout layout = frame_layout(w, h);
-      draw_scene(cr, scene, layout, frame_view(scene, layout));
+      draw_scene(cr, scene, layout, frame_view(scene, layout), &paths_);
     };
     const std::string stem = figures_dir + "/" + base;
     if (!save_png(draw, size_.width_px, size_.height_px, stem + ".png", error) ||
@@ -85,6 +86,7 @@ class MapPainter : public ViewPainter {
 
  private:
   FrameSize size_;
+  PathThinner paths_;  // this painter's thread only
 };
 
 class MapView : public RunView {

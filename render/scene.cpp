@@ -99,6 +99,7 @@ SceneEstimate make_estimate(const RunRecord& record, const FilterTrack& track, i
   SceneEstimate estimate;
   estimate.filter = track.name;
   estimate.colour = filter_colour(track.name, filter_index);
+  estimate.track_index = filter_index;
   const int last = steps_run(record, track) - 1;
   if (last < 0) return estimate;
   const int k = std::clamp(step, 0, last);
@@ -142,8 +143,10 @@ SceneEstimate make_estimate(const RunRecord& record, const FilterTrack& track, i
   return estimate;
 }
 
-void fill_common(const RunRecord& record, const SceneOptions& options, Scene* scene) {
-  scene->workspace = run_workspace(record);
+void fill_common(const RunRecord& record, const SceneOptions& options, const WorldBounds& workspace,
+                 Scene* scene) {
+  scene->source = &record;
+  scene->workspace = workspace;
   scene->true_landmarks = record.true_landmarks;
   scene->waypoints_m = record.waypoints_m;
   scene->has_truth = record.has_truth && !record.true_pose.empty();
@@ -171,8 +174,13 @@ void fill_truth(const RunRecord& record, int k, Scene* scene) {
 
 Scene frame_scene(const RunRecord& record, int filter_index, int step,
                   const SceneOptions& options) {
+  return frame_scene(record, filter_index, step, options, run_workspace(record));
+}
+
+Scene frame_scene(const RunRecord& record, int filter_index, int step, const SceneOptions& options,
+                  const WorldBounds& workspace) {
   Scene scene;
-  fill_common(record, options, &scene);
+  fill_common(record, options, workspace, &scene);
   const FilterTrack& track = record.filters.at(static_cast<std::size_t>(filter_index));
   const int last = std::max(0, steps_run(record, track) - 1);
   const int k = std::clamp(step, 0, last);
@@ -235,10 +243,9 @@ Scene frame_scene(const RunRecord& record, int filter_index, int step,
 Scene final_scene(const RunRecord& record, const std::vector<int>& filter_indices,
                   const SceneOptions& options) {
   Scene scene;
-  fill_common(record, options, &scene);
+  fill_common(record, options, run_workspace(record, false), &scene);
   scene.show_rays = false;
   scene.show_sensor = false;
-  scene.workspace = run_workspace(record, false);
   const int k = std::max(0, record.step_count() - 1);
   scene.step = k;
   scene.t_s = record.t_s.empty() ? 0.0 : record.t_s.back();

@@ -53,6 +53,7 @@ struct SceneEstimate {
   std::vector<PoseSample> particles;
   bool diverged = false;  // at or after the divergence step
   std::string status_text;
+  int track_index = -1;  // into the record's filters; -1 when not from a record
 };
 
 struct Scene {
@@ -80,6 +81,9 @@ struct Scene {
   int step = 0;
   double t_s = 0.0;
   std::vector<std::string> info_lines;  // short facts for the side panel
+  // The record whose paths the trajectories above are prefixes of (null: not from one), so
+  // a painter can simplify each path once per run and draw any frame's prefix of it.
+  const RunRecord* source = nullptr;
 };
 
 struct SceneOptions {
@@ -93,6 +97,10 @@ WorldBounds run_workspace(const RunRecord& record, bool include_sensor = true);
 
 // The scene of filter `filter_index` at `step` (clamped to the steps that filter ran).
 Scene frame_scene(const RunRecord& record, int filter_index, int step, const SceneOptions& options);
+// The same with the run's workspace computed once by the caller (run_workspace(record)):
+// a frame's cost then does not grow with the record's length.
+Scene frame_scene(const RunRecord& record, int filter_index, int step, const SceneOptions& options,
+                  const WorldBounds& workspace);
 
 // The final state of the given filters in one scene (one filter: its figure; several: the
 // comparison). Rays and sensor circle are left out: the figure is about the result.

@@ -115,6 +115,8 @@ bool render_frames(const RunRecord& record, const RenderOptions& options,
     }
   }
 
+  // Read by every thread, computed once: it spans the whole record.
+  const WorldBounds workspace = run_workspace(record);
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
   std::vector<std::atomic<int>> done(views.size() * estimator_count);
@@ -138,7 +140,7 @@ bool render_frames(const RunRecord& record, const RenderOptions& options,
           painter = own[w.view].get();
         }
         if (painter != nullptr) {
-          const Scene scene = frame_scene(record, w.estimator, w.step, scene_options);
+          const Scene scene = frame_scene(record, w.estimator, w.step, scene_options, workspace);
           std::string* player =
               w.player_slot >= 0 ? &report->filters[f]
                                         .view(view.kind())
