@@ -66,6 +66,22 @@ double GaussianState::cov(int i, int j) const {
   return stored(i, j) - P_BA0_.row(i).dot(psi_ * P_BA0_.row(j).transpose());
 }
 
+Eigen::VectorXd GaussianState::psi_times_row(int j) const {
+  if (active_pos_[j] >= 0) return Eigen::VectorXd();
+  return psi_ * P_BA0_.row(j).transpose();
+}
+
+// The same value as cov(i, j), bit for bit, with psi P_BA(0)(j, :)^T computed once per
+// column by the caller: readers of many entries of one column otherwise repeat that
+// |A| x |A| product per entry, which dominated long replays.
+double GaussianState::cov(int i, int j, const Eigen::VectorXd& psi_row_j) const {
+  const int a = active_pos_[i], b = active_pos_[j];
+  if (a >= 0 && b >= 0) return P_AA_(a, b);
+  if (b >= 0) return P_BA0_.row(i).dot(phi_.row(b));
+  if (a >= 0) return P_BA0_.row(j).dot(phi_.row(a));
+  return stored(i, j) - P_BA0_.row(i).dot(psi_row_j);
+}
+
 Eigen::Matrix3d GaussianState::pose_cov() const {
   Eigen::Matrix3d p;
   for (int i = 0; i < 3; ++i)
@@ -85,7 +101,8 @@ Eigen::MatrixXd GaussianState::columns(const std::vector<int>& idx) const {
   for (std::size_t c = 0; c < idx.size(); ++c) {
     const int j = idx[c];
     if (compressed()) {
-      for (int i = 0; i < dim_; ++i) out(i, static_cast<Eigen::Index>(c)) = cov(i, j);
+      const Eigen::VectorXd psi_row_j = psi_times_row(j);
+      for (int i = 0; i < dim_; ++i) out(i, static_cast<Eigen::Index>(c)) = cov(i, j, psi_row_j);
       continue;
     }
     // Rows above the diagonal live in row j of the lower triangle.
@@ -98,8 +115,15 @@ Eigen::MatrixXd GaussianState::columns(const std::vector<int>& idx) const {
 Eigen::MatrixXd GaussianState::block(const std::vector<int>& idx) const {
   const auto k = static_cast<Eigen::Index>(idx.size());
   Eigen::MatrixXd out(k, k);
-  for (Eigen::Index r = 0; r < k; ++r)
-    for (Eigen::Index c = 0; c < k; ++c) out(r, c) = cov(idx[r], idx[c]);
+  if (!compressed()) {
+    for (Eigen::Index r = 0; r < k; ++r)
+      for (Eigen::Index c = 0; c < k; ++c) out(r, c) = stored(idx[r], idx[c]);
+    return out;
+  }
+  for (Eigen::Index c = 0; c < k; ++c) {
+    const Eigen::VectorXd psi_row_j = psi_times_row(idx[c]);
+    for (Eigen::Index r = 0; r < k; ++r) out(r, c) = cov(idx[r], idx[c], psi_row_j);
+  }
   return out;
 }
 

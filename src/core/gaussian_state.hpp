@@ -117,6 +117,9 @@ class GaussianState {
   static constexpr int kParallelMinDim = 600;
 
   void grow_to(int capacity);
+  // While compressed: psi P_BA(0)(j, :)^T for j in B (empty for j in A), and cov(i, j) from it.
+  Eigen::VectorXd psi_times_row(int j) const;
+  double cov(int i, int j, const Eigen::VectorXd& psi_row_j) const;
   // P -= W W^T on the lower triangle of the stored matrix (W: dim rows or more).
   void lower_downdate(const Eigen::MatrixXd& W);
   void set_stored(int i, int j, double v) { (i >= j ? cov_(i, j) : cov_(j, i)) = v; }
