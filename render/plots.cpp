@@ -27,6 +27,32 @@ std::string names_of(const RunRecord& record, const std::vector<int>& filters) {
   return names;
 }
 
+// The NEES and NIS plots' series of estimator j. Overlaid (several estimators): markers of a
+// shape per estimator every 1/24 of the run, so the lines read in black and white (a dash
+// pattern would turn to noise on a line this jagged); the markers carry the legend entry.
+void push_consistency_series(PlotSpec* spec, Series line, std::size_t j, bool overlaid) {
+  if (!overlaid || line.x.empty()) {
+    spec->series.push_back(std::move(line));
+    return;
+  }
+  Series marks;
+  marks.kind = Series::Kind::kPoints;
+  marks.label = line.label;
+  marks.colour = line.colour;
+  marks.point_shape = series_point_shape(static_cast<int>(j));
+  line.label.clear();
+  const std::size_t n = line.x.size(), count = std::min<std::size_t>(n, 24);
+  for (std::size_t i = 0; i < count; ++i) {
+    // Staggered between estimators so the markers do not cover each other.
+    const std::size_t k = std::min(n - 1, (2 * i + 1) * n / (2 * count) + j * n / (8 * count));
+    if (!std::isfinite(line.y[k]) || line.y[k] <= 0) continue;
+    marks.x.push_back(line.x[k]);
+    marks.y.push_back(line.y[k]);
+  }
+  spec->series.push_back(std::move(line));
+  spec->series.push_back(std::move(marks));
+}
+
 }  // namespace
 
 PlotPage error_page(const RunRecord& record, const std::vector<int>& filters) {
@@ -155,28 +181,7 @@ PlotPage nees_page(const RunRecord& record, const std::vector<int>& filters,
         hi = std::max(hi, m->nees[k]);
       }
     }
-    if (filters.size() > 1 && !line.x.empty()) {
-      // Overlaid: markers of a shape per estimator every 1/24 of the run, so the lines read in
-      // black and white (a dash pattern would turn to noise on a line this jagged).
-      Series marks;
-      marks.kind = Series::Kind::kPoints;
-      marks.label = line.label;
-      marks.colour = line.colour;
-      marks.point_shape = series_point_shape(static_cast<int>(j));
-      line.label.clear();
-      const std::size_t n = line.x.size(), count = std::min<std::size_t>(n, 24);
-      for (std::size_t i = 0; i < count; ++i) {
-        // Staggered between estimators so the markers do not cover each other.
-        const std::size_t k = std::min(n - 1, (2 * i + 1) * n / (2 * count) + j * n / (8 * count));
-        if (!std::isfinite(line.y[k]) || line.y[k] <= 0) continue;
-        marks.x.push_back(line.x[k]);
-        marks.y.push_back(line.y[k]);
-      }
-      spec.series.push_back(line);
-      spec.series.push_back(marks);
-      continue;
-    }
-    spec.series.push_back(line);
+    push_consistency_series(&spec, std::move(line), j, filters.size() > 1);
   }
   // Very small NEES values (a start at zero covariance) would squeeze the band: floor at 1e-3.
   spec.y_min = std::max(lo, 1e-3);
@@ -278,26 +283,7 @@ PlotPage nis_page(const RunRecord& record, const std::vector<int>& filters) {
         hi = std::max(hi, v);
       }
     }
-    if (filters.size() > 1 && !line.x.empty()) {
-      // Overlaid: markers of a shape per estimator, as on the NEES plot.
-      Series marks;
-      marks.kind = Series::Kind::kPoints;
-      marks.label = line.label;
-      marks.colour = line.colour;
-      marks.point_shape = series_point_shape(static_cast<int>(j));
-      line.label.clear();
-      const std::size_t n = line.x.size(), count = std::min<std::size_t>(n, 24);
-      for (std::size_t i = 0; i < count; ++i) {
-        const std::size_t k = std::min(n - 1, (2 * i + 1) * n / (2 * count) + j * n / (8 * count));
-        if (!std::isfinite(line.y[k]) || line.y[k] <= 0) continue;
-        marks.x.push_back(line.x[k]);
-        marks.y.push_back(line.y[k]);
-      }
-      spec.series.push_back(line);
-      spec.series.push_back(marks);
-      continue;
-    }
-    spec.series.push_back(line);
+    push_consistency_series(&spec, std::move(line), j, filters.size() > 1);
   }
   // A NIS of nearly 0 (a sighting exactly where predicted) would squeeze the band: floor.
   spec.y_min = std::max(lo, 1e-4);

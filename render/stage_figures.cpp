@@ -108,44 +108,30 @@ bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& met
     const std::string what = filters.size() > 1
                                  ? "all filters"
                                  : record.filters[static_cast<std::size_t>(filters[0])].name;
-    if (truth) {
-      ReportImage image{"Pose error of " + what +
-                            " against time, with the \u00b13\u03c3 envelope (figures/errors_" +
-                            suffix + ".png)",
-                        "", ""};
-      if (!write_plot(error_page(record, filters), "errors_" + suffix, 900, &image)) return false;
+    // One plot: written as PNG and SVG, its caption and files in the report, progress told.
+    auto plot = [&](const std::string& caption, const PlotPage& page, const std::string& name,
+                    int height_px) {
+      ReportImage image{caption + " (figures/" + name + ".png)", "", ""};
+      if (!write_plot(page, name, height_px, &image)) return false;
       images->push_back(image);
       progress("plots", ++plots_done, plot_total);
-    }
-    ReportImage nees{"Pose NEES of " + what +
-                         " against time, with the 95% chi-square band for 3 dof (figures/nees_" +
-                         suffix + ".png)",
-                     "", ""};
-    if (!write_plot(nees_page(record, filters, metrics_for(filters)), "nees_" + suffix, 520, &nees))
+      return true;
+    };
+    if (truth && !plot("Pose error of " + what + " against time, with the \u00b13\u03c3 envelope",
+                       error_page(record, filters), "errors_" + suffix, 900))
       return false;
-    images->push_back(nees);
-    progress("plots", ++plots_done, plot_total);
-    if (has_nis(record, filters)) {
-      ReportImage nis{"NIS per degree of freedom of " + what +
-                          " at each update step, with the 95% chi-square band of that step's "
-                          "dof (figures/nis_" +
-                          suffix + ".png)",
-                      "", ""};
-      if (!write_plot(nis_page(record, filters), "nis_" + suffix, 520, &nis)) return false;
-      images->push_back(nis);
-      progress("plots", ++plots_done, plot_total);
-    }
-    if (slam) {
-      ReportImage lm{"Final landmark error of " + what +
-                         " against the time the landmark was first seen (figures/landmarks_" +
-                         suffix + ".png)",
-                     "", ""};
-      if (!write_plot(landmark_page(record, filters, metrics_for(filters)), "landmarks_" + suffix,
-                      520, &lm))
-        return false;
-      images->push_back(lm);
-      progress("plots", ++plots_done, plot_total);
-    }
+    if (!plot("Pose NEES of " + what + " against time, with the 95% chi-square band for 3 dof",
+              nees_page(record, filters, metrics_for(filters)), "nees_" + suffix, 520))
+      return false;
+    if (has_nis(record, filters) &&
+        !plot("NIS per degree of freedom of " + what +
+                  " at each update step, with the 95% chi-square band of that step's dof",
+              nis_page(record, filters), "nis_" + suffix, 520))
+      return false;
+    if (slam &&
+        !plot("Final landmark error of " + what + " against the time the landmark was first seen",
+              landmark_page(record, filters, metrics_for(filters)), "landmarks_" + suffix, 520))
+      return false;
     return true;
   };
   for (int f = 0; f < estimator_count; ++f) {
