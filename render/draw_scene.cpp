@@ -308,10 +308,19 @@ void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout,
     cairo_set_line_width(cr, 1.4 * unit);
     cairo_stroke(cr);
     cairo_set_dash(cr, nullptr, 0, 0);
+    // A marker within a radius of one drawn is mostly hidden by it: left out, so dense
+    // waypoints cost the markers their pixels can show.
+    const double marker_radius_px = 3.5 * unit;
+    std::vector<PixelPoint> centres;
+    centres.reserve(scene.waypoints_m.size());
     for (const Eigen::Vector2d& w : scene.waypoints_m) {
       const Eigen::Vector2d q = view(w);
+      centres.push_back({q.x(), q.y()});
+    }
+    for (const std::size_t i : separated_markers(centres, marker_radius_px)) {
+      const PixelPoint& q = centres[i];
       cairo_new_path(cr);
-      cairo_arc(cr, q.x(), q.y(), 3.5 * unit, 0, 2 * M_PI);
+      cairo_arc(cr, q.x_px, q.y_px, marker_radius_px, 0, 2 * M_PI);
       set_colour(cr, colours::kBackground);
       cairo_fill_preserve(cr);
       set_colour(cr, colours::kPlanned);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <unordered_map>
 
 namespace slamlab::render {
 
@@ -85,6 +87,49 @@ void append_polyline(cairo_t* cr, const std::vector<PixelPoint>& points) {
     else
       cairo_line_to(cr, points[i].x_px, points[i].y_px);
   }
+}
+
+std::vector<std::size_t> separated_markers(const std::vector<PixelPoint>& centres,
+                                           double min_distance_px) {
+  std::vector<std::size_t> kept;
+  if (!(min_distance_px > 0)) {
+    for (std::size_t i = 0; i < centres.size(); ++i)
+      if (std::isfinite(centres[i].x_px) && std::isfinite(centres[i].y_px)) kept.push_back(i);
+    return kept;
+  }
+  // Kept markers by cell; one closer than min_distance_px lies in the 3 x 3 cells around.
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> by_cell;
+  const auto cell_of = [min_distance_px](double v) {
+    // Far off-canvas centres share the edge cells: they are clipped anyway.
+    return static_cast<std::int64_t>(std::floor(std::clamp(v / min_distance_px, -1e9, 1e9)));
+  };
+  const auto key = [](std::int64_t cx, std::int64_t cy) {
+    return (static_cast<std::uint64_t>(cx) << 32) ^ (static_cast<std::uint64_t>(cy) & 0xffffffffu);
+  };
+  const double limit2 = min_distance_px * min_distance_px;
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    const PixelPoint& p = centres[i];
+    if (!std::isfinite(p.x_px) || !std::isfinite(p.y_px)) continue;
+    const std::int64_t cx = cell_of(p.x_px), cy = cell_of(p.y_px);
+    bool covered = false;
+    for (std::int64_t dx = -1; dx <= 1 && !covered; ++dx) {
+      for (std::int64_t dy = -1; dy <= 1 && !covered; ++dy) {
+        const auto it = by_cell.find(key(cx + dx, cy + dy));
+        if (it == by_cell.end()) continue;
+        for (const std::size_t j : it->second) {
+          const double ex = centres[j].x_px - p.x_px, ey = centres[j].y_px - p.y_px;
+          if (ex * ex + ey * ey < limit2) {
+            covered = true;
+            break;
+          }
+        }
+      }
+    }
+    if (covered) continue;
+    kept.push_back(i);
+    by_cell[key(cx, cy)].push_back(i);
+  }
+  return kept;
 }
 
 }  // namespace slamlab::render

@@ -54,6 +54,14 @@ std::vector<PixelPoint> thin_for_drawing(const std::vector<PixelPoint>& points);
 // The snapping of thin_for_drawing alone, for points already simplified.
 std::vector<PixelPoint> snap_for_drawing(std::vector<PixelPoint> simplified);
 
+// Markers (waypoints) as pictures draw them: a marker whose centre lies within
+// min_distance_px of a marker already kept is left out, as the kept one covers most of it;
+// markers further apart are all kept, in their order. A grid of min_distance_px cells makes
+// it one pass, constant work per marker, so 100,000 waypoints draw as the few thousand their
+// pixels can show. Non-finite points are left out. Returns the indices kept, ascending.
+std::vector<std::size_t> separated_markers(const std::vector<PixelPoint>& centres,
+                                           double min_distance_px);
+
 // Adds the polyline to the current path (a move to its first point, lines to the others).
 void append_polyline(cairo_t* cr, const std::vector<PixelPoint>& points);
 
