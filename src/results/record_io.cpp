@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -17,7 +20,11 @@ using Json = nlohmann::json;
 
 namespace {
 
-constexpr int kFormatVersion = 1;
+// 2: a filter's per-step numbers (mean, pose covariance, NIS) as base64 of little-endian
+// float64 instead of JSON numbers, a third of the bytes and one string to parse instead of
+// a number per value. 1 (numbers as JSON) is still read.
+constexpr int kFormatVersion = 2;
+constexpr int kOldestFormatVersion = 1;
 
 Json pose_json(const Pose2& p) { return Json::array({p(0), p(1), p(2)}); }
 
@@ -37,6 +44,111 @@ Json scan_json(const Scan& scan) {
     out.push_back(Json::array({o.landmark_id, o.range_m, o.bearing_rad, o.signature}));
   }
   return out;
+}
+
+constexpr char kBase64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+// Doubles to base64 (RFC 4648, padded) of their little-endian IEEE-754 bytes, written as
+// they come: the bits exactly, whatever the host's byte order, in bounded memory.
+class Base64Doubles {
+ public:
+  explicit Base64Doubles(std::ostream& out) : out_(out) {}
+  void add(double x) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &x, sizeof bits);
+    for (int b = 0; b < 8; ++b) {
+      group_[filled_++] = static_cast<unsigned char>(bits >> (8 * b));
+      if (filled_ == 3) flush_group();
+    }
+  }
+  void finish() {
+    if (filled_ == 0) return;
+    const std::size_t n = filled_;
+    for (std::size_t i = n; i < 3; ++i) group_[i] = 0;
+    char chars[4];
+    encode(chars);
+    for (std::size_t i = n + 1; i < 4; ++i) chars[i] = '=';
+    out_.write(chars, 4);
+    filled_ = 0;
+  }
+
+ private:
+  void encode(char* chars) const {
+    const unsigned v = (unsigned{group_[0]} << 16) | (unsigned{group_[1]} << 8) | group_[2];
+    for (int i = 0; i < 4; ++i) chars[i] = kBase64[(v >> (18 - 6 * i)) & 63u];
+  }
+  void flush_group() {
+    char chars[4];
+    encode(chars);
+    out_.write(chars, 4);
+    filled_ = 0;
+  }
+  std::ostream& out_;
+  unsigned char group_[3] = {0, 0, 0};
+  std::size_t filled_ = 0;
+};
+
+// The doubles base64 text holds, or the reason it holds none: characters outside the
+// alphabet, padding not at the end, or a length that is not whole doubles.
+std::optional<std::vector<double>> doubles_from_base64(const std::string& text, std::string* why) {
+  int value_of[256];
+  std::fill(std::begin(value_of), std::end(value_of), -1);
+  for (int i = 0; i < 64; ++i) value_of[static_cast<unsigned char>(kBase64[i])] = i;
+  if (text.size() % 4 != 0) {
+    *why = "a length that is a multiple of 4, found " + std::to_string(text.size()) + " characters";
+    return std::nullopt;
+  }
+  std::vector<unsigned char> bytes;
+  bytes.reserve(text.size() / 4 * 3);
+  // Padding: one or two '=' ending the last group only.
+  std::size_t pad = 0;
+  while (pad < 2 && pad < text.size() && text[text.size() - 1 - pad] == '=') ++pad;
+  for (std::size_t i = 0; i < text.size(); i += 4) {
+    const std::size_t chars = i + 4 == text.size() ? 4 - pad : 4;
+    unsigned v = 0;
+    for (std::size_t c = 0; c < 4; ++c) {
+      const unsigned char ch = static_cast<unsigned char>(text[i + c]);
+      if (c < chars && value_of[ch] < 0) {
+        *why = "base64 characters, found " +
+               input_checks::quoted(std::string(1, static_cast<char>(ch))) + " at offset " +
+               std::to_string(i + c);
+        return std::nullopt;
+      }
+      v = (v << 6) | (c < chars ? static_cast<unsigned>(value_of[ch]) : 0u);
+    }
+    for (std::size_t b = 0; b + 1 < chars; ++b) {
+      bytes.push_back(static_cast<unsigned char>(v >> (16 - 8 * b)));
+    }
+  }
+  if (bytes.size() % 8 != 0) {
+    *why = "whole float64 values, found " + std::to_string(bytes.size()) + " bytes";
+    return std::nullopt;
+  }
+  std::vector<double> values(bytes.size() / 8);
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    std::uint64_t bits = 0;
+    for (int b = 0; b < 8; ++b)
+      bits |= std::uint64_t{bytes[8 * k + static_cast<std::size_t>(b)]} << (8 * b);
+    std::memcpy(&values[k], &bits, sizeof bits);
+  }
+  return values;
+}
+
+bool same_bits(double a, double b) {
+  std::uint64_t x = 0, y = 0;
+  std::memcpy(&x, &a, sizeof x);
+  std::memcpy(&y, &b, sizeof y);
+  return x == y;
+}
+
+// Every covariance equal to its transpose bit for bit: then only the upper triangle is kept.
+bool all_symmetric(const std::vector<Eigen::Matrix3d>& covariances) {
+  for (const Eigen::Matrix3d& P : covariances) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = r + 1; c < 3; ++c)
+        if (!same_bits(P(r, c), P(c, r))) return false;
+  }
+  return true;
 }
 
 // Reading: every access goes through `at` with the path for the message.
@@ -92,6 +204,22 @@ class Reader {
       expected(path, size ? "a list of " + std::to_string(size) : "a list", j);
     }
     return j;
+  }
+  // Version 2's packed numbers: a base64 string of float64 values, per_step of them a step;
+  // steps > 0: exactly that many steps. Their ranges are the caller's to check.
+  std::vector<double> doubles(const Json& j, const std::string& path, std::size_t per_step,
+                              std::size_t steps, const std::string& what) const {
+    if (!j.is_string()) expected(path, "a base64 string", j);
+    std::string why;
+    std::optional<std::vector<double>> values =
+        doubles_from_base64(j.get_ref<const std::string&>(), &why);
+    if (!values) fail(path, "expected " + why);
+    if (values->size() % per_step != 0 || (steps > 0 && values->size() != per_step * steps)) {
+      fail(path, "expected " + std::to_string(per_step) + " float64 (" + what + ") per step" +
+                     (steps > 0 ? " for " + std::to_string(steps) + " steps" : "") + ", found " +
+                     std::to_string(values->size()) + " values");
+    }
+    return std::move(*values);
   }
   static std::string describe(const Json& j) {
     switch (j.type()) {
@@ -178,6 +306,11 @@ class JsonStream {
     comma();
     value(j);
   }
+  // A member's value written directly (after key): text that needs no JSON escaping.
+  std::ostream& raw_value() {
+    after_key_ = false;
+    return out_;
+  }
 
  private:
   void comma() {
@@ -244,26 +377,41 @@ void write_filter(JsonStream& js, const FilterTrack& t) {
     js.key("jcbb_budget_exhausted_steps");
     js.value(t.jcbb_budget_exhausted_steps);
   }
-  js.key("mean");
-  js.begin_array();
-  for (const Pose2& m : t.mean) js.element(pose_json(m));
-  js.end_array();
+  // Per step: x, y, theta.
+  const auto base64 = [&js](const char* key, auto&& add_values) {
+    js.key(key);
+    std::ostream& out = js.raw_value();
+    out << '"';
+    Base64Doubles encoder(out);
+    add_values(encoder);
+    encoder.finish();
+    out << '"';
+  };
+  base64("mean_b64", [&t](Base64Doubles& e) {
+    for (const Pose2& m : t.mean)
+      for (int i = 0; i < 3; ++i) e.add(m(i));
+  });
   js.key("name");
   js.value(t.name);
-  if (!t.nis.empty()) {  // estimators with an innovation; NaN is written as null
-    js.key("nis");
-    js.begin_array();
-    for (const double x : t.nis) js.element(x);
-    js.end_array();
+  if (!t.nis.empty()) {  // estimators with an innovation; NaN where a step corrected nothing
+    base64("nis_b64", [&t](Base64Doubles& e) {
+      for (const double x : t.nis) e.add(x);
+    });
     js.key("nis_dof");
     js.begin_array();
     for (const int d : t.nis_dof) js.element(d);
     js.end_array();
   }
-  js.key("pose_cov");
-  js.begin_array();
-  for (const Eigen::Matrix3d& P : t.pose_cov) js.element(matrix_json(P));
-  js.end_array();
+  // Per step the upper triangle row by row (xx, xy, xtheta, yy, ytheta, thetatheta) when every
+  // matrix is symmetric bit for bit, else all nine entries row by row.
+  const bool symmetric = all_symmetric(t.pose_cov);
+  base64("pose_cov_b64", [&t, symmetric](Base64Doubles& e) {
+    for (const Eigen::Matrix3d& P : t.pose_cov)
+      for (int r = 0; r < 3; ++r)
+        for (int c = symmetric ? r : 0; c < 3; ++c) e.add(P(r, c));
+  });
+  js.key("pose_cov_symmetric");
+  js.value(symmetric);
   js.key("reason");
   js.value(t.reason);
   if (!t.removed_landmarks.empty()) {
@@ -379,7 +527,59 @@ std::string record_to_json(const RunRecord& r) {
 
 namespace {
 
-std::string num_text(double x) { return Json(x).dump(); }
+std::string num_text(double x) {
+  if (std::isnan(x)) return "NaN";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  return Json(x).dump();
+}
+
+// Version 2's mean_b64, pose_cov_b64 and pose_cov_symmetric of a filter: the same values
+// and the same rules as version 1's mean and pose_cov lists.
+void read_packed_track(const Json& fj, const std::string& p, std::size_t steps, const Reader& in,
+                       FilterTrack* t) {
+  const std::vector<double> mean =
+      in.doubles(in.at(fj, "mean_b64", p), p + "mean_b64", 3, 0, "pose (x, y, theta)");
+  const std::size_t n = mean.size() / 3;
+  if (n > steps) in.fail(p + "mean_b64", "longer than the steps");
+  const Json& symmetric_json = in.at(fj, "pose_cov_symmetric", p);
+  if (!symmetric_json.is_boolean()) {
+    in.expected(p + "pose_cov_symmetric", "true or false", symmetric_json);
+  }
+  const bool symmetric = symmetric_json.get<bool>();
+  const std::size_t per_step = symmetric ? 6 : 9;
+  const std::vector<double> cov =
+      in.doubles(in.at(fj, "pose_cov_b64", p), p + "pose_cov_b64", per_step, n,
+                 symmetric ? "covariance upper triangle" : "covariance");
+  if (cov.size() != per_step * n) {
+    in.fail(p + "pose_cov_b64", "expected " + std::to_string(per_step) + " float64 per step for " +
+                                    std::to_string(n) + " steps, found " +
+                                    std::to_string(cov.size()) + " values");
+  }
+  t->mean.reserve(n);
+  t->pose_cov.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Pose2 pose(mean[3 * k], mean[3 * k + 1], mean[3 * k + 2]);
+    if (!pose.allFinite()) {
+      in.fail(p + "mean_b64", "expected finite numbers at step " + std::to_string(k) + ", found " +
+                                  num_text(pose(0)) + ", " + num_text(pose(1)) + ", " +
+                                  num_text(pose(2)));
+    }
+    Eigen::Matrix3d P;
+    const double* c = &cov[per_step * k];
+    for (int r = 0, i = 0; r < 3; ++r) {
+      for (int col = symmetric ? r : 0; col < 3; ++col, ++i) {
+        if (!std::isfinite(c[i])) {
+          in.fail(p + "pose_cov_b64", "expected finite numbers at step " + std::to_string(k) +
+                                          ", found " + num_text(c[i]));
+        }
+        P(r, col) = c[i];
+        if (symmetric) P(col, r) = c[i];
+      }
+    }
+    t->mean.push_back(pose);
+    t->pose_cov.push_back(P);
+  }
+}
 
 RunRecord read_record(const std::string& text, const Reader& in) {
   // Before the parser, which recurses once per level.
@@ -399,8 +599,10 @@ RunRecord read_record(const std::string& text, const Reader& in) {
   if (format == j.end() || *format != "slamlab run record") {
     in.fail("format", "not a slamlab run record");
   }
-  if (in.integer(in.at(j, "version", ""), "version") != kFormatVersion) {
-    in.fail("version", "expected " + std::to_string(kFormatVersion));
+  const int version = in.integer(in.at(j, "version", ""), "version");
+  if (version < kOldestFormatVersion || version > kFormatVersion) {
+    in.fail("version", "expected " + std::to_string(kOldestFormatVersion) + " to " +
+                           std::to_string(kFormatVersion) + ", found " + std::to_string(version));
   }
   RunRecord r;
   r.scenario_name = in.string(in.at(j, "scenario_name", ""), "scenario_name");
@@ -508,13 +710,17 @@ RunRecord read_record(const std::string& text, const Reader& in) {
     t.diverged_step = in.integer(in.at(fj, "diverged_step", p), p + "diverged_step");
     t.runtime_us_per_step =
         in.number(in.at(fj, "runtime_us_per_step", p), p + "runtime_us_per_step");
-    const Json& mean = in.array(in.at(fj, "mean", p), p + "mean");
-    const Json& cov = in.array(in.at(fj, "pose_cov", p), p + "pose_cov", mean.size());
-    if (mean.size() > steps.size()) in.fail(p + "mean", "longer than the steps");
-    for (std::size_t k = 0; k < mean.size(); ++k) {
-      const std::string i = "[" + std::to_string(k) + "]";
-      t.mean.push_back(in.pose(mean[k], p + "mean" + i));
-      t.pose_cov.push_back(in.matrix(cov[k], 3, p + "pose_cov" + i));
+    if (version == 1) {
+      const Json& mean = in.array(in.at(fj, "mean", p), p + "mean");
+      const Json& cov = in.array(in.at(fj, "pose_cov", p), p + "pose_cov", mean.size());
+      if (mean.size() > steps.size()) in.fail(p + "mean", "longer than the steps");
+      for (std::size_t k = 0; k < mean.size(); ++k) {
+        const std::string i = "[" + std::to_string(k) + "]";
+        t.mean.push_back(in.pose(mean[k], p + "mean" + i));
+        t.pose_cov.push_back(in.matrix(cov[k], 3, p + "pose_cov" + i));
+      }
+    } else {
+      read_packed_track(fj, p, steps.size(), in, &t);
     }
     const Json& snapshots = in.array(in.at(fj, "snapshots", p), p + "snapshots");
     for (std::size_t s = 0; s < snapshots.size(); ++s) {
@@ -581,7 +787,25 @@ RunRecord read_record(const std::string& text, const Reader& in) {
             in.integer(removed[i], p + "removed_landmarks[" + std::to_string(i) + "]"));
       }
     }
-    if (fj.contains("nis")) {  // estimators with an innovation
+    if (version >= 2 && fj.contains("nis_b64")) {  // estimators with an innovation
+      const std::vector<double> nis =
+          in.doubles(fj.at("nis_b64"), p + "nis_b64", 1, t.mean.size(), "NIS value");
+      const Json& dof = in.array(in.at(fj, "nis_dof", p), p + "nis_dof", t.mean.size());
+      if (nis.size() != t.mean.size() || dof.size() != t.mean.size()) {
+        in.fail(p + "nis_b64", "expected one per step that ran (" + std::to_string(t.mean.size()) +
+                                   "), found " + std::to_string(nis.size()) + " and " +
+                                   std::to_string(dof.size()) + " in nis_dof");
+      }
+      for (std::size_t k = 0; k < nis.size(); ++k) {
+        // NaN: the step corrected nothing; never infinite (a JSON number could not be).
+        if (std::isinf(nis[k]))
+          in.fail(p + "nis_b64", "expected a finite NIS or NaN at step " + std::to_string(k) +
+                                     ", found " + num_text(nis[k]));
+        t.nis.push_back(nis[k]);
+        t.nis_dof.push_back(in.integer(dof[k], p + "nis_dof[" + std::to_string(k) + "]"));
+      }
+    }
+    if (version == 1 && fj.contains("nis")) {  // estimators with an innovation
       const Json& nis = in.array(fj.at("nis"), p + "nis", t.mean.size());
       const Json& dof = in.array(in.at(fj, "nis_dof", p), p + "nis_dof", t.mean.size());
       for (std::size_t k = 0; k < nis.size(); ++k) {

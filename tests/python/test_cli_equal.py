@@ -2,6 +2,7 @@
 measured runtime aside), the same trajectory.csv and landmarks.csv bytes, and numpy arrays
 equal to every number of run.json."""
 
+import base64
 import json
 import shlex
 
@@ -11,6 +12,22 @@ import pytest
 from conftest import GOLDEN, MRCLAM_CUT, SCENARIOS, SOURCE_DIR, cli, read_csv, same_number, without_runtime
 
 import slamlab
+
+
+def packed(track, key, per_step):
+    """A run.json track's base64 numbers (little-endian float64), per_step of them a row."""
+    return np.frombuffer(base64.b64decode(track[key]), dtype="<f8").reshape(-1, per_step)
+
+
+def pose_covariances(track):
+    """run.json's pose covariances as (steps, 3, 3): the upper triangle when symmetric."""
+    if not track["pose_cov_symmetric"]:
+        return packed(track, "pose_cov_b64", 9).reshape(-1, 3, 3)
+    upper = packed(track, "pose_cov_b64", 6)
+    cov = np.empty((len(upper), 3, 3))
+    for i, (r, c) in enumerate([(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]):
+        cov[:, r, c] = cov[:, c, r] = upper[:, i]
+    return cov
 
 
 def every_estimator(mode):
@@ -64,8 +81,8 @@ def test_run_equals_cli(tmp_path, name, filters, seed):
     for f in record["filters"]:
         track = r.filters[f["name"]]
         assert track.status == f["status"]
-        assert np.array_equal(track.mean, np.array(f["mean"]))
-        assert np.array_equal(track.covariance, np.array(f["pose_cov"]).reshape(-1, 3, 3))
+        assert np.array_equal(track.mean, packed(f, "mean_b64", 3))
+        assert np.array_equal(track.covariance, pose_covariances(f))
 
     # NEES per step: the trajectory.csv column, bit for bit (empty there where undefined).
     rows = read_csv((out / "trajectory.csv").read_text())
@@ -121,4 +138,4 @@ def test_replay_equals_cli(tmp_path, mode):
         json.loads((out / "metrics.json").read_text()))
     record = json.loads((out / "run.json").read_text())
     for f in record["filters"]:
-        assert np.array_equal(r.filters[f["name"]].mean, np.array(f["mean"]))
+        assert np.array_equal(r.filters[f["name"]].mean, packed(f, "mean_b64", 3))

@@ -154,10 +154,12 @@ TEST(RecordPacked, ADamagedPackingIsRefusedNamingTheKey) {
   const double inf = std::numeric_limits<double>::infinity();
   RunRecord with_inf = record_of(2);
   with_inf.filters[0].mean[1](0) = inf;
-  const std::string inf_mean = nlohmann::json::parse(record_to_json(with_inf))["filters"][0]["mean_b64"];
+  const std::string inf_mean =
+      nlohmann::json::parse(record_to_json(with_inf))["filters"][0]["mean_b64"];
   RunRecord with_nan = record_of(2);
   with_nan.filters[0].pose_cov[0](2, 2) = std::nan("");
-  const std::string nan_cov = nlohmann::json::parse(record_to_json(with_nan))["filters"][0]["pose_cov_b64"];
+  const std::string nan_cov =
+      nlohmann::json::parse(record_to_json(with_nan))["filters"][0]["pose_cov_b64"];
   const struct {
     const char* key;
     nlohmann::json value;
@@ -167,12 +169,14 @@ TEST(RecordPacked, ADamagedPackingIsRefusedNamingTheKey) {
        "filters[0].mean_b64: expected a base64 string, found a list of 0"},
       {"mean_b64", mean.substr(0, mean.size() - 1),
        "filters[0].mean_b64: expected a length that is a multiple of 4, found 63 characters"},
-      {"mean_b64", "*" + mean.substr(1), "filters[0].mean_b64: expected base64 characters, found "
-                                         "\"*\" at offset 0"},
+      {"mean_b64", "*" + mean.substr(1),
+       "filters[0].mean_b64: expected base64 characters, found "
+       "\"*\" at offset 0"},
       {"mean_b64", "AAAAAAAAAAAAAAAAAAAAAA==",  // two zeros
        "filters[0].mean_b64: expected 3 float64 (pose (x, y, theta)) per step, found 2 values"},
-      {"mean_b64", "", "filters[0].pose_cov_b64: expected 6 float64 per step for 0 steps, found "
-                       "12 values"},
+      {"mean_b64", "",
+       "filters[0].pose_cov_b64: expected 6 float64 per step for 0 steps, found "
+       "12 values"},
       {"pose_cov_b64", cov.substr(0, 64),
        "filters[0].pose_cov_b64: expected 6 float64 (covariance upper triangle) per step for 2 "
        "steps, found 6 values"},
