@@ -48,12 +48,20 @@ Json scan_json(const Scan& scan) {
 
 constexpr char kBase64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
-// Doubles to base64 (RFC 4648, padded) of their little-endian IEEE-754 bytes, written as
-// they come: the bits exactly, whatever the host's byte order, in bounded memory.
+// Doubles a packed string holds at most: 786,432 bytes, exactly 1 MiB of base64 (no padding),
+// the readers' limit of a string.
+constexpr std::size_t kDoublesPerChunk = 3 * (1 << 15);
+
+// Doubles to a JSON list of base64 strings (RFC 4648, padded) of their little-endian IEEE-754
+// bytes, kDoublesPerChunk to a string, written as they come: the bits exactly, whatever the
+// host's byte order, in bounded memory. No doubles: an empty list.
 class Base64Doubles {
  public:
-  explicit Base64Doubles(std::ostream& out) : out_(out) {}
+  explicit Base64Doubles(std::ostream& out) : out_(out) { out_ << '['; }
   void add(double x) {
+    if (in_chunk_ == kDoublesPerChunk) end_chunk();
+    if (in_chunk_ == 0) out_ << (chunks_++ > 0 ? ",\"" : "\"");
+    ++in_chunk_;
     std::uint64_t bits = 0;
     std::memcpy(&bits, &x, sizeof bits);
     for (int b = 0; b < 8; ++b) {
@@ -62,6 +70,17 @@ class Base64Doubles {
     }
   }
   void finish() {
+    if (in_chunk_ > 0) end_chunk();
+    out_ << ']';
+  }
+
+ private:
+  void end_chunk() {
+    pad();
+    out_ << '"';
+    in_chunk_ = 0;
+  }
+  void pad() {
     if (filled_ == 0) return;
     const std::size_t n = filled_;
     for (std::size_t i = n; i < 3; ++i) group_[i] = 0;
@@ -71,8 +90,6 @@ class Base64Doubles {
     out_.write(chars, 4);
     filled_ = 0;
   }
-
- private:
   void encode(char* chars) const {
     const unsigned v = (unsigned{group_[0]} << 16) | (unsigned{group_[1]} << 8) | group_[2];
     for (int i = 0; i < 4; ++i) chars[i] = kBase64[(v >> (18 - 6 * i)) & 63u];
@@ -86,6 +103,8 @@ class Base64Doubles {
   std::ostream& out_;
   unsigned char group_[3] = {0, 0, 0};
   std::size_t filled_ = 0;
+  std::size_t in_chunk_ = 0;  // doubles in the string being written
+  std::size_t chunks_ = 0;
 };
 
 // The doubles base64 text holds, or the reason it holds none: characters outside the
@@ -205,21 +224,27 @@ class Reader {
     }
     return j;
   }
-  // Version 2's packed numbers: a base64 string of float64 values, per_step of them a step;
-  // steps > 0: exactly that many steps. Their ranges are the caller's to check.
+  // Version 2's packed numbers: a list of base64 strings of float64 values, per_step of them
+  // a step; steps > 0: exactly that many steps. Their ranges are the caller's to check.
   std::vector<double> doubles(const Json& j, const std::string& path, std::size_t per_step,
                               std::size_t steps, const std::string& what) const {
-    if (!j.is_string()) expected(path, "a base64 string", j);
-    std::string why;
-    std::optional<std::vector<double>> values =
-        doubles_from_base64(j.get_ref<const std::string&>(), &why);
-    if (!values) fail(path, "expected " + why);
-    if (values->size() % per_step != 0 || (steps > 0 && values->size() != per_step * steps)) {
+    array(j, path);
+    std::vector<double> values;
+    for (std::size_t c = 0; c < j.size(); ++c) {
+      const std::string chunk_path = path + "[" + std::to_string(c) + "]";
+      if (!j[c].is_string()) expected(chunk_path, "a base64 string", j[c]);
+      std::string why;
+      const std::optional<std::vector<double>> chunk =
+          doubles_from_base64(j[c].get_ref<const std::string&>(), &why);
+      if (!chunk) fail(chunk_path, "expected " + why);
+      values.insert(values.end(), chunk->begin(), chunk->end());
+    }
+    if (values.size() % per_step != 0 || (steps > 0 && values.size() != per_step * steps)) {
       fail(path, "expected " + std::to_string(per_step) + " float64 (" + what + ") per step" +
                      (steps > 0 ? " for " + std::to_string(steps) + " steps" : "") + ", found " +
-                     std::to_string(values->size()) + " values");
+                     std::to_string(values.size()) + " values");
     }
-    return std::move(*values);
+    return values;
   }
   static std::string describe(const Json& j) {
     switch (j.type()) {
@@ -380,12 +405,9 @@ void write_filter(JsonStream& js, const FilterTrack& t) {
   // Per step: x, y, theta.
   const auto base64 = [&js](const char* key, auto&& add_values) {
     js.key(key);
-    std::ostream& out = js.raw_value();
-    out << '"';
-    Base64Doubles encoder(out);
+    Base64Doubles encoder(js.raw_value());
     add_values(encoder);
     encoder.finish();
-    out << '"';
   };
   base64("mean_b64", [&t](Base64Doubles& e) {
     for (const Pose2& m : t.mean)

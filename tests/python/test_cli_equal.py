@@ -15,8 +15,9 @@ import slamlab
 
 
 def packed(track, key, per_step):
-    """A run.json track's base64 numbers (little-endian float64), per_step of them a row."""
-    return np.frombuffer(base64.b64decode(track[key]), dtype="<f8").reshape(-1, per_step)
+    """A run.json track's base64 strings of little-endian float64, per_step of them a row."""
+    raw = b"".join(base64.b64decode(chunk) for chunk in track[key])
+    return np.frombuffer(raw, dtype="<f8").reshape(-1, per_step)
 
 
 def pose_covariances(track):

@@ -1,7 +1,7 @@
 // run.json's packed per-step numbers (version 2: a filter's mean, pose covariance and NIS as
-// base64 of little-endian float64): the bits come back whatever they are, a symmetric
-// covariance costs its upper triangle, version 1's JSON numbers are still read to the same
-// record, and a damaged packing is refused naming the file and the key.
+// lists of base64 strings of little-endian float64, at most 1 MiB each): the bits come back
+// whatever they are, a symmetric covariance costs its upper triangle, version 1's JSON numbers are
+// still read to the same record, and a damaged packing is refused naming the file and the key.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -92,6 +92,26 @@ TEST(RecordPacked, RoundTripKeepsEveryBitOfMeansCovariancesAndNis) {
   }
 }
 
+TEST(RecordPacked, ALongRunsPackingIsSplitIntoStringsOfTheReadersLimit) {
+  // 45,000 steps: 135,000 doubles of mean, 1.4 MB of base64, past the 1 MiB every reader
+  // allows a string: two strings, the first exactly 1 MiB.
+  RunRecord r = record_of(45'000);
+  const std::string text = record_to_json(r);
+  const nlohmann::json mean = nlohmann::json::parse(text)["filters"][0]["mean_b64"];
+  ASSERT_EQ(mean.size(), 2u);
+  EXPECT_EQ(mean[0].get<std::string>().size(), std::size_t{1} << 20);
+  EXPECT_EQ(mean[1].get<std::string>().size(), (36'696 * 8 + 2) / 3 * 4);
+  const RunRecord back = record_from_json(text, "run.json");
+  expect_same_track_bits(r.filters[0], back.filters[0]);
+  EXPECT_EQ(record_to_json(back), text);
+  RunRecord small = record_of(1);
+  small.description = std::string((1 << 20) + 1, 'x');
+  EXPECT_NE(refusal(record_to_json(small))
+                .find("out/run.json: description: expected a string of at most 1048576 bytes, "
+                      "found a string of 1048577 bytes"),
+            std::string::npos);
+}
+
 TEST(RecordPacked, ASymmetricCovarianceIsWrittenAsItsUpperTriangle) {
   const RunRecord r = record_of(5);
   const nlohmann::json j = nlohmann::json::parse(record_to_json(r));
@@ -99,8 +119,8 @@ TEST(RecordPacked, ASymmetricCovarianceIsWrittenAsItsUpperTriangle) {
   const nlohmann::json& f = j.at("filters").at(0);
   EXPECT_TRUE(f.at("pose_cov_symmetric").get<bool>());
   // 6 float64 a step, 4 base64 characters per 3 bytes.
-  EXPECT_EQ(f.at("pose_cov_b64").get<std::string>().size(), (5 * 6 * 8 + 2) / 3 * 4);
-  EXPECT_EQ(f.at("mean_b64").get<std::string>().size(), (5 * 3 * 8 + 2) / 3 * 4);
+  EXPECT_EQ(f.at("pose_cov_b64").at(0).get<std::string>().size(), (5 * 6 * 8 + 2) / 3 * 4);
+  EXPECT_EQ(f.at("mean_b64").at(0).get<std::string>().size(), (5 * 3 * 8 + 2) / 3 * 4);
   EXPECT_FALSE(f.contains("mean") || f.contains("pose_cov") || f.contains("nis"));
 }
 
@@ -149,46 +169,48 @@ TEST(RecordPacked, VersionOneNumbersReadToTheSameRecord) {
 TEST(RecordPacked, ADamagedPackingIsRefusedNamingTheKey) {
   const std::string text = record_to_json(record_of(2));
   const nlohmann::json f = nlohmann::json::parse(text)["filters"][0];
-  const std::string mean = f["mean_b64"];
-  const std::string cov = f["pose_cov_b64"];
+  const std::string mean = f["mean_b64"][0];
+  const std::string cov = f["pose_cov_b64"][0];
   const double inf = std::numeric_limits<double>::infinity();
   RunRecord with_inf = record_of(2);
   with_inf.filters[0].mean[1](0) = inf;
   const std::string inf_mean =
-      nlohmann::json::parse(record_to_json(with_inf))["filters"][0]["mean_b64"];
+      nlohmann::json::parse(record_to_json(with_inf))["filters"][0]["mean_b64"][0];
   RunRecord with_nan = record_of(2);
   with_nan.filters[0].pose_cov[0](2, 2) = std::nan("");
   const std::string nan_cov =
-      nlohmann::json::parse(record_to_json(with_nan))["filters"][0]["pose_cov_b64"];
+      nlohmann::json::parse(record_to_json(with_nan))["filters"][0]["pose_cov_b64"][0];
+  const auto packed = [](const std::string& chunk) { return nlohmann::json::array({chunk}); };
   const struct {
     const char* key;
     nlohmann::json value;
     const char* message;
   } cases[] = {
-      {"mean_b64", nlohmann::json::array(),
-       "filters[0].mean_b64: expected a base64 string, found a list of 0"},
-      {"mean_b64", mean.substr(0, mean.size() - 1),
-       "filters[0].mean_b64: expected a length that is a multiple of 4, found 63 characters"},
-      {"mean_b64", "*" + mean.substr(1),
-       "filters[0].mean_b64: expected base64 characters, found "
-       "\"*\" at offset 0"},
-      {"mean_b64", "AAAAAAAAAAAAAAAAAAAAAA==",  // two zeros
+      {"mean_b64", "x", "filters[0].mean_b64: expected a list, found \"x\""},
+      {"mean_b64", nlohmann::json::array({1}),
+       "filters[0].mean_b64[0]: expected a base64 string, found 1"},
+      {"mean_b64", packed(mean.substr(0, mean.size() - 1)),
+       "filters[0].mean_b64[0]: expected a length that is a multiple of 4, found 63 characters"},
+      {"mean_b64", packed("*" + mean.substr(1)),
+       "filters[0].mean_b64[0]: expected base64 characters, found \"*\" at offset 0"},
+      {"mean_b64", packed("AAAAAAAAAAAAAAAAAAAAAA=="),  // two zeros
        "filters[0].mean_b64: expected 3 float64 (pose (x, y, theta)) per step, found 2 values"},
-      {"mean_b64", "",
-       "filters[0].pose_cov_b64: expected 6 float64 per step for 0 steps, found "
-       "12 values"},
-      {"pose_cov_b64", cov.substr(0, 64),
+      {"mean_b64", nlohmann::json::array(),
+       "filters[0].pose_cov_b64: expected 6 float64 per step for 0 steps, found 12 values"},
+      {"pose_cov_b64", packed(cov.substr(0, 64)),
        "filters[0].pose_cov_b64: expected 6 float64 (covariance upper triangle) per step for 2 "
        "steps, found 6 values"},
       {"pose_cov_symmetric", false,
        "filters[0].pose_cov_b64: expected 9 float64 (covariance) per step for 2 steps, found 12 "
        "values"},
       {"pose_cov_symmetric", 1, "filters[0].pose_cov_symmetric: expected true or false, found 1"},
-      {"mean_b64", inf_mean, "filters[0].mean_b64: expected finite numbers at step 1, found inf"},
-      {"pose_cov_b64", nan_cov,
+      {"mean_b64", packed(inf_mean),
+       "filters[0].mean_b64: expected finite numbers at step 1, found inf"},
+      {"pose_cov_b64", packed(nan_cov),
        "filters[0].pose_cov_b64: expected finite numbers at step 0, found NaN"},
-      {"nis_b64", "AAAAAAA=", "filters[0].nis_b64: expected whole float64 values, found 5 bytes"},
-      {"nis_b64", "AAAAAAAAAAA=",  // one zero
+      {"nis_b64", packed("AAAAAAA="),
+       "filters[0].nis_b64[0]: expected whole float64 values, found 5 bytes"},
+      {"nis_b64", packed("AAAAAAAAAAA="),  // one zero
        "filters[0].nis_b64: expected 1 float64 (NIS value) per step for 2 steps, found 1 values"},
   };
   for (const auto& c : cases) {

@@ -161,8 +161,8 @@ TEST(RecordReader, AWrongTypeSaysWhatWasFound) {
       {"\"seed\":0", "\"seed\":\"x\"", "seed: expected an integer >= 0, found \"x\""},
       {"\"dt_s\":0.1", "\"dt_s\":[1]", "dt_s: expected a number, found a list of 1"},
       {"\"dt_s\":0.1", "\"dt_s\":null", "dt_s: expected a number, found null"},
-      {"\"mean_b64\":\"AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA\"", "\"mean_b64\":[{}]",
-       "filters[0].mean_b64: expected a base64 string, found a list of 1"},
+      {"\"mean_b64\":[\"AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA\"]", "\"mean_b64\":[{}]",
+       "filters[0].mean_b64[0]: expected a base64 string, found an object"},
       {"\"diverged_step\":-1", "\"diverged_step\":0.5",
        "filters[0].diverged_step: expected an integer of 32 bits, found 0.5"},
   };
