@@ -11,6 +11,10 @@
 #include <cstring>
 #include <stdexcept>
 
+#if defined(__SSSE3__)
+#include <tmmintrin.h>
+#endif
+
 namespace slamlab::render {
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
@@ -61,6 +65,49 @@ libdeflate_compressor* compressor_for(int level) {
   return c;
 }
 
+// Bytes filter_row may write past a row's end (overwritten by the next row).
+constexpr std::size_t kRowSlack = 16;
+
+// Byte-wise a - b (mod 256 in each byte) of two packed pixels: PNG's filters subtract per
+// byte, and the byte order of the channels does not matter to it.
+inline std::uint32_t subtract_bytes(std::uint32_t a, std::uint32_t b) {
+  constexpr std::uint32_t kHigh = 0x80808080u;
+  return ((a | kHigh) - (b & ~kHigh)) ^ ((a ^ ~b) & kHigh);
+}
+
+// One row of xRGB pixels, filtered (0 none, 1 sub, 2 up; above null on the first row) as
+// R, G, B bytes into out; writes up to kRowSlack bytes past the row's 3 * width. The
+// filter works on the 4-byte pixels before they are packed to 3 bytes, the same bytes as
+// packing first.
+void filter_row(const std::uint32_t* row, const std::uint32_t* above, int width, int filter,
+                unsigned char* out) {
+  int x = 0;
+#if defined(__SSSE3__)
+  // Four pixels at a time: subtract, then one shuffle picks R, G, B of each.
+  const __m128i to_rgb = _mm_setr_epi8(2, 1, 0, 6, 5, 4, 10, 9, 8, 14, 13, 12, -1, -1, -1, -1);
+  __m128i previous = _mm_setzero_si128();  // the last four pixels, for the sub filter
+  for (; x + 4 <= width; x += 4) {
+    const __m128i pixels = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x));
+    __m128i d = pixels;
+    if (filter == 2 && above != nullptr) {
+      d = _mm_sub_epi8(pixels, _mm_loadu_si128(reinterpret_cast<const __m128i*>(above + x)));
+    } else if (filter == 1) {
+      d = _mm_sub_epi8(pixels, _mm_alignr_epi8(pixels, previous, 12));
+      previous = pixels;
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 3 * x), _mm_shuffle_epi8(d, to_rgb));
+  }
+#endif
+  for (; x < width; ++x) {
+    std::uint32_t d = row[x];
+    if (filter == 2 && above != nullptr) d = subtract_bytes(d, above[x]);
+    if (filter == 1 && x > 0) d = subtract_bytes(d, row[x - 1]);
+    out[3 * x] = static_cast<unsigned char>(d >> 16);
+    out[3 * x + 1] = static_cast<unsigned char>(d >> 8);
+    out[3 * x + 2] = static_cast<unsigned char>(d);
+  }
+}
+
 }  // namespace
 
 std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings& settings) {
@@ -92,44 +139,23 @@ std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings&
 
   // The filtered scanlines of the whole image, compressed in one call.
   const std::size_t row_bytes = 1 + 3 * static_cast<std::size_t>(width);
-  // Kept per thread: zeroing 2.7 MB anew for each frame showed in the profile.
+  // Kept per thread: zeroing 2.7 MB anew for each frame showed in the profile. The slack
+  // takes the last row's 16-byte stores (filter_row).
   thread_local std::vector<unsigned char> filtered;
-  thread_local std::vector<unsigned char> rgb_rows;
-  filtered.resize(row_bytes * h);
-  // Each row buffer one byte longer than a row: room for the last pixel's 4-byte store.
-  const std::size_t rgb_stride = row_bytes;
-  rgb_rows.assign(2 * rgb_stride, 0);
+  filtered.resize(row_bytes * h + kRowSlack);
+  const int filter = settings.filter == 1 || settings.filter == 2 ? settings.filter : 0;
   for (int y = 0; y < height; ++y) {
-    // Two row buffers by turns; restrict-qualified so that the loops vectorize.
-    unsigned char* __restrict rgb = rgb_rows.data() + static_cast<std::size_t>(y & 1) * rgb_stride;
-    const unsigned char* __restrict above =
-        rgb_rows.data() + static_cast<std::size_t>((y + 1) & 1) * rgb_stride;
     // Cairo stores native-endian 32-bit xRGB: 0x00RRGGBB as a number.
-    const std::uint32_t* __restrict src =
+    const auto* row =
         reinterpret_cast<const std::uint32_t*>(pixels + static_cast<std::ptrdiff_t>(y) * stride);
-    // One 4-byte store a pixel (R, G, B and a byte the next pixel overwrites) instead of
-    // three 1-byte ones.
-    for (int x = 0; x < width; ++x) {
-      const std::uint32_t p = src[x];
-      const std::uint32_t rgb0 = ((p >> 16) & 0xffu) | (p & 0xff00u) | ((p & 0xffu) << 16);
-      std::memcpy(rgb + 3 * x, &rgb0, 4);
-    }
-    unsigned char* __restrict dst = filtered.data() + static_cast<std::size_t>(y) * row_bytes;
-    const std::size_t n = row_bytes - 1;
-    if (settings.filter == 1) {
-      dst[0] = 1;
-      for (std::size_t i = 0; i < 3 && i < n; ++i) dst[1 + i] = rgb[i];
-      for (std::size_t i = 3; i < n; ++i)
-        dst[1 + i] = static_cast<unsigned char>(rgb[i] - rgb[i - 3]);
-    } else if (settings.filter == 2) {
-      dst[0] = 2;
-      for (std::size_t i = 0; i < n; ++i)
-        dst[1 + i] = static_cast<unsigned char>(rgb[i] - above[i]);
-    } else {
-      dst[0] = 0;
-      std::memcpy(dst + 1, rgb, n);
-    }
+    const auto* above = y > 0 ? reinterpret_cast<const std::uint32_t*>(
+                                    pixels + static_cast<std::ptrdiff_t>(y - 1) * stride)
+                              : nullptr;
+    unsigned char* dst = filtered.data() + static_cast<std::size_t>(y) * row_bytes;
+    dst[0] = static_cast<unsigned char>(filter);
+    filter_row(row, above, width, filter, dst + 1);
   }
+  const std::size_t filtered_size = row_bytes * h;
 
   const std::size_t length_at = out.size();
   put_u32(&out, 0);  // the IDAT length, known after compressing
@@ -149,9 +175,9 @@ std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings&
     // Into a buffer kept per thread (the bound is the image's size; zeroing it each time
     // showed in the profile), then the few compressed bytes into out.
     thread_local std::vector<unsigned char> raw;
-    raw.resize(deflateBound(&stream, static_cast<uLong>(filtered.size())));
+    raw.resize(deflateBound(&stream, static_cast<uLong>(filtered_size)));
     stream.next_in = filtered.data();
-    stream.avail_in = static_cast<uInt>(filtered.size());
+    stream.avail_in = static_cast<uInt>(filtered_size);
     stream.next_out = raw.data();
     stream.avail_out = static_cast<uInt>(raw.size());
     const int status = deflate(&stream, Z_FINISH);
@@ -161,13 +187,13 @@ std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings&
     out.push_back(0x78);  // deflate, 32 KiB window
     out.push_back(0x01);  // fastest compression; (0x78 * 256 + 0x01) % 31 == 0
     out.insert(out.end(), raw.begin(), raw.begin() + static_cast<std::ptrdiff_t>(raw_size));
-    put_u32(&out, libdeflate_adler32(1, filtered.data(), filtered.size()));
+    put_u32(&out, libdeflate_adler32(1, filtered.data(), filtered_size));
     compressed_size = 2 + raw_size + 4;
   } else {
     libdeflate_compressor* compressor = compressor_for(settings.level);
-    const std::size_t bound = libdeflate_zlib_compress_bound(compressor, filtered.size());
+    const std::size_t bound = libdeflate_zlib_compress_bound(compressor, filtered_size);
     out.resize(data_at + bound);
-    compressed_size = libdeflate_zlib_compress(compressor, filtered.data(), filtered.size(),
+    compressed_size = libdeflate_zlib_compress(compressor, filtered.data(), filtered_size,
                                                out.data() + data_at, bound);
     if (compressed_size == 0) return {};  // cannot happen with the bound's room
   }
