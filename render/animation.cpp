@@ -35,18 +35,31 @@ std::string find_executable(const std::string& name) {
   return {};
 }
 
-pid_t start_process(const std::vector<std::string>& argv, const std::string& stderr_path) {
+pid_t start_process(const std::vector<std::string>& argv, const std::string& stderr_path,
+                    int stdin_fd) {
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  if (stdin_fd >= 0)
+    posix_spawn_file_actions_adddup2(&actions, stdin_fd, 0);
+  else
+    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
                                    0644);
+  // The child gets SIGPIPE back at its default even where this process ignores it.
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  sigset_t defaults;
+  sigemptyset(&defaults);
+  sigaddset(&defaults, SIGPIPE);
+  posix_spawnattr_setsigdefault(&attributes, &defaults);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF);
   pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  const int spawned = posix_spawn(&pid, args[0], &actions, &attributes, args.data(), environ);
+  posix_spawnattr_destroy(&attributes);
   posix_spawn_file_actions_destroy(&actions);
   return spawned == 0 ? pid : -1;
 }
@@ -65,6 +78,7 @@ int run_process(const std::vector<std::string>& argv, const std::string& stderr_
 }
 
 AnimationProcess::~AnimationProcess() {
+  close_input();
   if (pid_ > 0) {
     kill(pid_, SIGTERM);
     wait_process(pid_);
@@ -100,43 +114,64 @@ bool AnimationProcess::start(const AnimationJob& job, const std::string& mp4_pat
       "[g]fps=10,scale=640:-1:flags=area,split[a][b];[a]palettegen=max_colors=64:"
       "stats_mode=full[p];[b][p]paletteuse=dither=none[gv]";
   const std::string threads = std::to_string(std::max(1, job.threads));
-  const std::vector<std::string> argv = {job.ffmpeg,
-                                         "-nostdin",
-                                         "-y",
-                                         "-loglevel",
-                                         "error",
-                                         "-framerate",
-                                         std::to_string(job.fps),
-                                         "-i",
-                                         job.frame_pattern,
-                                         "-filter_complex",
-                                         graph,
-                                         "-filter_complex_threads",
-                                         threads,
-                                         "-map",
-                                         "[mv]",
-                                         "-c:v",
-                                         "libx264",
-                                         "-preset",
-                                         "veryfast",
-                                         "-crf",
-                                         "26",
-                                         "-pix_fmt",
-                                         "yuv420p",
-                                         "-movflags",
-                                         "+faststart",
-                                         "-threads",
-                                         threads,
-                                         "-f",
-                                         "mp4",
-                                         mp4_temporary_,
-                                         "-map",
-                                         "[gv]",
-                                         "-f",
-                                         "gif",
-                                         gif_temporary_};
-  pid_ = start_process(argv, log_path_);
+  const bool raw = job.frame_pattern.empty();
+  std::vector<std::string> argv = {job.ffmpeg, "-y", "-loglevel", "error"};
+  if (raw) {
+    // Cairo's RGB24 pixels as they lie in memory: B, G, R and an unused byte.
+    argv.insert(argv.end(), {"-f", "rawvideo", "-pix_fmt", "bgr0", "-video_size",
+                             std::to_string(job.width_px) + "x" + std::to_string(job.height_px),
+                             "-framerate", std::to_string(job.fps), "-i", "pipe:0"});
+  } else {
+    argv.insert(argv.end(),
+                {"-nostdin", "-framerate", std::to_string(job.fps), "-i", job.frame_pattern});
+  }
+  argv.insert(argv.end(), {"-filter_complex",
+                           graph,
+                           "-filter_complex_threads",
+                           threads,
+                           "-map",
+                           "[mv]",
+                           "-c:v",
+                           "libx264",
+                           "-preset",
+                           "veryfast",
+                           "-crf",
+                           "26",
+                           "-pix_fmt",
+                           "yuv420p",
+                           "-movflags",
+                           "+faststart",
+                           "-threads",
+                           threads,
+                           "-f",
+                           "mp4",
+                           mp4_temporary_,
+                           "-map",
+                           "[gv]",
+                           "-f",
+                           "gif",
+                           gif_temporary_});
+  int input[2] = {-1, -1};
+  if (raw) {
+    // A writer whose reader died gets EPIPE from write() instead of being killed.
+    static const bool sigpipe_ignored = [] { return signal(SIGPIPE, SIG_IGN) != SIG_ERR; }();
+    (void)sigpipe_ignored;
+    // Close-on-exec: a second ffmpeg started later must not hold this pipe open.
+    if (pipe2(input, O_CLOEXEC) != 0) {
+      if (error) *error = "cannot make a pipe for " + job.ffmpeg + " for " + mp4_path;
+      discard();
+      return false;
+    }
+    // A larger pipe lets a whole frame row block through at once (best effort).
+    fcntl(input[1], F_SETPIPE_SZ, 1 << 20);
+    width_px_ = job.width_px;
+    height_px_ = job.height_px;
+  }
+  pid_ = start_process(argv, log_path_, input[0]);
+  if (input[0] >= 0) close(input[0]);
+  input_fd_ = input[1];
   if (pid_ <= 0) {
+    close_input();
     if (error) *error = "cannot start " + job.ffmpeg + " for " + mp4_path;
     discard();
     return false;
@@ -144,9 +179,53 @@ bool AnimationProcess::start(const AnimationJob& job, const std::string& mp4_pat
   return true;
 }
 
-bool AnimationProcess::finish(std::string* error) {
+bool AnimationProcess::write_pixels(const unsigned char* data, std::size_t bytes) {
+  while (bytes > 0 && input_fd_ >= 0) {
+    const ssize_t written = write(input_fd_, data, bytes);
+    if (written < 0) {
+      if (errno == EINTR) continue;
+      close_input();  // EPIPE: ffmpeg stopped reading
+      return false;
+    }
+    data += written;
+    bytes -= static_cast<std::size_t>(written);
+  }
+  return input_fd_ >= 0;
+}
+
+bool AnimationProcess::write_frame(cairo_surface_t* image) {
+  cairo_surface_flush(image);
+  const int width = cairo_image_surface_get_width(image);
+  const int height = cairo_image_surface_get_height(image);
+  const int stride = cairo_image_surface_get_stride(image);
+  const unsigned char* data = cairo_image_surface_get_data(image);
+  const cairo_format_t format = cairo_image_surface_get_format(image);
+  if (data == nullptr || width != width_px_ || height != height_px_ ||
+      (format != CAIRO_FORMAT_RGB24 && format != CAIRO_FORMAT_ARGB32)) {
+    close_input();
+    return false;
+  }
+  const auto row_bytes = static_cast<std::size_t>(width) * 4;
+  if (static_cast<std::size_t>(stride) == row_bytes)
+    return write_pixels(data, row_bytes * static_cast<std::size_t>(height));
+  for (int y = 0; y < height; ++y)
+    if (!write_pixels(data + static_cast<std::ptrdiff_t>(y) * stride, row_bytes)) return false;
+  return true;
+}
+
+void AnimationProcess::close_input() {
+  if (input_fd_ >= 0) close(input_fd_);
+  input_fd_ = -1;
+}
+
+bool AnimationProcess::finish(std::string* error, bool keep) {
+  close_input();
   const int status = wait_process(pid_);
   pid_ = -1;
+  if (status == 0 && !keep) {
+    discard();
+    return false;
+  }
   if (status != 0) {
     std::ifstream in(log_path_);
     std::string first_line;

@@ -93,15 +93,21 @@ RenderResult render_run(const RunRecord& record, const std::vector<FilterMetrics
   if (options.view3d)
     views.push_back(make_perspective_view(record, options, scene_options, &report.view3d));
 
-  // The animations start in the background as each sequence's frames are complete, so
-  // ffmpeg works while the other frames, the figures and the plots are drawn.
+  // The animations are fed each frame from memory as it is drawn, so ffmpeg works beside
+  // the frames, the figures and the plots.
   FrameFiles frames;
   const bool animate = options.frames && options.animation && !record.filters.empty();
   Animations animations(record, options, out, views, frames);
   FramesComplete complete;
-  if (animate) complete = [&animations](std::size_t v, std::size_t f) { animations.start(v, f); };
+  FramePixels pixels;
+  if (animate) {
+    complete = [&animations](std::size_t v, std::size_t f) { animations.start(v, f); };
+    pixels = [&animations](std::size_t v, std::size_t f, std::size_t i, cairo_surface_t* image) {
+      animations.frame(v, f, i, image);
+    };
+  }
   if (options.frames && !render_frames(record, options, scene_options, out, views, progress,
-                                       &frames, &report, &error, complete)) {
+                                       &frames, &report, &error, complete, pixels)) {
     return fail(error);
   }
   if (!render_figures(record, scene_options, figures, views, progress, &report, &error))

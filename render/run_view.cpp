@@ -51,10 +51,11 @@ class MapPainter : public ViewPainter {
   explicit MapPainter(const FrameSize& size) : size_(size) {}
 
   Status frame(const Scene& scene, const std::string& path, std::string* player_png,
-               std::string* error) override {
+               std::string* error, const Pixels& pixels) override {
     {
       SurfacePtr image = render_scene_image(scene, size_.width_px, size_.height_px, &paths_);
       if (!write_png(image.get(), path, error)) return Status::kWriteFailed;
+      if (pixels) pixels(image.get());
     }
     if (player_png != nullptr) {
       // Smaller files matter more here: they go into the report. Level 6 packs them as

@@ -4,6 +4,9 @@
 // stages (stages.hpp) treat them alike: the 2-D map drawn by Cairo and the 3-D perspective
 // drawn by OpenGL. Internal to render/.
 
+#include <cairo.h>
+
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -38,10 +41,13 @@ class ViewPainter {
   // file could not be written, which fails the whole run.
   enum class Status { kOk, kViewFailed, kWriteFailed };
   virtual ~ViewPainter() = default;
-  // The frame at full size to the PNG at path; with player non-null also the report
-  // player's frame (PNG bytes at the player's size).
+  // Receives a frame's full-size image once its PNG is written (for the video, fed from
+  // memory); may block while the video encoder is behind.
+  using Pixels = std::function<void(cairo_surface_t* image)>;
+  // The frame at full size to the PNG at path, then to pixels when it is set; with player
+  // non-null also the report player's frame (PNG bytes at the player's size).
   virtual Status frame(const Scene& scene, const std::string& path, std::string* player_png,
-                       std::string* error) = 0;
+                       std::string* error, const Pixels& pixels) = 0;
   // The final figure of `what` (an estimator's name, or "all filters") to figures_dir/base
   // plus the view's extensions; fills the report image and its caption.
   virtual Status figure(const Scene& scene, const std::string& figures_dir, const std::string& base,

@@ -1,8 +1,11 @@
 // The animation stage: the frames of each view and estimator to mp4 and gif by ffmpeg, one
-// process per sequence, started as soon as its frames are written.
+// process per sequence, fed the frames from memory while they are drawn (or, for a
+// sequence that got none, reading the PNG files once they are all written).
 
 #include <algorithm>
+#include <cstring>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "render/animation.hpp"
@@ -12,10 +15,26 @@ namespace slamlab::render {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// Frames drawn ahead of the next one ffmpeg needs that are held in memory (3.7 MB each at
+// 1280x720) before the threads drawing them wait.
+constexpr std::size_t kHeldFrames = 4;
+
+}  // namespace
+
 struct Animations::Sequence {
   AnimationProcess process;
   bool attempted = false;
   std::string start_error;
+  // Fed from memory: the next frame index ffmpeg needs, the frames drawn ahead of it (copied),
+  // and whether a frame is missing or ffmpeg stopped reading (the video is then not kept).
+  std::mutex feed_mutex;
+  std::condition_variable room;
+  bool fed = false;
+  std::size_t next = 0;
+  std::map<std::size_t, std::vector<unsigned char>> held;
+  bool broken = false;
 };
 
 Animations::Animations(const RunRecord& record, const RenderOptions& options, fs::path out,
@@ -53,6 +72,80 @@ void Animations::start(std::size_t v, std::size_t f) {
                   &s.start_error);
 }
 
+void Animations::frame(std::size_t v, std::size_t f, std::size_t index, cairo_surface_t* image) {
+  const std::size_t total = frames_[v][f].size();
+  Sequence& s = *sequences_[v * record_.filters.size() + f];
+  std::unique_lock<std::mutex> lock(s.feed_mutex);
+  if (!s.fed) {
+    s.fed = true;
+    std::lock_guard<std::mutex> start_lock(mutex_);
+    if (ffmpeg_.empty() || !options_.animation || views_[v]->failed() || s.attempted) {
+      s.broken = true;
+    } else {
+      s.attempted = true;
+      const ViewNames& names = views_[v]->names();
+      const std::string base = "animation_" + record_.filters[f].name + names.file_suffix;
+      AnimationJob job{ffmpeg_,
+                       "",
+                       options_.animation_fps,
+                       std::max(1, options_.jobs),
+                       options_.width_px,
+                       options_.height_px};
+      if (!s.process.start(job, (out_ / (base + ".mp4")).string(),
+                           (out_ / (base + ".gif")).string(), &s.start_error))
+        s.broken = true;
+    }
+  }
+  s.room.wait(lock, [&] { return s.broken || index == s.next || s.held.size() < kHeldFrames; });
+  if (image == nullptr) s.broken = true;
+  if (s.broken) {
+    s.held.clear();
+    s.process.close_input();
+    s.room.notify_all();
+    return;
+  }
+  if (index != s.next) {
+    cairo_surface_flush(image);
+    const int width = cairo_image_surface_get_width(image);
+    const int height = cairo_image_surface_get_height(image);
+    const int stride = cairo_image_surface_get_stride(image);
+    const unsigned char* data = cairo_image_surface_get_data(image);
+    const auto row_bytes = static_cast<std::size_t>(width) * 4;
+    std::vector<unsigned char>& copy = s.held[index];
+    copy.resize(row_bytes * static_cast<std::size_t>(height));
+    for (int y = 0; y < height; ++y)
+      std::memcpy(copy.data() + static_cast<std::size_t>(y) * row_bytes,
+                  data + static_cast<std::ptrdiff_t>(y) * stride, row_bytes);
+    return;
+  }
+  // This frame is the next: written by this thread, then every held one that follows. Only
+  // the thread holding the next index writes, so the writes need no lock.
+  lock.unlock();
+  bool ok = s.process.write_frame(image);
+  lock.lock();
+  while (true) {
+    if (!ok) s.broken = true;
+    ++s.next;
+    s.room.notify_all();
+    if (s.broken) {
+      s.held.clear();
+      s.process.close_input();
+      return;
+    }
+    if (s.next == total) {
+      s.process.close_input();  // ffmpeg sees the end
+      return;
+    }
+    auto held = s.held.find(s.next);
+    if (held == s.held.end()) return;
+    std::vector<unsigned char> pixels = std::move(held->second);
+    s.held.erase(held);
+    lock.unlock();
+    ok = s.process.write_pixels(pixels.data(), pixels.size());
+    lock.lock();
+  }
+}
+
 void Animations::finish(Progress& progress, ReportInput* report, std::vector<std::string>* notes) {
   if (ffmpeg_.empty())
     notes->push_back("ffmpeg not found: no animation (the PNG frames are written)");
@@ -75,7 +168,15 @@ void Animations::finish(Progress& progress, ReportInput* report, std::vector<std
       const std::string stage = "animation" + names.stage_suffix + " " + name;
       progress(stage, 0, 1);
       std::string e = s.start_error;
-      if (!s.process.started() || !s.process.finish(&e)) {
+      // Fed from memory with a frame missing (or ffmpeg stopped reading): not kept.
+      bool complete = true;
+      {
+        std::lock_guard<std::mutex> feed_lock(s.feed_mutex);
+        complete = !s.fed || (!s.broken && s.next == frames_[v][f].size());
+      }
+      bool made = s.process.started() && s.process.finish(&e, complete);
+      if (!made && e.empty()) e = "frames missing from " + (out_ / (base + ".mp4")).string();
+      if (!made) {
         notes->push_back(e);
         rv.video_note = "No " + names.video_word + ": " + e;
         progress(stage, 1, 1);

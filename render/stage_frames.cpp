@@ -56,6 +56,7 @@ bool make_dir(const fs::path& dir, std::string* error) {
 struct FrameWork {
   std::size_t view = 0;
   int estimator = 0;
+  std::size_t index = 0;  // in its sequence
   int step = 0;
   int player_slot = -1;  // index into the report player's frames, or -1
   fs::path path;
@@ -78,7 +79,7 @@ bool render_frames(const RunRecord& record, const RenderOptions& options,
                    const SceneOptions& scene_options, const fs::path& out,
                    const std::vector<std::unique_ptr<RunView>>& views, Progress& progress,
                    FrameFiles* frames, ReportInput* report, std::string* error,
-                   const FramesComplete& complete) {
+                   const FramesComplete& complete, const FramePixels& pixels) {
   const std::size_t estimator_count = record.filters.size();
   frames->assign(views.size(), std::vector<std::vector<fs::path>>(estimator_count));
   std::vector<FrameWork> work;
@@ -105,8 +106,8 @@ bool render_frames(const RunRecord& record, const RenderOptions& options,
       rv.player_times_s = player_times_s;
       std::size_t next_pick = 0;
       for (std::size_t i = 0; i < steps.size(); ++i) {
-        FrameWork w{v, static_cast<int>(f), steps[i], -1,
-                    dir / frame_name(static_cast<int>(i) + 1)};
+        FrameWork w{
+            v, static_cast<int>(f), i, steps[i], -1, dir / frame_name(static_cast<int>(i) + 1)};
         if (next_pick < picked.size() && picked[next_pick] == i)
           w.player_slot = static_cast<int>(next_pick++);
         (*frames)[v][f].push_back(w.path);
@@ -129,6 +130,25 @@ bool render_frames(const RunRecord& record, const RenderOptions& options,
       const FrameWork& w = work[i];
       RunView& view = *views[w.view];
       const auto f = static_cast<std::size_t>(w.estimator);
+      // Every frame goes to pixels exactly once, drawn or not (its consumer waits for them in
+      // order).
+      bool given = false;
+      ViewPainter::Pixels give;
+      if (pixels) {
+        give = [&](cairo_surface_t* image) {
+          given = true;
+          pixels(w.view, f, w.index, image);
+        };
+      }
+      struct GiveOnce {
+        const FramePixels& pixels;
+        const FrameWork& w;
+        std::size_t f;
+        bool& given;
+        ~GiveOnce() {
+          if (pixels && !given) pixels(w.view, f, w.index, nullptr);
+        }
+      } give_once{pixels, w, f, given};
       if (!view.failed()) {
         ViewPainter* painter = nullptr;
         std::string e;
@@ -146,7 +166,8 @@ bool render_frames(const RunRecord& record, const RenderOptions& options,
                                         .view(view.kind())
                                         .player_frames_png[static_cast<std::size_t>(w.player_slot)]
                                  : nullptr;
-          const ViewPainter::Status status = painter->frame(scene, w.path.string(), player, &e);
+          const ViewPainter::Status status =
+              painter->frame(scene, w.path.string(), player, &e, give);
           if (status == ViewPainter::Status::kViewFailed) view.fail(e);
           if (status == ViewPainter::Status::kWriteFailed) {
             std::lock_guard<std::mutex> lock(error_mutex);

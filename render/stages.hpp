@@ -5,6 +5,9 @@
 // later ones. Every file goes to a temporary name and is renamed when complete; the report is last.
 // Internal to render/.
 
+#include <cairo.h>
+
+#include <condition_variable>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -42,6 +45,12 @@ using FrameFiles = std::vector<std::vector<std::vector<std::filesystem::path>>>;
 // (index into `views`) and estimator are written.
 using FramesComplete = std::function<void(std::size_t view, std::size_t estimator)>;
 
+// Called by the frames stage, from any of its threads, exactly once for every frame of a
+// sequence (index into its FrameFiles list): with the frame's full-size image once its PNG is
+// written, or with null when it was not drawn. May block (the video encoder is behind).
+using FramePixels = std::function<void(std::size_t view, std::size_t estimator, std::size_t index,
+                                       cairo_surface_t* image)>;
+
 // frames/<estimator>/frame_*.png (and frames3d/ for the 3-D view), spread over options.jobs
 // threads; also the report player's frames and steps into report->filters. A view that
 // fails (OpenGL) turns off and the others go on. *frames is filled before any frame is drawn.
@@ -49,7 +58,7 @@ bool render_frames(const RunRecord& record, const RenderOptions& options,
                    const SceneOptions& scene_options, const std::filesystem::path& out,
                    const std::vector<std::unique_ptr<RunView>>& views, Progress& progress,
                    FrameFiles* frames, ReportInput* report, std::string* error,
-                   const FramesComplete& complete = {});
+                   const FramesComplete& complete = {}, const FramePixels& pixels = {});
 
 // figures/<estimator>.* of each view, and figures/comparison.* where the view draws one.
 bool render_figures(const RunRecord& record, const SceneOptions& scene_options,
@@ -63,14 +72,19 @@ bool render_plots(const RunRecord& record, const std::vector<FilterMetrics>& met
                   std::string* error);
 
 // animation_<estimator><suffix>.mp4 and .gif of every view that drew frames, by ffmpeg in
-// the background: start() as soon as one sequence's frames are written (while the other
-// stages go on), finish() before the report. What went wrong goes to the notes and to the
-// report's video notes, never fails the run.
+// the background: frame() hands each frame's pixels to the sequence's ffmpeg while the
+// frames are drawn (no PNG decoded again); start() when one sequence's frames are written
+// reads the PNG files instead for a sequence that got no pixels; finish() before the
+// report. What went wrong goes to the notes and to the report's video notes, never fails
+// the run.
 class Animations {
  public:
   Animations(const RunRecord& record, const RenderOptions& options, std::filesystem::path out,
              const std::vector<std::unique_ptr<RunView>>& views, const FrameFiles& frames);
   ~Animations();
+  // Thread-safe; see FramePixels. Frames come in any order: a few drawn ahead of the next
+  // one ffmpeg needs are held (copied), and the threads drawing further ahead wait.
+  void frame(std::size_t view, std::size_t estimator, std::size_t index, cairo_surface_t* image);
   // Thread-safe.
   void start(std::size_t view, std::size_t estimator);
   // Waits for every ffmpeg started; fills the report's videos and notes. Sequences of a

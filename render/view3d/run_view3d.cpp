@@ -26,10 +26,11 @@ class PerspectivePainter : public ViewPainter {
       : renderer_(std::move(renderer)), settings_(settings), size_(size) {}
 
   Status frame(const Scene& scene, const std::string& path, std::string* player_png,
-               std::string* error) override {
+               std::string* error, const Pixels& pixels) override {
     if (!renderer_->render(scene, settings_, size_.width_px, size_.height_px, error))
       return Status::kViewFailed;
     if (!write_png(renderer_->image(), path, error, k3dFramePng)) return Status::kWriteFailed;
+    if (pixels) pixels(renderer_->image());
     if (player_png != nullptr) {
       // The player's frame is the full frame scaled down by Cairo: a second GL render at
       // the player's size costs more and looks the same.
