@@ -1,6 +1,7 @@
 #include "render/animation.hpp"
 
 #include "io/atomic_file.hpp"
+#include "render/png_writer.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -117,8 +118,7 @@ bool AnimationProcess::start(const AnimationJob& job, const std::string& mp4_pat
   const bool raw = job.frame_pattern.empty();
   std::vector<std::string> argv = {job.ffmpeg, "-y", "-loglevel", "error"};
   if (raw) {
-    // Cairo's RGB24 pixels as they lie in memory: B, G, R and an unused byte.
-    argv.insert(argv.end(), {"-f", "rawvideo", "-pix_fmt", "bgr0", "-video_size",
+    argv.insert(argv.end(), {"-f", "rawvideo", "-pix_fmt", "rgb24", "-video_size",
                              std::to_string(job.width_px) + "x" + std::to_string(job.height_px),
                              "-framerate", std::to_string(job.fps), "-i", "pipe:0"});
   } else {
@@ -194,23 +194,15 @@ bool AnimationProcess::write_pixels(const unsigned char* data, std::size_t bytes
 }
 
 bool AnimationProcess::write_frame(cairo_surface_t* image) {
-  cairo_surface_flush(image);
-  const int width = cairo_image_surface_get_width(image);
-  const int height = cairo_image_surface_get_height(image);
-  const int stride = cairo_image_surface_get_stride(image);
-  const unsigned char* data = cairo_image_surface_get_data(image);
-  const cairo_format_t format = cairo_image_surface_get_format(image);
-  if (data == nullptr || width != width_px_ || height != height_px_ ||
-      (format != CAIRO_FORMAT_RGB24 && format != CAIRO_FORMAT_ARGB32)) {
+  // Packed RGB: a quarter less to copy through the pipe than Cairo's 4-byte pixels, and
+  // ffmpeg converts it to yuv420p for less than it does bgr0 (bench/README.md).
+  thread_local std::vector<unsigned char> rgb;
+  if (cairo_image_surface_get_width(image) != width_px_ ||
+      cairo_image_surface_get_height(image) != height_px_ || !pack_rgb(image, &rgb)) {
     close_input();
     return false;
   }
-  const auto row_bytes = static_cast<std::size_t>(width) * 4;
-  if (static_cast<std::size_t>(stride) == row_bytes)
-    return write_pixels(data, row_bytes * static_cast<std::size_t>(height));
-  for (int y = 0; y < height; ++y)
-    if (!write_pixels(data + static_cast<std::ptrdiff_t>(y) * stride, row_bytes)) return false;
-  return true;
+  return write_pixels(rgb.data(), rgb.size());
 }
 
 void AnimationProcess::close_input() {

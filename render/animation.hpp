@@ -54,7 +54,7 @@ class AnimationProcess {
   // behind. False when ffmpeg no longer reads (it failed; finish() says why) or the size
   // is not the job's.
   bool write_frame(cairo_surface_t* image);
-  // The same from a copy: rows of width * 4 bytes, xRGB as Cairo stores them.
+  // The same from a copy made by pack_rgb (png_writer.hpp).
   bool write_pixels(const unsigned char* data, std::size_t bytes);
   // No more frames: ffmpeg sees the end of its input. finish() does it too.
   void close_input();

@@ -208,6 +208,24 @@ std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings&
   return out;
 }
 
+bool pack_rgb(cairo_surface_t* image, std::vector<unsigned char>* rgb) {
+  cairo_surface_flush(image);
+  const int width = cairo_image_surface_get_width(image);
+  const int height = cairo_image_surface_get_height(image);
+  const int stride = cairo_image_surface_get_stride(image);
+  const unsigned char* pixels = cairo_image_surface_get_data(image);
+  if (!pixels || width <= 0 || height <= 0) return false;
+  const std::size_t row_bytes = 3 * static_cast<std::size_t>(width);
+  rgb->resize(row_bytes * static_cast<std::size_t>(height) + kRowSlack);
+  for (int y = 0; y < height; ++y) {
+    filter_row(
+        reinterpret_cast<const std::uint32_t*>(pixels + static_cast<std::ptrdiff_t>(y) * stride),
+        nullptr, width, 0, rgb->data() + static_cast<std::size_t>(y) * row_bytes);
+  }
+  rgb->resize(row_bytes * static_cast<std::size_t>(height));
+  return true;
+}
+
 bool write_png(cairo_surface_t* image, const std::string& path, std::string* error,
                const PngSettings& settings) {
   const std::vector<unsigned char> png = encode_png(image, settings);

@@ -22,6 +22,10 @@ struct PngSettings {
 // The bytes depend only on the pixels and the settings.
 std::vector<unsigned char> encode_png(cairo_surface_t* image, const PngSettings& settings = {});
 
+// The pixels of an RGB24 or ARGB32 image surface as packed R, G, B bytes, row after row
+// (alpha dropped), into *rgb (resized to 3 * width * height). False for no image data.
+bool pack_rgb(cairo_surface_t* image, std::vector<unsigned char>* rgb);
+
 // Writes the PNG of image to path through a temporary name (io/atomic_file.hpp); false
 // with a message naming the path on failure.
 bool write_png(cairo_surface_t* image, const std::string& path, std::string* error,

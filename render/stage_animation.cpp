@@ -3,12 +3,12 @@
 // sequence that got none, reading the PNG files once they are all written).
 
 #include <algorithm>
-#include <cstring>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "render/animation.hpp"
+#include "render/png_writer.hpp"
 #include "render/stages.hpp"
 
 namespace slamlab::render {
@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Frames drawn ahead of the next one ffmpeg needs that are held in memory (3.7 MB each at
+// Frames drawn ahead of the next one ffmpeg needs that are held in memory (2.8 MB each at
 // 1280x720) before the threads drawing them wait.
 constexpr std::size_t kHeldFrames = 4;
 
@@ -105,17 +105,12 @@ void Animations::frame(std::size_t v, std::size_t f, std::size_t index, cairo_su
     return;
   }
   if (index != s.next) {
-    cairo_surface_flush(image);
-    const int width = cairo_image_surface_get_width(image);
-    const int height = cairo_image_surface_get_height(image);
-    const int stride = cairo_image_surface_get_stride(image);
-    const unsigned char* data = cairo_image_surface_get_data(image);
-    const auto row_bytes = static_cast<std::size_t>(width) * 4;
-    std::vector<unsigned char>& copy = s.held[index];
-    copy.resize(row_bytes * static_cast<std::size_t>(height));
-    for (int y = 0; y < height; ++y)
-      std::memcpy(copy.data() + static_cast<std::size_t>(y) * row_bytes,
-                  data + static_cast<std::ptrdiff_t>(y) * stride, row_bytes);
+    if (!pack_rgb(image, &s.held[index])) {  // no pixels: as a frame missing
+      s.broken = true;
+      s.held.clear();
+      s.process.close_input();
+      s.room.notify_all();
+    }
     return;
   }
   // This frame is the next: written by this thread, then every held one that follows. Only
