@@ -97,17 +97,28 @@ Eigen::Matrix2d GaussianState::landmark_cov(int slot) const {
 }
 
 Eigen::MatrixXd GaussianState::columns(const std::vector<int>& idx) const {
-  Eigen::MatrixXd out(dim_, static_cast<Eigen::Index>(idx.size()));
-  for (std::size_t c = 0; c < idx.size(); ++c) {
-    const int j = idx[c];
-    if (compressed()) {
+  const auto k = static_cast<Eigen::Index>(idx.size());
+  Eigen::MatrixXd out(dim_, k);
+  if (compressed()) {
+    for (Eigen::Index c = 0; c < k; ++c) {
+      const int j = idx[static_cast<std::size_t>(c)];
       const Eigen::VectorXd psi_row_j = psi_times_row(j);
-      for (int i = 0; i < dim_; ++i) out(i, static_cast<Eigen::Index>(c)) = cov(i, j, psi_row_j);
-      continue;
+      for (int i = 0; i < dim_; ++i) out(i, c) = cov(i, j, psi_row_j);
     }
-    // Rows above the diagonal live in row j of the lower triangle.
-    out.col(c).head(j) = cov_.row(j).head(j).transpose();
+    return out;
+  }
+  for (Eigen::Index c = 0; c < k; ++c) {
+    const int j = idx[static_cast<std::size_t>(c)];
     out.col(c).tail(dim_ - j) = cov_.col(j).segment(j, dim_ - j);
+  }
+  // Rows above the diagonal live in row j of the lower triangle: gathered one column of the
+  // stored matrix at a time, since reading along its rows (a page apart at 2000 states)
+  // misses the TLB at every entry and made activating a large map cost several passes.
+  for (int i = 0; i < dim_; ++i) {
+    for (Eigen::Index c = 0; c < k; ++c) {
+      const int j = idx[static_cast<std::size_t>(c)];
+      if (i < j) out(i, c) = cov_(j, i);
+    }
   }
   return out;
 }
@@ -162,7 +173,7 @@ Status GaussianState::update(const std::vector<int>& idx, const Eigen::MatrixXd&
   if (llt.info() != Eigen::Success) {
     return Status::failure("innovation covariance is not positive definite");
   }
-  if (compressed() && !all_active(idx)) {
+  if (compressed() && !all_active(idx) && !extend_active(idx)) {
     if (Status s = global_update(); !s) return s;
   }
   if (!compressed() && dim_ >= compression_.min_dim) activate(idx);
@@ -315,6 +326,64 @@ void GaussianState::activate(const std::vector<int>& idx) {
   for (Eigen::Index k = 0; k < na; ++k)
     active_pos_[a[static_cast<std::size_t>(k)]] = static_cast<int>(k);
   active_ = std::move(a);
+}
+
+bool GaussianState::extend_active(const std::vector<int>& idx) {
+  std::vector<int> joining;  // J: the states of idx outside A
+  for (int i : idx) {
+    if (active_pos_[i] < 0 && std::find(joining.begin(), joining.end(), i) == joining.end())
+      joining.push_back(i);
+  }
+  const auto na = static_cast<Eigen::Index>(active_.size());
+  const auto nj = static_cast<Eigen::Index>(joining.size());
+  if (na + nj > 3 + 2 * compression_.max_active_landmarks) return false;
+  // J leaves B for A. The stored P(B, B) has not changed since activation, so the stored
+  // columns P(B', J) extend the basis P_BA(0), and with
+  //   phi' = [phi 0; -P_JA(0) psi I],  psi' = [psi 0; 0 0],  theta' = [theta; 0]
+  // the postponed corrections of B' = B \ J are unchanged, while P_B'J = P_B'J(0) -
+  // P_B'A(0) psi P_AJ(0) is their current value: the state stays exact without folding.
+  const Eigen::MatrixXd P_JA0 = P_BA0_(joining, Eigen::all);
+  const Eigen::MatrixXd M = P_JA0 * psi_;
+  const Eigen::MatrixXd P_JA = P_JA0 * phi_.transpose();
+  Eigen::MatrixXd P_JJ(nj, nj);
+  for (Eigen::Index r = 0; r < nj; ++r)
+    for (Eigen::Index c = 0; c < nj; ++c)
+      P_JJ(r, c) =
+          stored(joining[static_cast<std::size_t>(r)], joining[static_cast<std::size_t>(c)]) -
+          M.row(r).dot(P_JA0.row(c));
+  const Eigen::VectorXd x_J = P_JA0 * theta_;
+  for (Eigen::Index r = 0; r < nj; ++r) mean_(joining[static_cast<std::size_t>(r)]) += x_J(r);
+
+  const Eigen::Index nb = na + nj;
+  P_AA_.conservativeResize(nb, nb);
+  P_AA_.bottomLeftCorner(nj, na) = P_JA;
+  P_AA_.topRightCorner(na, nj) = P_JA.transpose();
+  P_AA_.bottomRightCorner(nj, nj) = 0.5 * (P_JJ + P_JJ.transpose());
+  for (Eigen::Index r = 0; r < nj; ++r) {
+    const int i = joining[static_cast<std::size_t>(r)];
+    active_pos_[static_cast<std::size_t>(i)] = static_cast<int>(na + r);
+    active_.push_back(i);
+  }
+  P_BA0_.conservativeResize(Eigen::NoChange, nb);
+  for (Eigen::Index c = 0; c < nj; ++c) {
+    const int j = joining[static_cast<std::size_t>(c)];
+    auto col = P_BA0_.col(na + c);
+    // Rows above the diagonal live in row j of the lower triangle.
+    col.head(j) = cov_.row(j).head(j).transpose();
+    col.segment(j, dim_ - j) = cov_.col(j).segment(j, dim_ - j);
+    col.tail(P_BA0_.rows() - dim_).setZero();
+  }
+  for (int i : active_) P_BA0_.row(i).setZero();  // zero rows for A', as the readers need
+  phi_.conservativeResize(nb, nb);
+  phi_.rightCols(nj).setZero();
+  phi_.bottomLeftCorner(nj, na) = -M;
+  phi_.bottomRightCorner(nj, nj).setIdentity();
+  psi_.conservativeResize(nb, nb);
+  psi_.rightCols(nj).setZero();
+  psi_.bottomRows(nj).setZero();
+  theta_.conservativeResize(nb);
+  theta_.tail(nj).setZero();
+  return true;
 }
 
 Status GaussianState::global_update() {

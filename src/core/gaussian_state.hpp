@@ -23,8 +23,11 @@ namespace slamlab {
 // it), predictions and updates touch A alone, O(|A|^2) per step, and their effect on the
 // rest B of the map is accumulated in |A| x |A| matrices (phi, psi, theta):
 //   P_AB = phi P_AB(0),  P_BB = P_BB(0) - P_BA(0) psi P_AB(0),  x_B = x_B(0) + P_BA(0) theta.
-// One O(n^2 |A|) global update folds them into the stored matrix when a sighting falls
-// outside A; every reader returns the current values without it.
+// A sighting outside A makes its states join A, exactly and in O(n |A|): the stored P_BB is
+// still that of activation, so its columns extend the basis P_BA(0). Only when A would
+// outgrow max_active_landmarks does one O(n^2 |A|) global update fold the postponed updates
+// into the stored matrix (and the next update starts a new A); every reader returns the
+// current values without it.
 class GaussianState {
  public:
   GaussianState(const Pose2& pose, const Eigen::Matrix3d& pose_cov);
@@ -99,10 +102,11 @@ class GaussianState {
     // Landmarks at most this many times as far from the robot as the farthest one sighted
     // join the active set when it is chosen, nearest first ...
     double radius_factor = 1.5;
-    // ... up to this many besides the sighted ones ...
-    int max_near_landmarks = 40;
-    // ... and landmarks started later join it up to this size; one more first folds the
-    // postponed updates in.
+    // ... up to this many besides the sighted ones (none by default: a landmark sighted
+    // later joins at O(n |A|), while every member costs every step O(|A|) more) ...
+    int max_near_landmarks = 0;
+    // ... and landmarks started later or sighted outside it join it up to this size; one
+    // more first folds the postponed updates in.
     int max_active_landmarks = 100;
   };
   void set_compression(const Compression& c) { compression_ = c; }
@@ -132,6 +136,9 @@ class GaussianState {
   Status active_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
                        const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::VectorXd& nu);
   bool all_active(const std::vector<int>& idx) const;
+  // Moves the states of idx outside A into A, exactly and without folding, unless A would
+  // outgrow max_active_landmarks (then false, nothing changed). O(n |J| + |A|^2 |J|).
+  bool extend_active(const std::vector<int>& idx);
   // Folds the accumulated updates into the stored mean and covariance; ends compression.
   Status global_update();
   // Starts compression with the robot, the landmarks of idx and those near the robot.
@@ -148,7 +155,7 @@ class GaussianState {
   // Compressed filter (empty active_: dense).
   Compression compression_;
   int global_updates_ = 0;
-  std::vector<int> active_;      // state indices of A, robot first, ascending
+  std::vector<int> active_;      // state indices of A, robot first
   std::vector<int> active_pos_;  // per state index: its position in A, or -1
   Eigen::MatrixXd P_AA_;         // current, full symmetric
   Eigen::MatrixXd P_BA0_;        // capacity x |A|: P(B, A) at activation; zero rows for A

@@ -14,7 +14,6 @@
 #include "core/random.hpp"
 #include "core/range_bearing.hpp"
 #include "core/ukf.hpp"
-#include "sim/slam_workload.hpp"
 
 namespace slamlab {
 namespace {
@@ -181,23 +180,7 @@ TEST(CompressedFilter, StateEqualsDenseStateUnderRandomOperations) {
   EXPECT_GT(compressed.global_update_count(), 2);
 }
 
-// The workload of `slamlab bench`: with the robot among the same landmarks for many steps,
-// the bench's EKF must spend most steps without a global update (this is what makes a step
-// cost O(|A|^2) instead of O(n^2)).
-TEST(CompressedFilter, BenchWorkloadPostponesMostGlobalUpdates) {
-  SlamWorkload workload(400, 15);
-  auto filter = workload.make_mapped_filter("ekf");
-  filter->set_compression({0, 1.5, 40, 100});
-  const int steps = 300;
-  for (int k = 0; k < steps; ++k) {
-    const SlamWorkload::Step step = workload.next_step();
-    ASSERT_TRUE(filter->predict(step.command, workload.dt_s()));
-    ASSERT_TRUE(filter->update(step.scan));
-  }
-  EXPECT_TRUE(filter->state().compressed());
-  EXPECT_LT(filter->state().global_update_count(), steps / 10);
-  EXPECT_GE(filter->state().global_update_count(), 1);
-}
+// The workload of `slamlab bench` (no fold over a whole circle): test_compressed_extend.cpp.
 
 }  // namespace
 }  // namespace slamlab
