@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 
 #include "sim/slam_workload.hpp"
@@ -52,10 +53,12 @@ void slam_step(benchmark::State& state, const char* filter_name, bool predict, b
   if (dense) filter->set_compression({1 << 30, 1.5, 40, 100});
   const int global_before = filter->state().global_update_count();
   std::int64_t steps = 0;
+  double slowest_us = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
     const slamlab::SlamWorkload::Step step = workload.next_step();
     state.ResumeTiming();
+    const auto t0 = std::chrono::steady_clock::now();
     if (predict && !filter->predict(step.command, workload.dt_s())) state.SkipWithError("predict");
     if (!predict) {
       state.PauseTiming();
@@ -63,8 +66,14 @@ void slam_step(benchmark::State& state, const char* filter_name, bool predict, b
       state.ResumeTiming();
     }
     if (update && !filter->update(step.scan)) state.SkipWithError("update");
+    slowest_us = std::max(
+        slowest_us,
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
     ++steps;
   }
+  // The slowest step (wall, its paused parts included when predict or update is left out):
+  // the mean hides a stall.
+  state.counters["slowest_step_us"] = slowest_us;
   state.counters["landmarks"] = landmarks;
   state.counters["global_updates_per_1000_steps"] =
       1000.0 * (filter->state().global_update_count() - global_before) /
@@ -92,6 +101,17 @@ BENCHMARK(BM_UkfStep)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_UkfPredict)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_UkfUpdate)->SLAMLAB_MAP_SIZES;
 BENCHMARK(BM_UkfStepDense)->SLAMLAB_MAP_SIZES;
+// The drive of the no-stall target: 5,000 steps at 1000 landmarks, mean and slowest step.
+BENCHMARK(BM_EkfStep)
+    ->Name("BM_EkfStepDrive5000")
+    ->Arg(1000)
+    ->Iterations(5000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_UkfStep)
+    ->Name("BM_UkfStepDrive5000")
+    ->Arg(1000)
+    ->Iterations(5000)
+    ->Unit(benchmark::kMicrosecond);
 // The dense steps again with the CPU of all the process's threads (the downdate runs on two
 // from 600 states on), to set beside BM_RankUpdateFloor's one thread on a loaded machine.
 BENCHMARK(BM_EkfStepDense)
