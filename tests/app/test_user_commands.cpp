@@ -148,6 +148,13 @@ TEST_F(UserCommands, BenchPrintsItsTimes) {
                    j.at("us_per_step_max").get<double>() / pass_us);
   EXPECT_DOUBLE_EQ(j.at("passes_per_step_mean").get<double>(),
                    j.at("us_per_step_mean").get<double>() / pass_us);
+  // The same by CPU time, which waits for a core on a loaded machine do not inflate.
+  const double pass_cpu_us = j.at("cpu_us_per_covariance_pass").get<double>();
+  ASSERT_GT(pass_cpu_us, 0.0);
+  EXPECT_LE(j.at("cpu_us_per_step").get<double>(), j.at("cpu_us_per_step_p99").get<double>());
+  EXPECT_LE(j.at("cpu_us_per_step_p99").get<double>(), j.at("cpu_us_per_step_max").get<double>());
+  EXPECT_DOUBLE_EQ(j.at("cpu_passes_per_step_max").get<double>(),
+                   j.at("cpu_us_per_step_max").get<double>() / pass_cpu_us);
   // More sightings than landmarks is a usage error.
   EXPECT_EQ(run_slamlab({"bench", "--landmarks", "3", "--visible", "5"}, dir_).status, 2);
 }
