@@ -422,7 +422,7 @@ void draw_scene(cairo_t* cr, const Scene& scene, const FrameLayout& layout,
       cairo_set_line_width(cr, 1.6 * unit);
       cairo_stroke(cr);
     }
-    // Tentative landmarks: a small ring each, no ellipse (they are not in the state).
+    // Tentative landmarks: a small ring each, no ellipse (not yet part of the map).
     for (const Eigen::Vector2d& t : e.provisional_m) {
       const Eigen::Vector2d q = view(t);
       cairo_new_sub_path(cr);

@@ -50,8 +50,8 @@ std::vector<LegendEntry> scene_legend(const Scene& scene, ViewKind view) {
     any_tentative = any_tentative || !e.provisional_m.empty();
   }
   if (any_tentative) {
-    entries.push_back({solid ? "tentative landmark (ring, not in the state)"
-                             : "tentative landmark (not in the state)",
+    entries.push_back({solid ? "tentative landmark (ring, not yet confirmed)"
+                             : "tentative landmark (not yet confirmed)",
                        shared, LegendEntry::Symbol::kRing});
   }
   if (scene.show_sensor && scene.has_truth && scene.sensor_range_m > 0) {

@@ -187,8 +187,9 @@ void association_table(std::ostringstream& out, const RunRecord& record,
     tentative = tentative || (m.association && m.association->provisional);
   }
   if (tentative) {
-    out << " <b>tentative</b> sightings held outside the state, and the tentative landmarks "
-           "they made: <b>started</b>, <b>confirmed</b> (entered the state), <b>expired</b>, each "
+    out << " <b>tentative</b> sightings of landmarks not yet confirmed, and the tentative "
+           "landmarks "
+           "they made: <b>started</b>, <b>confirmed</b> (entered the map), <b>expired</b>, each "
            "with those founded on clutter in brackets; <b>entry delay</b> the steps from the first "
            "sighting of a real landmark to its entry (mean, max).";
   }

@@ -16,7 +16,7 @@ Status ExtendedKalmanFilter::predict(const Control& u, double dt_s) {
                                    J_f_u * setup_.noise.control_cov * J_f_u.transpose() +
                                    setup_.noise.process_cov;
   state_.predict(pose, pose_cov, J_f_pose);
-  advance_provisional(u, dt_s);
+  advance_provisional(dt_s);
   if (!pose.allFinite() || !pose_cov.allFinite()) {
     return Status::failure("prediction produced a non-finite pose or covariance");
   }

@@ -64,7 +64,7 @@ struct PoseSample {
 
 // What an estimator made of one sighting of the last scan.
 struct SightingAssociation {
-  // kProvisional: it started, or was paired with, a tentative landmark outside the state
+  // kProvisional: it started, or was paired with, a tentative (not yet confirmed) landmark
   // (ProvisionalParams); kNewLandmark also for the sighting that confirms one, with its id.
   enum class Kind { kMatched, kNewLandmark, kRejected, kProvisional };
   Kind kind = Kind::kMatched;
@@ -126,7 +126,7 @@ class Estimator {
   // far, in the order removed (sample-based: those of the highest-weight particle). Empty
   // when nothing was removed or the estimator never removes.
   virtual std::vector<int> removed_landmarks() const { return {}; }
-  // SLAM with tentative landmarks (ProvisionalParams): those outside the state now
+  // SLAM with tentative landmarks (ProvisionalParams): those not yet confirmed now
   // (sample-based: the highest-weight particle's). Empty when the list is off.
   virtual std::vector<LandmarkEstimate> provisional_landmarks() const { return {}; }
   // Smoothers: after the last step, the estimate of every step given all the steps (the

@@ -14,10 +14,7 @@
 namespace slamlab {
 
 GaussianFilter::GaussianFilter(const EstimatorSetup& setup)
-    : setup_(setup),
-      state_(setup.initial_pose, setup.initial_cov),
-      provisional_rules_(setup.provisional, setup.association, setup.noise.sensor_cov),
-      odometry_(setup.initial_pose) {
+    : setup_(setup), state_(setup.initial_pose, setup.initial_cov) {
   if (setup.problem == Problem::kLocalization) {
     for (const Landmark& l : setup.known_map) known_map_[l.id] = Eigen::Vector2d(l.x_m, l.y_m);
   }
@@ -31,6 +28,10 @@ Status GaussianFilter::update(const Scan& scan) {
   std::vector<NewLandmark> new_landmarks;
   std::unordered_set<int> starting;
   std::vector<int> to_remove;
+  const bool tentative = setup_.problem == Problem::kSlam && setup_.provisional.enabled();
+  if (tentative) {
+    if (Status st = expire_tentative(); !st) return st;
+  }
   if (setup_.association.method != AssociationMethod::kKnown) {
     // An empty scan is no evidence against a landmark (as in FastSlam::update): in a replay
     // most steps are control events without a laser scan, and counting them as misses would
@@ -62,9 +63,10 @@ Status GaussianFilter::update(const Scan& scan) {
       last_association_[i] = SightingAssociation{Kind::kMatched, o.landmark_id};
     }
   }
-  std::vector<ProvisionalLandmark> entering;
-  if (setup_.problem == Problem::kSlam && setup_.provisional.enabled()) {
-    hold_provisional(scan, &new_landmarks, &entering);
+  std::vector<int> expiring;
+  if (tentative) {
+    mark_tentative(new_landmarks);
+    split_tentative(&to_remove, &expiring);
   }
   if (!sightings.empty()) {
     // Gate lock-out protection, second stage: when a reopened scan (taken whole)
@@ -84,80 +86,74 @@ Status GaussianFilter::update(const Scan& scan) {
   // After the correction (its sightings name slots) and before new landmarks (a landmark
   // started now has not yet had a chance to be seen again).
   if (Status st = remove_landmarks(to_remove); !st) return st;
+  if (Status st = drop_tentative(expiring); !st) return st;
   for (const NewLandmark& n : new_landmarks) {
     const Sighting& o = scan[n.index];
     if (Status st = add_landmark(n.id, Eigen::Vector2d(o.range_m, o.bearing_rad)); !st) return st;
     sighting_count_[n.id] = 1;
     signature_of_[n.id] = o.signature;
   }
-  // The NIS of the step is the scan's: the replayed sightings of an entering landmark were
-  // scored when they were made, against an older state.
-  const Innovation scan_innovation = last_innovation_;
-  for (const ProvisionalLandmark& l : entering) {
-    if (Status st = enter_provisional(l); !st) return st;
-  }
-  last_innovation_ = scan_innovation;
   return Status::ok();
 }
 
-void GaussianFilter::advance_provisional(const Control& u, double dt_s) {
+void GaussianFilter::advance_provisional(double dt_s) {
   if (setup_.problem != Problem::kSlam || !setup_.provisional.enabled()) return;
   clock_s_ += dt_s;
-  odometry_ = setup_.motion->step(odometry_, u, dt_s);
-  odometry_(2) = wrap_angle(odometry_(2));
 }
 
-void GaussianFilter::hold_provisional(const Scan& scan, std::vector<NewLandmark>* new_landmarks,
-                                      std::vector<ProvisionalLandmark>* entering) {
-  provisional_.expire(provisional_rules_, clock_s_);
-  std::vector<ProvisionalOffer> offers;
-  offers.reserve(new_landmarks->size());
-  const Pose2 pose = state_.pose();
-  for (const NewLandmark& n : *new_landmarks) {
-    const Sighting& o = scan[n.index];
-    offers.push_back(ProvisionalOffer{Eigen::Vector2d(o.range_m, o.bearing_rad), odometry_, pose,
-                                      o.signature, o.landmark_id, Eigen::Matrix3d::Zero()});
+Status GaussianFilter::expire_tentative() {
+  std::vector<int> closed;
+  for (const auto& [id, t] : tentative_) {
+    if (clock_s_ - t.first_seen_s > setup_.provisional.confirm_window_s) closed.push_back(id);
   }
-  const std::vector<ProvisionalOutcome> outcomes = provisional_.observe(
-      provisional_rules_, clock_s_, offers, [&](std::size_t i) { return (*new_landmarks)[i].id; },
-      entering);
-  using Kind = SightingAssociation::Kind;
-  for (std::size_t i = 0; i < outcomes.size(); ++i) {
-    SightingAssociation& a = last_association_[(*new_landmarks)[i].index];
-    switch (outcomes[i].kind) {
-      case ProvisionalOutcome::Kind::kStarted:
-      case ProvisionalOutcome::Kind::kPaired:
-        a = SightingAssociation{Kind::kProvisional, outcomes[i].id};
-        break;
-      case ProvisionalOutcome::Kind::kConfirmed:
-        a = SightingAssociation{Kind::kNewLandmark, outcomes[i].id};
-        break;
-      case ProvisionalOutcome::Kind::kIgnored:
-        a = SightingAssociation{Kind::kRejected, -1};
-        break;
-    }
-  }
-  new_landmarks->clear();
+  return drop_tentative(closed);
 }
 
-Status GaussianFilter::enter_provisional(const ProvisionalLandmark& landmark) {
-  const std::vector<ProvisionalSighting>& seen = landmark.sightings;
-  if (Status st = add_landmark(landmark.id, provisional_sighting_from(seen.front(), odometry_));
-      !st) {
-    return st;
-  }
-  sighting_count_[landmark.id] = 1;
-  signature_of_[landmark.id] = landmark.signature;
-  const int slot = state_.slot_of(landmark.id);
-  for (std::size_t k = 1; k < seen.size(); ++k) {
-    PairedSighting s;
-    s.z = provisional_sighting_from(seen[k], odometry_);
-    s.slot = slot;
-    if (!(s.z(0) > 1e-9)) continue;  // at the robot's centre: no bearing to correct with
-    if (Status st = correct({s}); !st) return st;
-    ++sighting_count_[landmark.id];
+Status GaussianFilter::drop_tentative(const std::vector<int>& ids) {
+  if (ids.empty()) return Status::ok();
+  // Deleting a landmark's rows and columns is its exact marginalization: the pose and the
+  // other landmarks keep what its sightings told them, as they would with the landmark kept.
+  if (Status st = remove_from_state(ids); !st) return st;
+  for (int id : ids) {
+    tentative_.erase(id);
+    sighting_count_.erase(id);
+    unseen_in_view_.erase(id);
+    signature_of_.erase(id);
+    ++tentative_expired_;
   }
   return Status::ok();
+}
+
+void GaussianFilter::mark_tentative(const std::vector<NewLandmark>& new_landmarks) {
+  using Kind = SightingAssociation::Kind;
+  const int needed = setup_.provisional.confirm_sightings;
+  for (SightingAssociation& a : last_association_) {
+    if (a.kind != Kind::kMatched) continue;
+    const auto it = tentative_.find(a.landmark_id);
+    if (it == tentative_.end()) continue;
+    if (++it->second.sightings >= needed) {
+      a.kind = Kind::kNewLandmark;  // confirmed: it enters the map now
+      tentative_.erase(it);
+      ++tentative_confirmed_;
+    } else {
+      a.kind = Kind::kProvisional;
+    }
+  }
+  for (const NewLandmark& n : new_landmarks) {
+    tentative_[n.id] = Tentative{clock_s_, 1};
+    ++tentative_started_;
+    last_association_[n.index] = SightingAssociation{Kind::kProvisional, n.id};
+  }
+}
+
+void GaussianFilter::split_tentative(std::vector<int>* to_remove,
+                                     std::vector<int>* expiring) const {
+  auto is_tentative = [&](int id) { return tentative_.count(id) > 0; };
+  for (int id : *to_remove) {
+    if (is_tentative(id)) expiring->push_back(id);
+  }
+  to_remove->erase(std::remove_if(to_remove->begin(), to_remove->end(), is_tentative),
+                   to_remove->end());
 }
 
 void GaussianFilter::associate_scan(const Scan& scan, std::vector<PairedSighting>* sightings,
@@ -252,15 +248,7 @@ void GaussianFilter::associate_scan(const Scan& scan, std::vector<PairedSighting
 
 Status GaussianFilter::remove_landmarks(const std::vector<int>& ids) {
   if (ids.empty()) return Status::ok();
-  // The gate's per-landmark counters are by slot, and slots shift down.
-  std::unordered_map<int, int> rejected_by_id;
-  for (const auto& [slot, count] : rejected_in_row_by_slot_)
-    rejected_by_id[state_.id_at(slot)] = count;
-  if (Status st = state_.remove_landmarks(ids); !st) return st;
-  rejected_in_row_by_slot_.clear();
-  for (const auto& [id, count] : rejected_by_id) {
-    if (const int slot = state_.slot_of(id); slot >= 0) rejected_in_row_by_slot_[slot] = count;
-  }
+  if (Status st = remove_from_state(ids); !st) return st;
   for (int id : ids) {
     sighting_count_.erase(id);
     unseen_in_view_.erase(id);
@@ -270,19 +258,47 @@ Status GaussianFilter::remove_landmarks(const std::vector<int>& ids) {
   return Status::ok();
 }
 
+Status GaussianFilter::remove_from_state(const std::vector<int>& ids) {
+  // The gate's per-landmark counters are by slot, and slots shift down.
+  std::unordered_map<int, int> rejected_by_id;
+  for (const auto& [slot, count] : rejected_in_row_by_slot_)
+    rejected_by_id[state_.id_at(slot)] = count;
+  if (Status st = state_.remove_landmarks(ids); !st) return st;
+  rejected_in_row_by_slot_.clear();
+  for (const auto& [id, count] : rejected_by_id) {
+    if (const int slot = state_.slot_of(id); slot >= 0) rejected_in_row_by_slot_[slot] = count;
+  }
+  return Status::ok();
+}
+
 std::vector<LandmarkEstimate> GaussianFilter::landmarks() const {
   std::vector<LandmarkEstimate> out;
   out.reserve(static_cast<std::size_t>(state_.landmark_count()));
   for (int slot = 0; slot < state_.landmark_count(); ++slot) {
-    LandmarkEstimate e;
-    e.id = state_.id_at(slot);
-    e.mean_m = state_.landmark_mean(slot);
-    e.cov_m2 = state_.landmark_cov(slot);
-    auto it = sighting_count_.find(e.id);
-    e.observations = it == sighting_count_.end() ? 0 : it->second;
-    out.push_back(e);
+    if (tentative_.count(state_.id_at(slot))) continue;
+    out.push_back(estimate_at(slot));
   }
   return out;
+}
+
+std::vector<LandmarkEstimate> GaussianFilter::provisional_landmarks() const {
+  std::vector<LandmarkEstimate> out;
+  if (tentative_.empty()) return out;
+  out.reserve(tentative_.size());
+  for (int slot = 0; slot < state_.landmark_count(); ++slot) {
+    if (tentative_.count(state_.id_at(slot))) out.push_back(estimate_at(slot));
+  }
+  return out;
+}
+
+LandmarkEstimate GaussianFilter::estimate_at(int slot) const {
+  LandmarkEstimate e;
+  e.id = state_.id_at(slot);
+  e.mean_m = state_.landmark_mean(slot);
+  e.cov_m2 = state_.landmark_cov(slot);
+  auto it = sighting_count_.find(e.id);
+  e.observations = it == sighting_count_.end() ? 0 : it->second;
+  return e;
 }
 
 std::vector<int> GaussianFilter::involved_indices(const std::vector<PairedSighting>& sightings,

@@ -5,7 +5,7 @@
 
 #include "core/estimator.hpp"
 #include "core/gaussian_state.hpp"
-#include "core/provisional_landmarks.hpp"
+#include "core/provisional_params.hpp"
 
 namespace slamlab {
 
@@ -20,8 +20,11 @@ class GaussianFilter : public Estimator {
 
   Pose2 pose_mean() const final { return state_.pose(); }
   Eigen::Matrix3d pose_covariance() const final { return state_.pose_cov(); }
+  // The confirmed landmarks only: a tentative one in the state is not yet part of the map.
   std::vector<LandmarkEstimate> landmarks() const final;
-  int landmark_count() const final { return state_.landmark_count(); }
+  int landmark_count() const final {
+    return state_.landmark_count() - static_cast<int>(tentative_.size());
+  }
 
   // For benchmarks and callers that know their map size in advance.
   void reserve_landmarks(int count) { state_.reserve_landmarks(count); }
@@ -43,11 +46,12 @@ class GaussianFilter : public Estimator {
   // Sightings the innovation gate has left out so far (0 with the gate off).
   int gated_out_count() const { return gated_out_count_; }
 
-  // Tentative landmarks (setup.provisional): those outside the state now, and the counts.
-  std::vector<LandmarkEstimate> provisional_landmarks() const final {
-    return provisional_.estimates();
-  }
-  const ProvisionalList& provisional() const { return provisional_; }
+  // Tentative landmarks (setup.provisional): in the state but not yet confirmed.
+  std::vector<LandmarkEstimate> provisional_landmarks() const final;
+  // Tentative landmarks started, confirmed and expired so far.
+  int provisional_started() const { return tentative_started_; }
+  int provisional_confirmed() const { return tentative_confirmed_; }
+  int provisional_expired() const { return tentative_expired_; }
 
  protected:
   // A sighting of a landmark whose position is either in the state (slot >= 0) or known
@@ -59,9 +63,9 @@ class GaussianFilter : public Estimator {
   };
 
   virtual Status correct(const std::vector<PairedSighting>& sightings) = 0;
-  // The clock and the odometry frame of the tentative landmarks: every prediction calls it
-  // with its control (nothing when the list is off).
-  void advance_provisional(const Control& u, double dt_s);
+  // The clock of the tentative landmarks: every prediction calls it (nothing when the list
+  // is off).
+  void advance_provisional(double dt_s);
   virtual Status add_landmark(int landmark_id, const Eigen::Vector2d& z) = 0;
 
   // State indices a correction touches: the robot, then each sighted in-state landmark once.
@@ -96,13 +100,19 @@ class GaussianFilter : public Estimator {
                       std::vector<NewLandmark>* new_landmarks, std::vector<int>* to_remove);
   // Marginalizes these landmarks out of the state and forgets their bookkeeping.
   Status remove_landmarks(const std::vector<int>& ids);
-  // The tentative list instead of the state: the landmarks to start become sightings of
-  // tentative ones; those confirmed now go to *entering.
-  void hold_provisional(const Scan& scan, std::vector<NewLandmark>* new_landmarks,
-                        std::vector<ProvisionalLandmark>* entering);
-  // A confirmed landmark enters: started from its first sighting and corrected with each
-  // later one in turn, every one as it reads from the current odometry pose.
-  Status enter_provisional(const ProvisionalLandmark& landmark);
+  // Marginalizes out the tentative landmarks whose window closed unconfirmed.
+  Status expire_tentative();
+  // After association: the sightings paired with a tentative landmark count towards its
+  // confirmation (and are marked tentative, or new on the confirming one); the landmarks to
+  // start become tentative.
+  void mark_tentative(const std::vector<NewLandmark>& new_landmarks);
+  // Takes the tentative landmarks out of *to_remove (pruned before confirmation: they
+  // expire instead) into *expiring.
+  void split_tentative(std::vector<int>* to_remove, std::vector<int>* expiring) const;
+  Status drop_tentative(const std::vector<int>& ids);
+  // Marginalizes these landmarks out of the state, keeping the gate's per-slot counters.
+  Status remove_from_state(const std::vector<int>& ids);
+  LandmarkEstimate estimate_at(int slot) const;
 
   std::unordered_map<int, Eigen::Vector2d> known_map_;
   std::vector<SightingAssociation> last_association_;
@@ -118,10 +128,17 @@ class GaussianFilter : public Estimator {
   bool inflated_for_reopen_ = false;
   int reopens_in_row_ = 0;  // reopened scans with no sighting passing the gate since
   int gated_out_count_ = 0;
-  ProvisionalRules provisional_rules_;
-  ProvisionalList provisional_;
-  double clock_s_ = 0.0;            // the sum of the predictions' dt
-  Pose2 odometry_ = Pose2::Zero();  // the prediction means composed, never corrected
+  // Tentative landmarks (setup.provisional), in the state from their first sighting so that
+  // every sighting updates pose and landmark jointly, as without the list; by id.
+  struct Tentative {
+    double first_seen_s = 0.0;  // on clock_s_
+    int sightings = 1;          // paired so far, the founding one included
+  };
+  std::unordered_map<int, Tentative> tentative_;
+  int tentative_started_ = 0;
+  int tentative_confirmed_ = 0;
+  int tentative_expired_ = 0;
+  double clock_s_ = 0.0;  // the sum of the predictions' dt
 };
 
 }  // namespace slamlab

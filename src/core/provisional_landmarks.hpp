@@ -11,10 +11,9 @@
 
 namespace slamlab {
 
-// One sighting of a tentative landmark: what the sensor measured, and the pose it was seen
-// from in the frame the estimator replays it in (the Gaussian filters: their odometry frame,
-// the prediction means composed without corrections, so that the motion between two
-// sightings is the commanded one; FastSLAM: the particle's own pose).
+// One sighting of a tentative landmark held outside the estimate (FastSLAM; the Gaussian
+// filters keep theirs in the state): what the sensor measured, and the pose it was seen from
+// in the frame the estimator replays it in (FastSLAM: the particle's own pose).
 struct ProvisionalSighting {
   Eigen::Vector2d z = Eigen::Vector2d::Zero();  // (range_m, bearing_rad)
   Pose2 frame_pose = Pose2::Zero();

@@ -5,14 +5,15 @@
 
 namespace slamlab {
 
-// Tentative landmarks before the state (SLAM): a sighting that association leaves unpaired
-// and outside the new-landmark gate of every mapped landmark does not enter the state at
-// once but starts a tentative landmark outside it; only when it has been sighted
-// confirm_sightings times (the founding sighting included) within confirm_window_s of its
-// first sighting does it enter, with every sighting it gathered applied then. One not
-// confirmed in time expires. A false sighting in a place the robot never looks at again
-// then never becomes a landmark, while the existence counter (prune_misses) can only remove
-// landmarks that are predicted in view again.
+// Tentative landmarks (SLAM): a sighting that association leaves unpaired and outside the
+// new-landmark gate of every mapped landmark starts a tentative landmark; only when it has
+// been sighted confirm_sightings times (the founding sighting included) within
+// confirm_window_s of its first sighting does it enter the map, with every sighting it
+// gathered used. One not confirmed in time expires. The EKF and UKF hold it in the state from
+// its first sighting (so no sighting's information is delayed) and marginalize it out on
+// expiry; FastSLAM holds it outside each particle's map (ProvisionalList). A false sighting in a
+// place the robot never looks at again then never becomes a landmark, while the existence counter
+// (prune_misses) can only remove landmarks that are predicted in view again.
 struct ProvisionalParams {
   // 1: off, every unpaired sighting starts a landmark in the state at once.
   int confirm_sightings = 1;

@@ -60,7 +60,7 @@ Status UnscentedKalmanFilter::predict(const Control& u, double dt_s) {
     return Status::failure("UKF predict produced a non-finite pose or covariance");
   }
   state_.predict(pose, pose_cov, G);
-  advance_provisional(u, dt_s);
+  advance_provisional(dt_s);
   return Status::ok();
 }
 

@@ -60,7 +60,7 @@ struct AssociationOutcomes {
   // present when the filter held any.
   struct Provisional {
     int started = 0, started_clutter = 0;
-    int confirmed = 0, confirmed_clutter = 0;  // entered the state
+    int confirmed = 0, confirmed_clutter = 0;  // entered the map
     int expired = 0, expired_clutter = 0;      // window closed unconfirmed
     int pending = 0;                           // still tentative at the end
     // Steps from the first sighting of a real landmark to its entry, over the confirmed ones.

@@ -11,6 +11,7 @@
 #include "core/ekf.hpp"
 #include "core/estimator_registry.hpp"
 #include "core/fastslam.hpp"
+#include "core/gaussian_filter.hpp"
 #include "core/motion_model.hpp"
 #include "core/range_bearing.hpp"
 #include "core/ukf.hpp"
@@ -135,23 +136,88 @@ TEST(ProvisionalLandmarks, FastSlamEntryWeighsParticlesByTheHeldSightings) {
   }
 }
 
-// Seen twice, then never again: it expires and never enters.
-// The NIS of the step a tentative landmark enters is the scan's innovation (the sightings
-// paired with the state), not that of the held sightings replayed on entry.
-TEST(ProvisionalLandmarks, EntryKeepsTheScansInnovation) {
+// A moving robot with a noisy motion: the Gaussian filters keep a tentative landmark in the
+// state from its first sighting, so every sighting corrects pose and landmark at once and the
+// delay loses nothing: the pose at every step is the one the list off gives, while the map
+// shows the landmark only from its confirmation on.
+TEST(ProvisionalLandmarks, GaussianTentativeSightingsCorrectThePoseAtOnce) {
+  const Control u{0.5, 0.2};
+  const Eigen::Vector2d landmark_m(2.0, 1.0);
   for (const char* name : {"ekf", "ukf"}) {
     SCOPED_TRACE(name);
-    const std::unique_ptr<Estimator> e = make_estimator(name, standing_setup(3));
-    ASSERT_TRUE(e);
-    // The third scan confirms the one landmark: nothing in it was paired with the state, so
-    // the step has no innovation, although two held sightings were applied on entry.
-    run_standing(e.get(), 3);
-    ASSERT_EQ(e->landmark_count(), 1);
-    EXPECT_EQ(e->last_innovation().dof(), 0);
-    // The next scan pairs it: a 2-degree-of-freedom innovation.
-    ASSERT_TRUE(e->predict(Control{0.0, 0.0}, 0.1));
-    ASSERT_TRUE(e->update(standing_scan(3)));
-    EXPECT_EQ(e->last_innovation().dof(), 2);
+    EstimatorSetup once = standing_setup(1), held = standing_setup(3);
+    for (EstimatorSetup* s : {&once, &held})
+      s->noise.control_cov = Eigen::Vector2d(0.02 * 0.02, 0.05 * 0.05).asDiagonal();
+    const std::unique_ptr<Estimator> immediate = make_estimator(name, once);
+    const std::unique_ptr<Estimator> delayed = make_estimator(name, held);
+    ASSERT_TRUE(immediate && delayed);
+    Pose2 truth = Pose2::Zero();
+    for (int k = 0; k < 6; ++k) {
+      if (k > 0) {
+        ASSERT_TRUE(immediate->predict(u, 0.1));
+        ASSERT_TRUE(delayed->predict(u, 0.1));
+        truth = motion_step(truth, u, 0.1);
+      }
+      // The truth drifts from the commanded motion, so every sighting moves the pose.
+      const Eigen::Vector2d z = observe_landmark(truth, landmark_m);
+      const Scan scan{Sighting{1, z(0) + 0.02 * std::sin(k), z(1) + 0.01 * std::cos(k), 0}};
+      ASSERT_TRUE(immediate->update(scan));
+      ASSERT_TRUE(delayed->update(scan));
+      EXPECT_EQ(delayed->pose_mean(), immediate->pose_mean()) << "scan " << k;
+      EXPECT_EQ(delayed->pose_covariance(), immediate->pose_covariance()) << "scan " << k;
+      EXPECT_EQ(delayed->last_innovation().dof(), immediate->last_innovation().dof());
+      // Tentative for the first two sightings, confirmed by the third.
+      EXPECT_EQ(delayed->landmark_count(), k < 2 ? 0 : 1) << "scan " << k;
+      EXPECT_EQ(delayed->provisional_landmarks().size(), k < 2 ? 1u : 0u) << "scan " << k;
+      EXPECT_EQ(delayed->last_association()[0].kind, k < 2 ? SightingAssociation::Kind::kProvisional
+                                                     : k == 2
+                                                         ? SightingAssociation::Kind::kNewLandmark
+                                                         : SightingAssociation::Kind::kMatched)
+          << "scan " << k;
+    }
+    ASSERT_EQ(delayed->landmarks().size(), 1u);
+    EXPECT_EQ(delayed->landmarks()[0].mean_m, immediate->landmarks()[0].mean_m);
+    EXPECT_EQ(delayed->landmarks()[0].observations, 6);
+  }
+}
+
+// A false sighting seen once becomes a tentative landmark in the state; when it expires its
+// rows and columns are deleted (its exact marginalization) and the rest of the state is what
+// it would be without that sighting (a landmark's first sighting tells nothing about the
+// others).
+TEST(ProvisionalLandmarks, GaussianExpiryMarginalizesTheTentativeLandmark) {
+  for (const char* name : {"ekf", "ukf"}) {
+    SCOPED_TRACE(name);
+    const std::unique_ptr<Estimator> with = make_estimator(name, standing_setup(3));
+    const std::unique_ptr<Estimator> without = make_estimator(name, standing_setup(3));
+    ASSERT_TRUE(with && without);
+    for (int k = 0; k < 16; ++k) {
+      if (k > 0) {
+        ASSERT_TRUE(with->predict(Control{0.0, 0.0}, 0.1));
+        ASSERT_TRUE(without->predict(Control{0.0, 0.0}, 0.1));
+      }
+      Scan scan = standing_scan(k);
+      ASSERT_TRUE(without->update(scan));
+      if (k == 4) scan.push_back(Sighting{2, 1.5, -1.2, 0});  // far from the landmark
+      ASSERT_TRUE(with->update(scan));
+      if (k == 4) EXPECT_EQ(with->provisional_landmarks().size(), 1u);
+    }
+    // The window (1 s, 10 scans) has closed: gone from the state, counted as expired.
+    EXPECT_TRUE(with->provisional_landmarks().empty());
+    const auto& g = dynamic_cast<const GaussianFilter&>(*with);
+    EXPECT_EQ(g.state().landmark_count(), 1);
+    EXPECT_EQ(g.provisional_started(), 2);
+    EXPECT_EQ(g.provisional_confirmed(), 1);
+    EXPECT_EQ(g.provisional_expired(), 1);
+    EXPECT_TRUE(with->removed_landmarks().empty());  // expired, not pruned
+    const double tol = 1e-12;
+    EXPECT_LT((with->pose_mean() - without->pose_mean()).norm(), tol);
+    EXPECT_LT((with->pose_covariance() - without->pose_covariance()).norm(),
+              tol * without->pose_covariance().norm());
+    ASSERT_EQ(with->landmarks().size(), 1u);
+    EXPECT_LT((with->landmarks()[0].mean_m - without->landmarks()[0].mean_m).norm(), tol);
+    EXPECT_LT((with->landmarks()[0].cov_m2 - without->landmarks()[0].cov_m2).norm(),
+              tol * without->landmarks()[0].cov_m2.norm());
   }
 }
 
@@ -227,8 +293,9 @@ Scored run_scenario(const std::string& file, std::uint64_t seed, int confirm, do
 }
 
 // At most 2 spurious landmarks in every final map, no real landmark lost, and the landmark
-// RMSE over the seeds against the list off: the Gaussian filters within 20 %, FastSLAM 2.0
-// within `fastslam_rmse_ratio` (it loses more, see scenarios/README.md).
+// RMSE over the seeds against the list off: the Gaussian filters no worse (0.5 % for the
+// rounding of a different state dimension), FastSLAM 2.0 within `fastslam_rmse_ratio` (it
+// loses more, see scenarios/README.md).
 void expect_targets(const std::string& file, int true_landmarks, double fastslam_rmse_ratio) {
   // The settings tested are the shipped ones.
   const Scenario shipped = load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/" + file);
@@ -264,8 +331,8 @@ void expect_targets(const std::string& file, int true_landmarks, double fastslam
       rmse_off[f] += *o.landmark_rmse_m;
     }
   }
-  EXPECT_LE(rmse_on[0], 1.2 * rmse_off[0]) << "ekf";
-  EXPECT_LE(rmse_on[1], 1.2 * rmse_off[1]) << "ukf";
+  EXPECT_LE(rmse_on[0], 1.005 * rmse_off[0]) << "ekf";
+  EXPECT_LE(rmse_on[1], 1.005 * rmse_off[1]) << "ukf";
   EXPECT_LE(rmse_on[2], fastslam_rmse_ratio * rmse_off[2]) << "fastslam2";
 }
 

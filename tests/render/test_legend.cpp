@@ -54,9 +54,9 @@ TEST(Legend, BothViewsNameTentativeLandmarks) {
     }
     return false;
   };
-  EXPECT_TRUE(named(scene_legend(scene, ViewKind::k2d), "tentative landmark (not in the state)"));
+  EXPECT_TRUE(named(scene_legend(scene, ViewKind::k2d), "tentative landmark (not yet confirmed)"));
   EXPECT_TRUE(
-      named(scene_legend(scene, ViewKind::k3d), "tentative landmark (ring, not in the state)"));
+      named(scene_legend(scene, ViewKind::k3d), "tentative landmark (ring, not yet confirmed)"));
   scene.estimates[0].provisional_m.clear();
   for (const LegendEntry& e : scene_legend(scene, ViewKind::k3d))
     EXPECT_NE(e.symbol, LegendEntry::Symbol::kRing) << e.label;
