@@ -20,6 +20,7 @@ struct Key {
   const char* name;
   Range range;
   std::function<double&(MrclamNoiseDefaults&)> field;
+  bool optional = false;  // missing: 0 (the consider parameters, off)
 };
 
 const std::vector<Key>& keys() {
@@ -58,6 +59,18 @@ const std::vector<Key>& keys() {
        [](MrclamNoiseDefaults& n) -> double& { return n.calibration.range_off_axis_per_rad2; }},
       {"bearing_bias_rad", Range::kAny,
        [](MrclamNoiseDefaults& n) -> double& { return n.calibration.bearing_bias_rad; }},
+      {"consider_landmark_position_std_m", Range::kNonNegative,
+       [](MrclamNoiseDefaults& n) -> double& { return n.consider.landmark_position_std_m; }, true},
+      {"consider_range_bias_std_m", Range::kNonNegative,
+       [](MrclamNoiseDefaults& n) -> double& { return n.consider.range_bias_std_m; }, true},
+      {"consider_bearing_bias_std_rad", Range::kNonNegative,
+       [](MrclamNoiseDefaults& n) -> double& { return n.consider.bearing_bias_std_rad; }, true},
+      {"consider_white_range_std_m", Range::kNonNegative,
+       [](MrclamNoiseDefaults& n) -> double& { return n.consider.white_range_std_m; }, true},
+      {"consider_white_bearing_std_rad", Range::kNonNegative,
+       [](MrclamNoiseDefaults& n) -> double& { return n.consider.white_bearing_std_rad; }, true},
+      {"consider_bias_correlation_time_s", Range::kNonNegative,
+       [](MrclamNoiseDefaults& n) -> double& { return n.consider.bias_correlation_time_s; }, true},
   };
   return k;
 }
@@ -125,6 +138,7 @@ MrclamNoiseDefaults read_noise_file(const std::string& path) {
   }
   MrclamNoiseDefaults n;
   for (const Key& k : keys()) {
+    if (!j.contains(k.name) && k.optional) continue;
     if (!j.contains(k.name))
       throw ReplayInputError(
           path, 0, std::string("key '") + k.name + "': missing, expected " + expected(k.range));

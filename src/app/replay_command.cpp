@@ -196,6 +196,17 @@ void print_fit(const std::string& label, const NoiseFit& f) {
       "-> std x %.2f, x %.2f\n",
       f.correlation_pairs, f.range_lag1_correlation, f.bearing_lag1_correlation,
       f.range_std_inflation(), f.bearing_std_inflation());
+  for (const NoiseFit::LagCorrelation& c : f.lag_correlation) {
+    std::printf(
+        "  lag (%5.2f, %5.2f] s, mean %5.2f s (%6d pairs): correlation range %.3f, "
+        "bearing %.3f\n",
+        c.lo_s, c.hi_s, c.mean_lag_s, c.pairs, c.range, c.bearing);
+  }
+  std::printf(
+      "  -> bias correlation time %.2f s; different landmarks within 0.05 s (%d pairs): "
+      "correlation range %.3f, bearing %.3f\n",
+      f.bias_correlation_time_s, f.cross_landmark_pairs, f.cross_landmark_range_correlation,
+      f.cross_landmark_bearing_correlation);
   for (const OdometryWindow& w : f.odometry) {
     std::printf(
         "  odometry over %5.2f s (%5d windows): distance error std %.4f m, heading %.4f rad; "
@@ -443,7 +454,7 @@ int fit_mrclam(const FitArgs& args) {
   } else {
     const NoiseFit f = fit_noise(fit_inputs);
     print_fit("robots " + args.robots, f);
-    noise = noise_from_fit(f, mrclam_noise_defaults());
+    noise = noise_from_fit(f, mrclam_noise_defaults(), args.consider);
     if (!args.out.empty()) {
       std::string robots;
       for (int r : fit_robots) robots += (robots.empty() ? "" : ",") + std::to_string(r);
@@ -472,6 +483,9 @@ CLI::App* add_fit_subcommand(CLI::App& app, FitArgs& args) {
                      "expected value and the share of update steps in their NIS band");
   mrclam->add_option("--use", args.use,
                      "Do not fit: evaluate with 'defaults' (the shipped noise) or a noise file");
+  mrclam->add_flag("--consider", args.consider,
+                   "EKF and UKF localization: white sensor noise plus per-landmark range and "
+                   "bearing biases as Schmidt consider parameters, instead of the inflated std");
   return fit;
 }
 

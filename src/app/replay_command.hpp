@@ -56,6 +56,7 @@ struct FitArgs {
   std::string out;             // the noise file to write; empty: print only
   std::string evaluate;        // robots to replay with the fitted (or --use) noise
   std::string use;             // skip the fit: "defaults" or a noise file, for --evaluate
+  bool consider = false;       // the persistent sensor error as consider parameters (ekf, ukf)
 };
 
 // Adds the `replay` subcommand (with `mrclam` and `log` under it) to app, filling args.

@@ -16,6 +16,7 @@ Status ExtendedKalmanFilter::predict(const Control& u, double dt_s) {
                                    J_f_u * setup_.noise.control_cov * J_f_u.transpose() +
                                    setup_.noise.process_cov;
   state_.predict(pose, pose_cov, J_f_pose);
+  if (consider_) consider_->predict(J_f_pose, dt_s);
   advance_provisional(u, dt_s);
   if (!pose.allFinite() || !pose_cov.allFinite()) {
     return Status::failure("prediction produced a non-finite pose or covariance");
@@ -47,7 +48,10 @@ Status ExtendedKalmanFilter::correct(const std::vector<PairedSighting>& sighting
   }
 
   const Eigen::MatrixXd P_local = state_.block(idx);
-  const Eigen::MatrixXd S = H * P_local * H.transpose() + stacked_sensor_cov(sightings.size());
+  Eigen::MatrixXd S = H * P_local * H.transpose() + stacked_sensor_cov(sightings.size());
+  if (consider_) {
+    if (Status st = augment_for_consider(sightings, &H, &S); !st) return st;
+  }
   return gated_update(idx, H, S, nu, sightings);  // the innovation gate, off unless asked
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/association_params.hpp"
+#include "core/consider_params.hpp"
 #include "core/graph_params.hpp"
 #include "core/innovation_gate_params.hpp"
 #include "core/motion_model.hpp"
@@ -42,6 +43,7 @@ struct EstimatorSetup {
   std::vector<Landmark> known_map;       // localization: the map; SLAM: ignored
   UnscentedParams unscented;             // UKF only
   InnovationGateParams innovation_gate;  // Gaussian filters (ekf, ukf) only
+  ConsiderParams consider;               // ekf, ukf in localization only
   // Data association when identities are not trusted; known identities by default.
   AssociationParams association;
   // Sample-based estimators (pf, fastslam1, fastslam2) only.

@@ -20,7 +20,24 @@ GaussianFilter::GaussianFilter(const EstimatorSetup& setup)
       odometry_(setup.initial_pose) {
   if (setup.problem == Problem::kLocalization) {
     for (const Landmark& l : setup.known_map) known_map_[l.id] = Eigen::Vector2d(l.x_m, l.y_m);
+    if (setup.consider.enabled()) {
+      consider_ = std::make_unique<ConsiderBlock>(setup.consider, setup.known_map);
+      const ConsiderParams& c = setup.consider;
+      if (c.white_range_std_m > 0.0)
+        setup_.noise.sensor_cov(0, 0) = c.white_range_std_m * c.white_range_std_m;
+      if (c.white_bearing_std_rad > 0.0)
+        setup_.noise.sensor_cov(1, 1) = c.white_bearing_std_rad * c.white_bearing_std_rad;
+    }
   }
+}
+
+Status GaussianFilter::augment_for_consider(const std::vector<PairedSighting>& sightings,
+                                            Eigen::MatrixXd* H, Eigen::MatrixXd* S) {
+  std::vector<int> ids;
+  for (const PairedSighting& s : sightings) ids.push_back(s.landmark_id);
+  if (!consider_->augment(state_.pose(), state_.pose_cov(), ids, H, S))
+    return Status::failure("consider update: the pose covariance is not positive definite");
+  return Status::ok();
 }
 
 Status GaussianFilter::update(const Scan& scan) {
@@ -45,6 +62,7 @@ Status GaussianFilter::update(const Scan& scan) {
         auto it = known_map_.find(o.landmark_id);
         if (it == known_map_.end()) continue;  // not on the map: nothing to correct with
         s.known_position_m = it->second;
+        s.landmark_id = o.landmark_id;
       } else {
         s.slot = state_.slot_of(o.landmark_id);
         if (s.slot < 0) {
@@ -187,6 +205,7 @@ void GaussianFilter::associate_scan(const Scan& scan, std::vector<PairedSighting
     } else {
       c.H_landmark.setZero();
       s.known_position_m = position_m;
+      s.landmark_id = id;
     }
     in.candidates.push_back(c);
     as_sighting.push_back(s);
@@ -313,10 +332,20 @@ Eigen::MatrixXd GaussianFilter::stacked_sensor_cov(std::size_t sightings) const 
 Status GaussianFilter::gated_update(const std::vector<int>& idx, const Eigen::MatrixXd& H,
                                     const Eigen::MatrixXd& S, const Eigen::VectorXd& nu,
                                     const std::vector<PairedSighting>& sightings_in) {
-  if (!(setup_.innovation_gate.probability > 0.0)) {
-    last_innovation_ = Innovation{nu, S};
-    return state_.update(idx, H, S, nu);
-  }
+  // The consider block's cross covariance follows the rows the state update takes.
+  auto update = [&](const Eigen::MatrixXd& H_k, const Eigen::MatrixXd& S_k,
+                    const Eigen::VectorXd& nu_k, const std::vector<Eigen::Index>& kept) {
+    last_innovation_ = Innovation{nu_k, S_k};
+    Status st = state_.update(idx, H_k, S_k, nu_k);
+    if (st && consider_) consider_->commit(kept);
+    return st;
+  };
+  auto all_rows = [&] {
+    std::vector<Eigen::Index> all(static_cast<std::size_t>(nu.size() / 2));
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<Eigen::Index>(i);
+    return all;
+  };
+  if (!(setup_.innovation_gate.probability > 0.0)) return update(H, S, nu, all_rows());
   // Chi-square gate per sighting (Bar-Shalom, Li, Kirubarajan 2001, section 5.3.4 on
   // validation regions); for 2 degrees of freedom the quantile is closed form,
   // -2 ln(1 - p).
@@ -371,10 +400,7 @@ Status GaussianFilter::gated_update(const std::vector<int>& idx, const Eigen::Ma
   rejected_in_row_ = keep.empty() ? rejected_in_row_ + rejected : 0;
   if (keep.empty() && std::isfinite(best_inflation)) reopen_inflation_ = best_inflation;
   if (keep.empty()) return Status::ok();
-  if (static_cast<Eigen::Index>(keep.size()) == sightings) {
-    last_innovation_ = Innovation{nu, S};
-    return state_.update(idx, H, S, nu);
-  }
+  if (static_cast<Eigen::Index>(keep.size()) == sightings) return update(H, S, nu, keep);
 
   const auto m = static_cast<Eigen::Index>(2 * keep.size());
   Eigen::MatrixXd H_kept(m, H.cols()), S_kept(m, m);
@@ -388,8 +414,7 @@ Status GaussianFilter::gated_update(const std::vector<int>& idx, const Eigen::Ma
           S.block<2, 2>(2 * keep[a], 2 * keep[b]);
     }
   }
-  last_innovation_ = Innovation{nu_kept, S_kept};
-  return state_.update(idx, H_kept, S_kept, nu_kept);
+  return update(H_kept, S_kept, nu_kept, keep);
 }
 
 }  // namespace slamlab

@@ -1,8 +1,10 @@
 #pragma once
 
+#include <memory>
 #include <unordered_map>
 #include <vector>
 
+#include "core/consider.hpp"
 #include "core/estimator.hpp"
 #include "core/gaussian_state.hpp"
 #include "core/provisional_landmarks.hpp"
@@ -37,6 +39,9 @@ class GaussianFilter : public Estimator {
   // What the last update's correction applied (empty when it corrected nothing).
   Innovation last_innovation() const final { return last_innovation_; }
 
+  // The consider block of known-map localization (null unless setup.consider is on).
+  const ConsiderBlock* consider() const { return consider_.get(); }
+
   // Landmarks removed so far by the existence test, in the order removed.
   std::vector<int> removed_landmarks() const final { return removed_ids_; }
 
@@ -56,6 +61,7 @@ class GaussianFilter : public Estimator {
     Eigen::Vector2d z;  // (range, bearing)
     int slot = -1;
     Eigen::Vector2d known_position_m = Eigen::Vector2d::Zero();
+    int landmark_id = -1;  // the known map's id (localization)
   };
 
   virtual Status correct(const std::vector<PairedSighting>& sightings) = 0;
@@ -81,6 +87,12 @@ class GaussianFilter : public Estimator {
 
   EstimatorSetup setup_;
   GaussianState state_;
+  // Known-map localization with setup.consider on: the Schmidt consider block (predict
+  // after each prediction, augment H and S before gated_update, which commits it).
+  std::unique_ptr<ConsiderBlock> consider_;
+  // consider_->augment over the sightings; a failure names the step.
+  Status augment_for_consider(const std::vector<PairedSighting>& sightings, Eigen::MatrixXd* H,
+                              Eigen::MatrixXd* S);
 
  private:
   // A landmark to start from sighting `index` of the scan, with this id.

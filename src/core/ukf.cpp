@@ -60,6 +60,7 @@ Status UnscentedKalmanFilter::predict(const Control& u, double dt_s) {
     return Status::failure("UKF predict produced a non-finite pose or covariance");
   }
   state_.predict(pose, pose_cov, G);
+  if (consider_) consider_->predict(G, dt_s);
   advance_provisional(u, dt_s);
   return Status::ok();
 }
@@ -98,19 +99,23 @@ Status UnscentedKalmanFilter::correct(const std::vector<PairedSighting>& sightin
   const Eigen::VectorXd z_mean = weighted_mean(z_points, w.mean, z_angles);
   const Eigen::MatrixXd dz = deviations(z_points, z_mean, z_angles);
   const Eigen::MatrixXd dx = deviations(points, mean_a, state_angles);
-  const Eigen::MatrixXd S =
+  Eigen::MatrixXd S =
       dz * w.covariance.asDiagonal() * dz.transpose() + stacked_sensor_cov(sightings.size());
   const Eigen::MatrixXd P_az = dx * w.covariance.asDiagonal() * dz.transpose();
 
   // The statistical linearization H = P_az^T P_aa^-1: the rest of the state correlates
   // with z only through the sighted states, Cov(x, z) = P(:, idx) H^T.
-  const Eigen::MatrixXd H = psd_solve(P_aa, P_az).transpose();
+  Eigen::MatrixXd H = psd_solve(P_aa, P_az).transpose();
 
   Eigen::VectorXd nu(m);
   for (std::size_t i = 0; i < sightings.size(); ++i) {
     const auto r = static_cast<Eigen::Index>(2 * i);
     nu(r) = sightings[i].z(0) - z_mean(r);
     nu(r + 1) = angle_diff(sightings[i].z(1), z_mean(r + 1));
+  }
+  // The consider terms linearized at the mean (they are linear in c).
+  if (consider_) {
+    if (Status st = augment_for_consider(sightings, &H, &S); !st) return st;
   }
   return gated_update(idx, H, S, nu, sightings);  // the innovation gate, off unless asked
 }

@@ -354,6 +354,58 @@ NoiseFit fit_noise(const std::vector<ReplayInput>& all_inputs, const NoiseFitOpt
     fit.correlation_pairs = static_cast<int>(pairs.size());
     fit.range_lag1_correlation = pair_correlation(range_res, pairs);
     fit.bearing_lag1_correlation = pair_correlation(s.bearing_rad, pairs);
+
+    // Every pair of one landmark's sightings up to the longest lag, by bin; and pairs of
+    // different landmarks close in time. s is in input order, each input sorted by time.
+    const std::vector<double> edges{0.0, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0};
+    std::vector<std::vector<std::pair<std::size_t, std::size_t>>> binned(edges.size() - 1);
+    std::vector<double> lag_sum(edges.size() - 1, 0.0);
+    std::vector<std::pair<std::size_t, std::size_t>> cross;
+    for (std::size_t i = 0; i < s.range_m.size(); ++i) {
+      if (!ok[i] || !b_ok[i]) continue;
+      for (std::size_t j = i + 1; j < s.range_m.size(); ++j) {
+        if (s.track[j] / 1000 != s.track[i] / 1000) break;
+        const double lag = s.t_s[j] - s.t_s[i];
+        if (lag > edges.back()) break;
+        if (!ok[j] || !b_ok[j]) continue;
+        if (s.track[j] != s.track[i]) {
+          if (lag <= 0.05) cross.emplace_back(i, j);
+          continue;
+        }
+        const auto bin = static_cast<std::size_t>(
+            std::upper_bound(edges.begin(), edges.end(), lag) - edges.begin() - 1);
+        if (bin >= binned.size()) continue;
+        binned[bin].emplace_back(i, j);
+        lag_sum[bin] += lag;
+      }
+    }
+    Eigen::MatrixXd A(0, 2);
+    Eigen::VectorXd y(0);
+    for (std::size_t b = 0; b < binned.size(); ++b) {
+      NoiseFit::LagCorrelation lc;
+      lc.lo_s = edges[b];
+      lc.hi_s = edges[b + 1];
+      lc.pairs = static_cast<int>(binned[b].size());
+      if (lc.pairs < 20) continue;
+      lc.mean_lag_s = lag_sum[b] / lc.pairs;
+      lc.range = pair_correlation(range_res, binned[b]);
+      lc.bearing = pair_correlation(s.bearing_rad, binned[b]);
+      fit.lag_correlation.push_back(lc);
+      for (double rho : {lc.range, lc.bearing}) {
+        if (rho <= 0.05) continue;
+        A.conservativeResize(A.rows() + 1, 2);
+        y.conservativeResize(y.rows() + 1);
+        A.row(A.rows() - 1) << 1.0, -lc.mean_lag_s;
+        y(y.rows() - 1) = std::log(rho);
+      }
+    }
+    if (A.rows() >= 3) {
+      const LeastSquares ls = least_squares(A, y);
+      if (ls.x(1) > 0.0) fit.bias_correlation_time_s = 1.0 / ls.x(1);
+    }
+    fit.cross_landmark_pairs = static_cast<int>(cross.size());
+    fit.cross_landmark_range_correlation = pair_correlation(range_res, cross);
+    fit.cross_landmark_bearing_correlation = pair_correlation(s.bearing_rad, cross);
   }
 
   // Odometry: the error of the calibrated commands over windows of each length.
@@ -395,11 +447,24 @@ NoiseFit fit_noise(const std::vector<ReplayInput>& all_inputs, const NoiseFitOpt
   return fit;
 }
 
-MrclamNoiseDefaults noise_from_fit(const NoiseFit& fit, const MrclamNoiseDefaults& base) {
+MrclamNoiseDefaults noise_from_fit(const NoiseFit& fit, const MrclamNoiseDefaults& base,
+                                   bool consider) {
   MrclamNoiseDefaults n = base;
   n.calibration = fit.calibration();
   n.range_std_m = fit.range_std_m.value * fit.range_std_inflation();
   n.bearing_std_rad = fit.bearing_std_rad.value * fit.bearing_std_inflation();
+  if (consider) {
+    const double rr = std::clamp(fit.range_lag1_correlation, 0.0, 0.99);
+    const double rb = std::clamp(fit.bearing_lag1_correlation, 0.0, 0.99);
+    n.consider = base.consider;
+    n.consider.white_range_std_m = fit.range_std_m.value * std::sqrt(1.0 - rr);
+    n.consider.white_bearing_std_rad = fit.bearing_std_rad.value * std::sqrt(1.0 - rb);
+    n.consider.range_bias_std_m = fit.range_std_m.value * std::sqrt(rr);
+    n.consider.bearing_bias_std_rad = fit.bearing_std_rad.value * std::sqrt(rb);
+    n.consider.bias_correlation_time_s = fit.bias_correlation_time_s;
+  } else {
+    n.consider = ConsiderParams{};
+  }
   n.v_std_mps = fit.v_std_mps;
   n.omega_std_radps = fit.omega_std_radps;
   return n;

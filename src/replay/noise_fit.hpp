@@ -45,6 +45,20 @@ struct NoiseFit {
   // times the white one: the filter's std is inflated by the root of that.
   double range_lag1_correlation = 0.0, bearing_lag1_correlation = 0.0;
   int correlation_pairs = 0;
+  // The same over longer lags (pairs of sightings of one landmark, lag in (lo, hi]), from
+  // which the bias's correlation time: rho(lag) = rho_0 exp(-lag / tau), least squares on
+  // log rho over the bins with rho > 0.05, range and bearing together.
+  struct LagCorrelation {
+    double lo_s = 0.0, hi_s = 0.0, mean_lag_s = 0.0;
+    int pairs = 0;
+    double range = 0.0, bearing = 0.0;
+  };
+  std::vector<LagCorrelation> lag_correlation;
+  double bias_correlation_time_s = 0.0;  // 0: not measurable (no decay seen)
+  // Residuals of different landmarks at most 0.05 s apart: an error the robot (its pose
+  // truth, its camera) shares over landmarks rather than one landmark's own.
+  double cross_landmark_range_correlation = 0.0, cross_landmark_bearing_correlation = 0.0;
+  int cross_landmark_pairs = 0;
   double range_std_inflation() const;
   double bearing_std_inflation() const;
   double median_step_s = 0.0;  // of the replay's event grid
@@ -84,6 +98,11 @@ NoiseFit fit_noise(const std::vector<ReplayInput>& inputs, const NoiseFitOptions
 // The replay's noise parameters from a fit: calibration, sensor std (inflated for the
 // correlation), per-step odometry std;
 // the rest (process noise, initial std, gate) from `base`.
-MrclamNoiseDefaults noise_from_fit(const NoiseFit& fit, const MrclamNoiseDefaults& base);
+// With `consider`, for the EKF and UKF in localization: the sensor's std split into white
+// noise, std sqrt(1 - rho) sigma, and a per-landmark bias kept as a Schmidt consider
+// parameter (ConsiderParams), std sqrt(rho) sigma with the fitted correlation time; the
+// other estimators (SLAM, PF) keep the inflated white std.
+MrclamNoiseDefaults noise_from_fit(const NoiseFit& fit, const MrclamNoiseDefaults& base,
+                                   bool consider = false);
 
 }  // namespace slamlab

@@ -70,6 +70,7 @@ ReplayOptions mrclam_replay_options(Problem problem, const MrclamNoiseDefaults& 
           .asDiagonal();
   o.gate_probability = n.gate_probability;
   o.calibration = n.calibration;
+  o.consider = n.consider;
   return o;
 }
 
@@ -80,6 +81,7 @@ ReplayOptions log_replay_options(const ReplayInput& log) {
   ReplayOptions o = mrclam_replay_options(problem, mrclam_noise_defaults());
   // The calibration is of MRCLAM's robots; a log's events are replayed as recorded.
   o.calibration = ReplayCalibration{};
+  o.consider = ConsiderParams{};  // MRCLAM's landmarks and camera, not the log's
   if (log.noise) {
     o.noise = *log.noise;
     o.gate_probability = 0.0;  // a log with its own noise model replays as recorded
@@ -287,6 +289,7 @@ RunInputs replay_inputs(const ReplayInput& recorded, const ReplayOptions& option
   setup.association = options.association;
   setup.particles = options.particles;
   setup.provisional = options.provisional;
+  if (options.problem == Problem::kLocalization) setup.consider = options.consider;
   inputs.association_by_estimator = options.association_by_estimator;
 
   record.parameters = input.notes;
@@ -312,6 +315,17 @@ RunInputs replay_inputs(const ReplayInput& recorded, const ReplayOptions& option
             number_text(std::sqrt(m.sensor_cov(1, 1))));
   param("gate probability",
         options.gate_probability > 0.0 ? number_text(options.gate_probability) : "off");
+  const ConsiderParams& con = setup.consider;
+  if (con.enabled()) {
+    param(
+        "consider (ekf, ukf): landmark position std (m), range bias std (m), bearing bias "
+        "std (rad), bias correlation time (s)",
+        number_text(con.landmark_position_std_m) + ", " + number_text(con.range_bias_std_m) + ", " +
+            number_text(con.bearing_bias_std_rad) + ", " +
+            number_text(con.bias_correlation_time_s));
+    param("consider (ekf, ukf): white sensor noise std range (m), bearing (rad)",
+          number_text(con.white_range_std_m) + ", " + number_text(con.white_bearing_std_rad));
+  }
   const ReplayCalibration& cal = options.calibration;
   if (!cal.is_identity()) {
     param("command delay (s), v scale, omega scale", number_text(cal.command_delay_s) + ", " +

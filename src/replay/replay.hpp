@@ -51,6 +51,7 @@ struct ReplayOptions {
   std::vector<std::pair<std::string, AssociationMethod>> association_by_estimator;
   ParticleParams particles;
   ProvisionalParams provisional;
+  ConsiderParams consider;  // EstimatorSetup::consider (localization, ekf and ukf)
 
   // The estimators to run: filters, then "dr" when dead_reckoning asks for it.
   std::vector<std::string> estimators() const;
@@ -70,6 +71,8 @@ struct MrclamNoiseDefaults {
   double initial_std_rad = 0.0;
   double gate_probability = 0.0;
   ReplayCalibration calibration;
+  // Per-landmark errors that persist (Schmidt consider parameters): off when all zero.
+  ConsiderParams consider;
 };
 MrclamNoiseDefaults mrclam_noise_defaults();
 ReplayOptions mrclam_replay_options(Problem problem, const MrclamNoiseDefaults& noise);
