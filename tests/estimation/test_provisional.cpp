@@ -200,7 +200,9 @@ TEST(ProvisionalLandmarks, GaussianExpiryMarginalizesTheTentativeLandmark) {
       ASSERT_TRUE(without->update(scan));
       if (k == 4) scan.push_back(Sighting{2, 1.5, -1.2, 0});  // far from the landmark
       ASSERT_TRUE(with->update(scan));
-      if (k == 4) EXPECT_EQ(with->provisional_landmarks().size(), 1u);
+      if (k == 4) {
+        EXPECT_EQ(with->provisional_landmarks().size(), 1u);
+      }
     }
     // The window (1 s, 10 scans) has closed: gone from the state, counted as expired.
     EXPECT_TRUE(with->provisional_landmarks().empty());
