@@ -4,10 +4,9 @@ slamlab_library(fuzz_checks SOURCES checks.cpp
                 PUBLIC_DEPS slamlab::scenario slamlab::replay slamlab::results)
 
 if(SLAMLAB_FUZZ)
-  # The code the inputs go through: the readers, what they write back with, and the checks;
-  # with every UBSan check (the sanitizer build leaves out alignment and null elsewhere).
   set(fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
                  -fno-omit-frame-pointer)
+  # The code the inputs go through: the readers, what they write back with, and the checks.
   foreach(lib io record scenario results replay fuzz_checks)
     target_compile_options(slamlab_${lib} PRIVATE ${fuzz_flags})
   endforeach()

@@ -1,11 +1,10 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of fuzz/ in the sanitizer build (build-asan: clang, ASan +
-# UBSan, configured as scripts/setup.sh --sanitize does; only what the targets need is
-# built), writes their seed corpora from the tree, and runs each target for SECONDS
-# (default 30) on its seeds, the saved crash inputs of tests/data/fuzz_regressions/<target>
-# and what earlier runs found (build-asan/fuzz-work/corpus). Fails when a target crashes,
-# leaks, hangs (over 10 s on one input) or runs out of memory; the input is left in
-# build-asan/fuzz-work/artifacts/<target>/. fuzz/README.md says more.
+# Builds the libFuzzer targets of fuzz/ (clang, ASan + UBSan, in build-fuzz: only the
+# libraries they read with), writes their seed corpora from the tree, and runs each target
+# for SECONDS (default 30) on its seeds, the saved crash inputs of
+# tests/data/fuzz_regressions/<target> and what earlier runs found (build-fuzz/corpus).
+# Fails when a target crashes, leaks, hangs (over 10 s on one input) or runs out of memory;
+# the input is left in build-fuzz/artifacts/<target>/. fuzz/README.md says more.
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (targets: scenario run_record slamlab_log mrclam)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,29 +12,28 @@ seconds=${1:-30}
 [ $# -gt 0 ] && shift
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(scenario run_record slamlab_log mrclam)
-build=build-asan
-work=$build/fuzz-work
+build=build-fuzz
 
-bash scripts/setup.sh --sanitize --configure-only >/dev/null
-cmake --build "$build" -j "$(nproc)" --target slamlab_fuzz_seeds \
-  $(printf 'fuzz_%s ' scenario run_record slamlab_log mrclam)
+CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DSLAMLAB_FUZZ=ON -DSLAMLAB_NATIVE=OFF >/dev/null
+cmake --build "$build" -j "$(nproc)"
 
-rm -rf "$work/seeds" "$work/tmp"
-mkdir -p "$work/tmp"
-"$build/fuzz/slamlab_fuzz_seeds" . "$work/seeds"
+rm -rf "$build/seeds" "$build/tmp"
+mkdir -p "$build/tmp"
+"$build/fuzz/slamlab_fuzz_seeds" . "$build/seeds"
 # The targets that read files write them here (and a crash may leave them behind).
-export TMPDIR=$PWD/$work/tmp
+export TMPDIR=$PWD/$build/tmp
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
 failed=()
 for t in "${targets[@]}"; do
-  corpus=$work/corpus/$t
-  artifacts=$work/artifacts/$t
+  corpus=$build/corpus/$t
+  artifacts=$build/artifacts/$t
   mkdir -p "$corpus" "$artifacts"
-  dirs=("$corpus" "$work/seeds/$t")
+  dirs=("$corpus" "$build/seeds/$t")
   [ -d "tests/data/fuzz_regressions/$t" ] && dirs+=("tests/data/fuzz_regressions/$t")
-  log=$work/fuzz-$t.log
+  log=$build/fuzz-$t.log
   status=0
   "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$artifacts/" "${dirs[@]}" >"$log" 2>&1 || status=$?

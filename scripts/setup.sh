@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what slamlab needs on Debian 12 (as root, or with sudo) and builds it.
-# Usage: scripts/setup.sh [--no-build | --sanitize [--configure-only]]
+# Usage: scripts/setup.sh [--no-build] [--sanitize]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -59,20 +59,11 @@ build_dir=build
 extra=()
 if [ "${1:-}" = "--sanitize" ]; then
   build_dir=build-asan
-  # clang, so that the same build holds the libFuzzer targets (SLAMLAB_FUZZ, scripts/fuzz.sh):
-  # one instrumented build instead of two. The benchmarks are not run under the sanitizers:
-  # skip building them; no -march=native either (speed is not measured there).
-  extra=(-DCMAKE_CXX_COMPILER=clang++ -DSLAMLAB_SANITIZE=ON -DSLAMLAB_FUZZ=ON
-         -DSLAMLAB_BUILD_BENCH=OFF -DSLAMLAB_NATIVE=OFF)
-  # A sanitizer build configured earlier with another compiler starts afresh (CMake cannot
-  # switch the compiler of an existing cache in one run).
-  if [ -f "$build_dir/CMakeCache.txt" ] &&
-     ! grep -q '^CMAKE_CXX_COMPILER:[A-Z]*=.*clang++$' "$build_dir/CMakeCache.txt"; then
-    rm -rf "$build_dir/CMakeCache.txt" "$build_dir/CMakeFiles"
-  fi
+  # The benchmarks are not run under the sanitizers: skip building them; no -march=native
+  # either (a fifth less compile time, and speed is not measured there).
+  extra=(-DSLAMLAB_SANITIZE=ON -DSLAMLAB_BUILD_BENCH=OFF -DSLAMLAB_NATIVE=OFF)
 fi
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${extra[@]}"
-[ "${2:-}" = "--configure-only" ] && exit 0
 cmake --build "$build_dir" -j "$(nproc)"
 # The Python module into the folder Debian's python3 searches (/usr/local/lib/python3.X/
 # dist-packages), so `python3 -c "import slamlab"` works from anywhere.
