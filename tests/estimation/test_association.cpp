@@ -262,7 +262,10 @@ TEST(Association, JcbbFindsTheLargestJointlyCompatibleHypothesis) {
       } else {
         const int j = static_cast<int>(rng.uniform() * m);
         Eigen::Vector2d z = observe_landmark(truth.head<3>(), truth.segment<2>(3 + 2 * j));
-        z += Eigen::Vector2d(0.02 * rng.normal(), 0.02 * rng.normal());
+        // Draws named, so every compiler takes them in one order (argument order is unspecified).
+        const double bearing_noise = 0.02 * rng.normal();
+        const double range_noise = 0.02 * rng.normal();
+        z += Eigen::Vector2d(range_noise, bearing_noise);
         in.z.push_back(z);
       }
     }
@@ -307,12 +310,16 @@ TEST(Association, NearestAndJcbbAgreeWhenLandmarksAreFarApart) {
       in.candidates.push_back(candidate(j, pose, landmarks.back(), -1));
     }
     std::vector<int> expected;
-    const Pose2 truth =
-        pose + Eigen::Vector3d(0.05 * rng.normal(), 0.05 * rng.normal(), 0.01 * rng.normal());
+    const double heading_error = 0.01 * rng.normal();  // named: argument order is unspecified
+    const double y_error = 0.05 * rng.normal();
+    const double x_error = 0.05 * rng.normal();
+    const Pose2 truth = pose + Eigen::Vector3d(x_error, y_error, heading_error);
     for (int j = 0; j < 12; ++j) {
       if (rng.uniform() < 0.3) continue;
+      const double bearing_noise = 0.01 * rng.normal();
+      const double range_noise = 0.02 * rng.normal();
       in.z.push_back(observe_landmark(truth, landmarks[static_cast<std::size_t>(j)]) +
-                     Eigen::Vector2d(0.02 * rng.normal(), 0.01 * rng.normal()));
+                     Eigen::Vector2d(range_noise, bearing_noise));
       expected.push_back(j);
     }
     in.z.emplace_back(2.0, 1.0);  // clutter, 2 m from the robot, far from every landmark

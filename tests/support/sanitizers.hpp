@@ -5,7 +5,16 @@
 // exercises the same code through the shorter tests of the same estimators.
 #include <gtest/gtest.h>
 
+// GCC defines __SANITIZE_ADDRESS__; clang 14 only answers __has_feature.
 #if defined(__SANITIZE_ADDRESS__)
+#define SLAMLAB_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SLAMLAB_UNDER_ASAN 1
+#endif
+#endif
+
+#if defined(SLAMLAB_UNDER_ASAN)
 #define SLAMLAB_SKIP_UNDER_SANITIZERS() \
   GTEST_SKIP() << "statistical test: runs in the normal build (too slow under the sanitizers)"
 #else
@@ -15,7 +24,7 @@
 // The longest of the other tests (half a minute or more under the sanitizers, which keep CI
 // inside its time): the normal build runs them; the sanitizer build runs the shorter tests
 // of the same code, named in `covered_by`.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SLAMLAB_UNDER_ASAN)
 #define SLAMLAB_NORMAL_BUILD_ONLY(covered_by) \
   GTEST_SKIP() << "long: runs in the normal build; under the sanitizers " covered_by
 #else
