@@ -13,6 +13,7 @@
 #include <string>
 
 #include "results/record_io.hpp"
+#include "results/record_refusal.hpp"
 
 namespace {
 
@@ -62,15 +63,7 @@ void expect_same_track_bits(const FilterTrack& a, const FilterTrack& b) {
   EXPECT_EQ(a.nis_dof, b.nis_dof);
 }
 
-std::string refusal(const std::string& text) {
-  try {
-    record_from_json(text, "out/run.json");
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "accepted";
-  return "";
-}
+std::string refusal(const std::string& text) { return slamlab::testing::record_refusal(text); }
 
 // The text with filters[0][key] set to value (a DOM edit: the writer's bytes are the DOM's).
 std::string with_filter_value(const std::string& text, const std::string& key,

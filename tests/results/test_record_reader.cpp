@@ -7,6 +7,7 @@
 #include <string>
 
 #include "results/record_io.hpp"
+#include "results/record_refusal.hpp"
 
 namespace {
 
@@ -36,16 +37,7 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   return text;
 }
 
-// The message of the refusal of text, or a failure when it is accepted or throws otherwise.
-std::string refusal(const std::string& text) {
-  try {
-    record_from_json(text, "out/run.json");
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "accepted";
-  return "";
-}
+std::string refusal(const std::string& text) { return slamlab::testing::record_refusal(text); }
 
 TEST(RecordReader, TheGoodTextIsRead) {
   EXPECT_EQ(record_from_json(good_text(), "run.json").filters.size(), 1u);
