@@ -132,13 +132,8 @@ Status GaussianFilter::drop_tentative(const std::vector<int>& ids) {
   // Deleting a landmark's rows and columns is its exact marginalization: the pose and the
   // other landmarks keep what its sightings told them, as they would with the landmark kept.
   if (Status st = remove_from_state(ids); !st) return st;
-  for (int id : ids) {
-    tentative_.erase(id);
-    sighting_count_.erase(id);
-    unseen_in_view_.erase(id);
-    signature_of_.erase(id);
-    ++tentative_expired_;
-  }
+  for (int id : ids) tentative_.erase(id);
+  tentative_expired_ += static_cast<int>(ids.size());
   return Status::ok();
 }
 
@@ -268,12 +263,7 @@ void GaussianFilter::associate_scan(const Scan& scan, std::vector<PairedSighting
 Status GaussianFilter::remove_landmarks(const std::vector<int>& ids) {
   if (ids.empty()) return Status::ok();
   if (Status st = remove_from_state(ids); !st) return st;
-  for (int id : ids) {
-    sighting_count_.erase(id);
-    unseen_in_view_.erase(id);
-    signature_of_.erase(id);
-    removed_ids_.push_back(id);
-  }
+  removed_ids_.insert(removed_ids_.end(), ids.begin(), ids.end());
   return Status::ok();
 }
 
@@ -286,6 +276,11 @@ Status GaussianFilter::remove_from_state(const std::vector<int>& ids) {
   rejected_in_row_by_slot_.clear();
   for (const auto& [id, count] : rejected_by_id) {
     if (const int slot = state_.slot_of(id); slot >= 0) rejected_in_row_by_slot_[slot] = count;
+  }
+  for (int id : ids) {
+    sighting_count_.erase(id);
+    unseen_in_view_.erase(id);
+    signature_of_.erase(id);
   }
   return Status::ok();
 }

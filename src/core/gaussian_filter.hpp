@@ -122,7 +122,8 @@ class GaussianFilter : public Estimator {
   // expire instead) into *expiring.
   void split_tentative(std::vector<int>* to_remove, std::vector<int>* expiring) const;
   Status drop_tentative(const std::vector<int>& ids);
-  // Marginalizes these landmarks out of the state, keeping the gate's per-slot counters.
+  // Marginalizes these landmarks out of the state, keeping the gate's per-slot counters, and
+  // forgets their sighting and miss counts and signatures.
   Status remove_from_state(const std::vector<int>& ids);
   LandmarkEstimate estimate_at(int slot) const;
 
