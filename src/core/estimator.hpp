@@ -121,6 +121,12 @@ class Estimator {
   // One entry per sighting of the last update's scan, in scan order (for counting
   // association outcomes against the simulation's truth). Empty if not tracked.
   virtual std::vector<SightingAssociation> last_association() const { return {}; }
+  // Whether a landmark started without known identities is named by the ordinal (1-based,
+  // over the sightings of every scan given to update()) of the sighting that founded it.
+  // FastSLAM does so, the same in every particle: its last_association() is the
+  // highest-weight particle's, which may not be the one that founded a landmark of the final
+  // map, and the ordinal names the founder all the same.
+  virtual bool landmark_ids_are_sighting_ordinals() const { return false; }
   // The Gaussian filters: the innovation of the last update's correction, after the
   // innovation gate. Others (sample-based: no one Gaussian innovation): empty.
   virtual Innovation last_innovation() const { return {}; }

@@ -75,8 +75,7 @@ FastSlam::FastSlam(const EstimatorSetup& setup, Version version)
       version_(version),
       rng_(setup.random_seed, version == Version::k1 ? 1 : 2),
       control_sqrt_(psd_sqrt(setup.noise.control_cov)),
-      process_sqrt_(psd_sqrt(setup.noise.process_cov)),
-      provisional_rules_(setup.provisional, setup.association, setup.noise.sensor_cov) {
+      process_sqrt_(psd_sqrt(setup.noise.process_cov)) {
   const bool known = setup.association.method == AssociationMethod::kKnown;
   log_p0_ = gate_log_density(setup.noise.sensor_cov,
                              known ? 0.9999 : setup.association.new_landmark_probability);
@@ -201,8 +200,7 @@ std::vector<FastSlam::Decision> FastSlam::decide(const Particle& p, const Scan& 
 }
 
 double FastSlam::update_particle(Particle* p, const Scan& scan,
-                                 const std::vector<Decision>& decisions,
-                                 std::vector<ProvisionalOutcome>* held) {
+                                 const std::vector<Decision>& decisions, std::vector<Held>* held) {
   const Eigen::Matrix2d& Q = setup_.noise.sensor_cov;
   const bool known = setup_.association.method == AssociationMethod::kKnown;
   std::vector<std::size_t> matched;
@@ -259,20 +257,17 @@ double FastSlam::update_particle(Particle* p, const Scan& scan,
     p->map.set(slot, l);
     p->grid.move(slot, filed_at_m, l.mean_m);
   }
+  held->assign(scan.size(), Held::kNone);
+  if (setup_.provisional.enabled()) confirm_tentative(p, decisions, held);
   if (!known) prune(p, decisions);  // before new landmarks, which have not had a chance yet
-  const bool hold = setup_.provisional.enabled();
-  if (hold) log_weight += hold_provisional(p, scan, decisions, held);
   for (std::size_t j = 0; j < scan.size(); ++j) {
     const Decision& d = decisions[j];
     if (d.start) {
-      // Held or not, the sighting weighs as a new landmark's (p0); one that confirms a
-      // tentative landmark adds no more than that on entry.
-      if (!hold) {
-        ParticleLandmark l;
-        l.id = new_landmark_id(scan[j], j);
-        l.signature = scan[j].signature;
-        start_landmark(p, l, p->pose, Eigen::Vector2d(scan[j].range_m, scan[j].bearing_rad));
-      }
+      ParticleLandmark l;
+      l.id = new_landmark_id(scan[j], j);
+      l.signature = scan[j].signature;
+      start_landmark(p, l, p->pose, Eigen::Vector2d(scan[j].range_m, scan[j].bearing_rad));
+      if (setup_.provisional.enabled()) (*held)[j] = Held::kStarted;
       log_weight += log_p0_;
     } else if (d.slot < 0 && !known) {
       log_weight += log_p0_;  // left out: weighed as an outlier of density p0
@@ -288,67 +283,60 @@ void FastSlam::start_landmark(Particle* p, ParticleLandmark l, const Pose2& pose
   l.mean_m = landmark_from_sighting(pose, z, nullptr, &J_m_z);
   l.cov_m2 = symmetric(J_m_z * setup_.noise.sensor_cov * J_m_z.transpose());
   l.observations = 1;
+  l.tentative = setup_.provisional.enabled();
+  if (l.tentative) {
+    p->tentative.push_back(Particle::Tentative{p->map.size(), clock_s_});
+    ++p->tentative_started;
+  }
   p->grid.insert(p->map.size(), l.mean_m);
   p->map.push_back(l);
 }
 
-double FastSlam::hold_provisional(Particle* p, const Scan& scan,
-                                  const std::vector<Decision>& decisions,
-                                  std::vector<ProvisionalOutcome>* held) {
-  p->provisional.expire(provisional_rules_, clock_s_);
-  const Eigen::Matrix3d drawn_cov =
-      version_ == Version::k2 ? p->motion_cov : Eigen::Matrix3d::Zero().eval();
-  std::vector<ProvisionalOffer> offers;
-  std::vector<std::size_t> offered;  // scan index of each offer
-  for (std::size_t j = 0; j < scan.size(); ++j) {
-    if (!decisions[j].start) continue;
-    offers.push_back(ProvisionalOffer{Eigen::Vector2d(scan[j].range_m, scan[j].bearing_rad),
-                                      p->pose, p->pose, scan[j].signature, scan[j].landmark_id,
-                                      drawn_cov});
-    offered.push_back(j);
-  }
-  std::vector<ProvisionalLandmark> entering;
-  const std::vector<ProvisionalOutcome> outcomes = p->provisional.observe(
-      provisional_rules_, clock_s_, offers,
-      [&](std::size_t i) { return new_landmark_id(scan[offered[i]], offered[i]); }, &entering);
-  held->assign(scan.size(), ProvisionalOutcome{});
-  for (std::size_t i = 0; i < outcomes.size(); ++i) (*held)[offered[i]] = outcomes[i];
-  const Eigen::Matrix2d& Q = setup_.noise.sensor_cov;
-  double log_weight = 0.0;
-  for (const ProvisionalLandmark& t : entering) {
-    // The landmark EKF as if started at the first sighting and updated with the rest: each
-    // is replayed from the particle's own pose at the time.
-    ParticleLandmark l;
-    l.id = t.id;
-    l.signature = t.signature;
-    const int slot = p->map.size();
-    start_landmark(p, l, t.sightings.front().frame_pose, t.sightings.front().z);
-    l = p->map.at(slot);
-    for (std::size_t k = 1; k < t.sightings.size(); ++k) {
-      const ProvisionalSighting& s = t.sightings[k];
-      Sighting o;
-      o.range_m = s.z(0);
-      o.bearing_rad = s.z(1);
-      Eigen::Matrix2d H;
-      Eigen::Matrix<double, 2, 3> H_pose;
-      const Eigen::Vector2d nu = innovation(s.frame_pose, l.mean_m, o, &H_pose, &H);
-      const Eigen::Matrix2d S = symmetric(H * l.cov_m2 * H.transpose() + Q);
-      Eigen::LLT<Eigen::Matrix2d> llt(S);
-      if (llt.info() != Eigen::Success || !nu.allFinite()) continue;
-      // FastSLAM 2.0 weighs a sighting with the pose's prediction uncertainty as well
-      // (fastslam2_proposal); 1.0 with the landmark's and the sensor's alone.
-      log_weight +=
-          gaussian_log_density(nu, symmetric(S + H_pose * s.frame_cov * H_pose.transpose())) -
-          log_p0_;
-      const Eigen::Matrix2d K = llt.solve(H * l.cov_m2).transpose();
-      l.mean_m += K * nu;
-      l.cov_m2 = symmetric(l.cov_m2 - K * S * K.transpose());
-      ++l.observations;
+void FastSlam::confirm_tentative(Particle* p, const std::vector<Decision>& decisions,
+                                 std::vector<Held>* held) const {
+  if (p->tentative.empty()) return;
+  const int needed = setup_.provisional.confirm_sightings;
+  for (std::size_t j = 0; j < decisions.size(); ++j) {
+    const int slot = decisions[j].slot;
+    if (slot < 0) continue;
+    const auto t = std::find_if(p->tentative.begin(), p->tentative.end(),
+                                [&](const Particle::Tentative& x) { return x.slot == slot; });
+    if (t == p->tentative.end()) continue;
+    ParticleLandmark l = p->map.at(slot);
+    // Its sightings so far, the first one included (an impossible particle's update stops
+    // early and counts no more).
+    if (l.observations < needed) {
+      (*held)[j] = Held::kPaired;
+      continue;
     }
-    p->grid.move(slot, p->map.at(slot).mean_m, l.mean_m);
+    (*held)[j] = Held::kConfirmed;
+    l.tentative = false;
     p->map.set(slot, l);
+    p->tentative.erase(t);
+    ++p->tentative_confirmed;
   }
-  return log_weight;
+}
+
+std::vector<int> FastSlam::expire_tentative(Particle* p) const {
+  std::vector<int> slots;
+  const double window_s = setup_.provisional.confirm_window_s;
+  const auto closed = [&](const Particle::Tentative& t) {
+    if (!(clock_s_ - t.first_seen_s > window_s)) return false;
+    ParticleLandmark l = p->map.at(t.slot);
+    l.removed = true;
+    p->grid.remove(t.slot, l.mean_m);
+    p->map.set(t.slot, l);
+    ++p->expired;
+    slots.push_back(t.slot);
+    return true;
+  };
+  p->tentative.erase(std::remove_if(p->tentative.begin(), p->tentative.end(), closed),
+                     p->tentative.end());
+  return slots;
+}
+
+void FastSlam::forget_expired_ids(const std::vector<int>& slots) {
+  for (int slot : slots) slot_of_id_.erase(id_of_slot_[static_cast<std::size_t>(slot)]);
 }
 
 void FastSlam::prune(Particle* p, const std::vector<Decision>& decisions) const {
@@ -384,7 +372,14 @@ void FastSlam::prune(Particle* p, const std::vector<Decision>& decisions) const 
     if (counted.unseen_in_view - counted.observations >= misses) {
       counted.removed = true;
       p->grid.remove(slot, l.mean_m);
-      ++p->removed;
+      if (counted.tentative) {
+        ++p->expired;
+        p->tentative.erase(
+            std::find_if(p->tentative.begin(), p->tentative.end(),
+                         [&](const Particle::Tentative& t) { return t.slot == slot; }));
+      } else {
+        ++p->removed;
+      }
     }
     p->map.set(slot, counted);
   }
@@ -392,40 +387,39 @@ void FastSlam::prune(Particle* p, const std::vector<Decision>& decisions) const 
 
 std::vector<int> FastSlam::removed_landmarks() const {
   std::vector<int> out;
-  if (particles_[static_cast<std::size_t>(best_)].removed == 0) return out;  // the common case
-  particles_[static_cast<std::size_t>(best_)].map.for_each([&](int, const ParticleLandmark& l) {
-    if (l.removed) out.push_back(l.id);
+  if (best().removed == 0) return out;  // the common case
+  best().map.for_each([&](int, const ParticleLandmark& l) {
+    if (l.removed && !l.tentative) out.push_back(l.id);  // pruned, not expired
   });
   return out;
 }
 
 Status FastSlam::update(const Scan& scan) {
-  if (scan.empty()) {
-    for (Particle& p : particles_) {
-      p.pending = false;
-      if (setup_.provisional.enabled()) p.provisional.expire(provisional_rules_, clock_s_);
+  const bool known = setup_.association.method == AssociationMethod::kKnown;
+  if (setup_.provisional.enabled()) {
+    // Before association, as the Gaussian filters do: an expired landmark is no candidate.
+    for (std::size_t i = 0; i < particles_.size(); ++i) {
+      const std::vector<int> expired = expire_tentative(&particles_[i]);
+      if (known && i == 0) forget_expired_ids(expired);
     }
+  }
+  if (scan.empty()) {
+    for (Particle& p : particles_) p.pending = false;
     association_.clear();
     return Status::ok();
   }
   if (resample_pending_) resample();  // two updates in a row
-  const bool known = setup_.association.method == AssociationMethod::kKnown;
   const std::vector<Decision> shared =
       known ? decide(particles_.front(), scan) : std::vector<Decision>{};
   std::vector<std::vector<Decision>> own(known ? 0 : particles_.size());
-  std::vector<std::vector<ProvisionalOutcome>> held(particles_.size());
+  std::vector<std::vector<Held>> held(particles_.size());
   std::vector<double> log_w(particles_.size());
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     if (!known) own[i] = decide(particles_[i], scan);
     log_w[i] = log_w_[i] + update_particle(&particles_[i], scan, known ? shared : own[i], &held[i]);
   }
-  const bool hold = setup_.provisional.enabled();
   for (std::size_t j = 0; j < shared.size(); ++j) {
-    // Held: every particle confirms the same identities at the same scan.
-    if (!shared[j].start ||
-        (hold && held.front()[j].kind != ProvisionalOutcome::Kind::kConfirmed)) {
-      continue;
-    }
+    if (!shared[j].start) continue;
     slot_of_id_[scan[j].landmark_id] = static_cast<int>(id_of_slot_.size());
     id_of_slot_.push_back(scan[j].landmark_id);
   }
@@ -438,13 +432,12 @@ Status FastSlam::update(const Scan& scan) {
   }
   best_ = static_cast<int>(std::max_element(weights_.begin(), weights_.end()) - weights_.begin());
   association_.clear();
-  const Particle& best = particles_[static_cast<std::size_t>(best_)];
   const std::vector<Decision>& chosen_decisions =
       known ? shared : own[static_cast<std::size_t>(best_)];
-  const std::vector<ProvisionalOutcome>& best_held = held[static_cast<std::size_t>(best_)];
+  const std::vector<Held>& best_held = held[static_cast<std::size_t>(best_)];
   for (std::size_t j = 0; j < scan.size(); ++j) {
-    association_.push_back(to_association(best, new_landmark_id(scan[j], j), chosen_decisions[j],
-                                          hold ? best_held[j] : ProvisionalOutcome{}));
+    association_.push_back(
+        to_association(best(), new_landmark_id(scan[j], j), chosen_decisions[j], best_held[j]));
   }
   sightings_fed_ += static_cast<int>(scan.size());
 
@@ -465,22 +458,16 @@ void FastSlam::resample() {
 }
 
 SightingAssociation FastSlam::to_association(const Particle& p, int new_id, const Decision& d,
-                                             const ProvisionalOutcome& held) const {
+                                             Held held) const {
   using Kind = SightingAssociation::Kind;
-  if (d.slot >= 0) return {Kind::kMatched, p.map.at(d.slot).id};
-  if (d.start && setup_.provisional.enabled()) {
-    switch (held.kind) {
-      case ProvisionalOutcome::Kind::kStarted:
-      case ProvisionalOutcome::Kind::kPaired:
-        return {Kind::kProvisional, held.id};
-      case ProvisionalOutcome::Kind::kConfirmed:
-        return {Kind::kNewLandmark, held.id};
-      case ProvisionalOutcome::Kind::kIgnored:
-        return {Kind::kRejected, -1};
-    }
+  if (d.slot >= 0) {
+    const int id = p.map.at(d.slot).id;
+    if (held == Held::kPaired) return {Kind::kProvisional, id};
+    if (held == Held::kConfirmed) return {Kind::kNewLandmark, id};  // it enters the map now
+    return {Kind::kMatched, id};
   }
-  if (d.start) return {SightingAssociation::Kind::kNewLandmark, new_id};
-  return {SightingAssociation::Kind::kRejected, -1};
+  if (d.start) return {held == Held::kStarted ? Kind::kProvisional : Kind::kNewLandmark, new_id};
+  return {Kind::kRejected, -1};
 }
 
 int FastSlam::new_landmark_id(const Sighting& o, std::size_t j) const {
@@ -489,38 +476,49 @@ int FastSlam::new_landmark_id(const Sighting& o, std::size_t j) const {
 }
 
 std::vector<LandmarkEstimate> FastSlam::provisional_landmarks() const {
-  return particles_[static_cast<std::size_t>(best_)].provisional.estimates();
+  std::vector<LandmarkEstimate> out;
+  for (const Particle::Tentative& t : best().tentative) {
+    const ParticleLandmark& l = best().map.at(t.slot);
+    out.push_back(LandmarkEstimate{l.id, l.mean_m, l.cov_m2, l.observations});
+  }
+  return out;
 }
 
 std::vector<LandmarkEstimate> FastSlam::landmarks() const {
   std::vector<LandmarkEstimate> out;
-  const Particle& best = particles_[static_cast<std::size_t>(best_)];
+  const auto shown = [](const ParticleLandmark& l) { return !l.removed && !l.tentative; };
   if (setup_.association.method != AssociationMethod::kKnown) {
-    for (int s = 0; s < best.map.size(); ++s) {
-      const ParticleLandmark& l = best.map.at(s);
-      if (l.removed) continue;
-      out.push_back(LandmarkEstimate{l.id, l.mean_m, l.cov_m2, l.observations});
-    }
+    best().map.for_each([&](int, const ParticleLandmark& l) {
+      if (shown(l)) out.push_back(LandmarkEstimate{l.id, l.mean_m, l.cov_m2, l.observations});
+    });
     return out;
   }
-  // Two passes over every particle's tree in slot order (O(M N), no per-slot descent).
+  // Two passes over every particle's tree in slot order (O(M N), no per-slot descent). Every
+  // particle holds the same slots, tentative or expired alike.
   const int n = static_cast<int>(id_of_slot_.size());
-  out.resize(static_cast<std::size_t>(n));
-  for (int s = 0; s < n; ++s) {
-    out[static_cast<std::size_t>(s)].id = id_of_slot_[static_cast<std::size_t>(s)];
-    out[static_cast<std::size_t>(s)].observations = best.map.at(s).observations;
-  }
+  std::vector<int> index_of_slot(static_cast<std::size_t>(n), -1);
+  best().map.for_each([&](int s, const ParticleLandmark& l) {
+    if (s >= n || !shown(l)) return;
+    index_of_slot[static_cast<std::size_t>(s)] = static_cast<int>(out.size());
+    out.push_back(LandmarkEstimate{id_of_slot_[static_cast<std::size_t>(s)],
+                                   Eigen::Vector2d::Zero(), Eigen::Matrix2d::Zero(),
+                                   l.observations});
+  });
+  const auto estimate_at = [&](int s) -> LandmarkEstimate* {
+    const int k = s < n ? index_of_slot[static_cast<std::size_t>(s)] : -1;
+    return k < 0 ? nullptr : &out[static_cast<std::size_t>(k)];
+  };
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     particles_[i].map.for_each([&](int s, const ParticleLandmark& l) {
-      if (s < n) out[static_cast<std::size_t>(s)].mean_m += weights_[i] * l.mean_m;
+      if (LandmarkEstimate* e = estimate_at(s)) e->mean_m += weights_[i] * l.mean_m;
     });
   }
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     particles_[i].map.for_each([&](int s, const ParticleLandmark& l) {
-      if (s >= n) return;
-      LandmarkEstimate& e = out[static_cast<std::size_t>(s)];
-      const Eigen::Vector2d d = l.mean_m - e.mean_m;
-      e.cov_m2 += weights_[i] * (l.cov_m2 + d * d.transpose());
+      LandmarkEstimate* e = estimate_at(s);
+      if (!e) return;
+      const Eigen::Vector2d d = l.mean_m - e->mean_m;
+      e->cov_m2 += weights_[i] * (l.cov_m2 + d * d.transpose());
     });
   }
   for (LandmarkEstimate& e : out) e.cov_m2 = symmetric(e.cov_m2);
@@ -528,11 +526,9 @@ std::vector<LandmarkEstimate> FastSlam::landmarks() const {
 }
 
 int FastSlam::landmark_count() const {
-  if (setup_.association.method == AssociationMethod::kKnown) {
-    return static_cast<int>(id_of_slot_.size());
-  }
-  const Particle& best = particles_[static_cast<std::size_t>(best_)];
-  return best.map.size() - best.removed;
+  // Known identities have no pruning, and every particle the same tentative and expired slots.
+  return best().map.size() - best().removed - best().expired -
+         static_cast<int>(best().tentative.size());
 }
 
 std::vector<PoseSample> FastSlam::pose_samples() const {

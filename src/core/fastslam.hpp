@@ -7,7 +7,6 @@
 #include "core/estimator.hpp"
 #include "core/landmark_grid.hpp"
 #include "core/landmark_tree.hpp"
-#include "core/provisional_landmarks.hpp"
 #include "core/random.hpp"
 
 namespace slamlab {
@@ -65,6 +64,12 @@ Fastslam2Proposal fastslam2_proposal(const Pose2& predicted, const Eigen::Matrix
 //   per particle (prune()); a removed landmark stays a tombstone in the tree, leaves the
 //   grid and is skipped by association, landmarks() and landmark_count(). Without known
 //   identities a landmark's id is its founding sighting's ordinal in the run.
+// - Tentative landmarks (setup.provisional): a new landmark enters the particle's map at its
+//   first sighting marked tentative, so its sightings shape the proposal and the weights when
+//   they are made, exactly as with the list off; paired confirm_sightings times (the first
+//   sighting included) within confirm_window_s it is confirmed and shown, otherwise it becomes
+//   a tombstone (expired). Readers show only confirmed landmarks; provisional_landmarks() the
+//   tentative ones.
 // - landmarks(): with known identities the weighted mixture of the particles' Gaussians of
 //   each landmark (mean sum w_i mu_i, covariance sum w_i (Sigma_i + d_i d_i^T)); otherwise
 //   the map of the highest-weight particle. last_association(): with known identities the
@@ -86,13 +91,17 @@ class FastSlam final : public Estimator {
   int landmark_count() const override;
   std::vector<PoseSample> pose_samples() const override;
   std::vector<SightingAssociation> last_association() const override { return association_; }
+  bool landmark_ids_are_sighting_ordinals() const override {
+    return setup_.association.method != AssociationMethod::kKnown;
+  }
   // The highest-weight particle's tombstones, in slot order (pruning).
   std::vector<int> removed_landmarks() const override;
   // The highest-weight particle's tentative landmarks (setup.provisional).
   std::vector<LandmarkEstimate> provisional_landmarks() const override;
-  const ProvisionalList& best_provisional() const {
-    return particles_[static_cast<std::size_t>(best_)].provisional;
-  }
+  // The highest-weight particle's tentative landmarks started, confirmed and expired so far.
+  int provisional_started() const { return best().tentative_started; }
+  int provisional_confirmed() const { return best().tentative_confirmed; }
+  int provisional_expired() const { return best().expired; }
 
   int weight_recoveries() const { return weight_recoveries_; }
   int resample_count() const { return resample_count_; }
@@ -111,38 +120,55 @@ class FastSlam final : public Estimator {
     Eigen::Matrix3d motion_cov = Eigen::Matrix3d::Zero();
     bool pending = false;
     LandmarkTree map;
-    int removed = 0;              // tombstones in map (pruning)
-    LandmarkGrid grid;            // map slots by the cell of their mean; off with known identities
-    ProvisionalList provisional;  // tentative landmarks, seen from this particle's path
+    int removed = 0;    // tombstones in map (pruning)
+    int expired = 0;    // tombstones in map of tentative landmarks (expired, or pruned)
+    LandmarkGrid grid;  // map slots by the cell of their mean; off with known identities
+    // The slots of its tentative landmarks, in the order started, with the time of their
+    // first sighting on the estimator's clock.
+    struct Tentative {
+      int slot = 0;
+      double first_seen_s = 0.0;
+    };
+    std::vector<Tentative> tentative;
+    int tentative_started = 0;
+    int tentative_confirmed = 0;
   };
   // What one particle makes of one sighting: a mapped slot, a new landmark, or nothing.
   struct Decision {
     int slot = -1;
     bool start = false;
   };
+  // What became of a sighting's tentative landmark in one particle's update.
+  enum class Held : char { kNone, kStarted, kPaired, kConfirmed };
 
+  const Particle& best() const { return particles_[static_cast<std::size_t>(best_)]; }
   std::vector<Decision> decide(const Particle& p, const Scan& scan) const;
-  // *held: per sighting, what the tentative list made of it (kIgnored: not offered).
+  // *held: per sighting, what became of the tentative landmark it started or was paired
+  // with (setup.provisional; kNone otherwise).
   double update_particle(Particle* p, const Scan& scan, const std::vector<Decision>& d,
-                         std::vector<ProvisionalOutcome>* held);
-  // The sightings that would start landmarks go to the particle's tentative list; those it
-  // confirms enter its map, replayed from the poses they were seen from. Returns what the
-  // replayed sightings add to the particle's log weight: each was weighed as a new
-  // landmark's (p0) when held, and now weighs by its likelihood instead, as it would have
-  // had the landmark entered at its first sighting.
-  double hold_provisional(Particle* p, const Scan& scan, const std::vector<Decision>& decisions,
-                          std::vector<ProvisionalOutcome>* held);
-  // A new landmark from sighting z at pose, appended to the particle's map.
+                         std::vector<Held>* held);
+  // A new landmark from sighting z at pose, appended to the particle's map; tentative when
+  // setup.provisional is on.
   void start_landmark(Particle* p, ParticleLandmark l, const Pose2& pose,
                       const Eigen::Vector2d& z) const;
+  // The tentative landmarks paired in this update that reach confirm_sightings are
+  // confirmed (marked in *held).
+  void confirm_tentative(Particle* p, const std::vector<Decision>& decisions,
+                         std::vector<Held>* held) const;
+  // The particle's tentative landmarks whose window closed unconfirmed become tombstones
+  // and leave the grid; returns their slots.
+  std::vector<int> expire_tentative(Particle* p) const;
+  // Known identities: the expired slots (the same in every particle) no longer hold their
+  // ids, so a later sighting starts the landmark afresh.
+  void forget_expired_ids(const std::vector<int>& slots);
   // The existence counter (association.prune_misses) of the particle's landmarks in view
   // at its pose that no sighting was paired with; those that fail it become tombstones and
-  // leave the grid.
+  // leave the grid (a tentative one counts as expired).
   void prune(Particle* p, const std::vector<Decision>& decisions) const;
   void refresh_statistics();
   void resample();
   SightingAssociation to_association(const Particle& p, int new_id, const Decision& d,
-                                     const ProvisionalOutcome& held) const;
+                                     Held held) const;
   // The id a landmark started from sighting j of the scan gets: with known identities the
   // sensor's; otherwise the sighting's ordinal in the run, the same in every particle that
   // starts one from it (the sensor's ids, which clutter reports too, would name several).
@@ -169,7 +195,6 @@ class FastSlam final : public Estimator {
   int resample_count_ = 0;
   bool resample_pending_ = false;  // decided by the last update, done by the next step
   bool full_candidate_pass_ = false;
-  ProvisionalRules provisional_rules_;
   double clock_s_ = 0.0;  // the sum of the predictions' dt (tentative landmarks)
 };
 

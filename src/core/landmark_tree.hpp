@@ -18,6 +18,10 @@ struct ParticleLandmark {
   // stay stable; only FastSLAM's readers skip it.
   int unseen_in_view = 0;
   bool removed = false;
+  // Tentative (setup.provisional): in the map from its first sighting, but not yet
+  // confirmed, so not shown as mapped; one that expires unconfirmed becomes a tombstone with
+  // this still set (expired, not pruned).
+  bool tentative = false;
 };
 
 // A persistent (immutable, structurally shared) array of landmarks indexed by slot 0..n-1:

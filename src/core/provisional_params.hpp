@@ -9,11 +9,11 @@ namespace slamlab {
 // new-landmark gate of every mapped landmark starts a tentative landmark; only when it has
 // been sighted confirm_sightings times (the founding sighting included) within
 // confirm_window_s of its first sighting does it enter the map, with every sighting it
-// gathered used. One not confirmed in time expires. The EKF and UKF hold it in the state from
-// its first sighting (so no sighting's information is delayed) and marginalize it out on
-// expiry; FastSLAM holds it outside each particle's map (ProvisionalList). A false sighting in a
-// place the robot never looks at again then never becomes a landmark, while the existence counter
-// (prune_misses) can only remove landmarks that are predicted in view again.
+// gathered used. One not confirmed in time expires. Every estimator holds it in its state from
+// its first sighting (FastSLAM: in each particle's map), so no sighting's information is
+// delayed, and marginalizes it out on expiry (FastSLAM: a tombstone). A false sighting in a
+// place the robot never looks at again then never becomes a landmark, while the existence
+// counter (prune_misses) can only remove landmarks that are predicted in view again.
 struct ProvisionalParams {
   // 1: off, every unpaired sighting starts a landmark in the state at once.
   int confirm_sightings = 1;

@@ -4,8 +4,11 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <optional>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "core/angles.hpp"
 #include "metrics/chi_square.hpp"
@@ -93,22 +96,57 @@ bool association_known(const RunRecord& record, const FilterTrack& track) {
   return true;
 }
 
-// The truth of the sighting that started each estimated landmark, by estimator id.
-std::unordered_map<int, SightingTruth> landmark_founders(const RunRecord& record,
-                                                         const FilterTrack& track) {
-  std::unordered_map<int, SightingTruth> founders;
-  for (std::size_t k = 0; k < track.mean.size(); ++k) {
-    for (std::size_t i = 0; i < track.association[k].size(); ++i) {
-      const SightingAssociation& a = track.association[k][i];
-      // A tentative landmark was founded by its first sighting, not by the one confirming it.
-      if (a.kind == SightingAssociation::Kind::kNewLandmark ||
-          a.kind == SightingAssociation::Kind::kProvisional) {
-        founders.try_emplace(a.landmark_id, record.scan_truth[k][i]);
+// The truth of the sighting that started each estimated landmark, by estimator id: the
+// sighting its id counts to (FilterTrack::landmark_ids_are_sighting_ordinals), or else the
+// first the track reported as starting it.
+class Founders {
+ public:
+  Founders(const RunRecord& record, const FilterTrack& track) : record_(record) {
+    by_ordinal_ = track.landmark_ids_are_sighting_ordinals;
+    if (by_ordinal_) {
+      first_ordinal_.reserve(record.scan.size() + 1);
+      std::int64_t total = 0;
+      for (const Scan& scan : record.scan) {
+        first_ordinal_.push_back(total);
+        total += static_cast<std::int64_t>(scan.size());
+      }
+      first_ordinal_.push_back(total);
+      return;
+    }
+    for (std::size_t k = 0; k < track.mean.size(); ++k) {
+      for (std::size_t i = 0; i < track.association[k].size(); ++i) {
+        const SightingAssociation& a = track.association[k][i];
+        // A tentative landmark was founded by its first sighting, not by the one confirming it.
+        if (a.kind == SightingAssociation::Kind::kNewLandmark ||
+            a.kind == SightingAssociation::Kind::kProvisional) {
+          by_id_.try_emplace(a.landmark_id, &record.scan_truth[k][i]);
+        }
       }
     }
   }
-  return founders;
-}
+
+  // Null when unknown.
+  const SightingTruth* of(int id) const {
+    if (!by_ordinal_) {
+      const auto f = by_id_.find(id);
+      return f == by_id_.end() ? nullptr : f->second;
+    }
+    const std::int64_t ordinal = static_cast<std::int64_t>(id) - 1;
+    if (ordinal < 0 || ordinal >= first_ordinal_.back()) return nullptr;
+    const auto k = static_cast<std::size_t>(
+        std::upper_bound(first_ordinal_.begin(), first_ordinal_.end(), ordinal) -
+        first_ordinal_.begin() - 1);
+    const auto i = static_cast<std::size_t>(ordinal - first_ordinal_[k]);
+    if (k >= record_.scan_truth.size() || i >= record_.scan_truth[k].size()) return nullptr;
+    return &record_.scan_truth[k][i];
+  }
+
+ private:
+  const RunRecord& record_;
+  bool by_ordinal_ = false;
+  std::vector<std::int64_t> first_ordinal_;  // per step, then the total
+  std::unordered_map<int, const SightingTruth*> by_id_;
+};
 
 }  // namespace
 
@@ -117,9 +155,10 @@ std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
   if (!association_known(record, track)) return std::nullopt;
   const bool slam = record.problem == Problem::kSlam;
   AssociationOutcomes out;
-  std::unordered_map<int, SightingTruth> founders;  // grows in step order
-  std::unordered_map<int, int> estimates_of;        // true landmark id -> estimates started
-  std::unordered_map<int, int> tentative_since;     // tentative landmark id -> founding step
+  const Founders founders(record, track);
+  std::unordered_set<int> started;               // ids seen starting, in step order
+  std::unordered_map<int, int> estimates_of;     // true landmark id -> estimates started
+  std::unordered_map<int, int> tentative_since;  // tentative landmark id -> founding step
   AssociationOutcomes::Provisional held;
   double delay_sum = 0.0;
   using Kind = SightingAssociation::Kind;
@@ -132,17 +171,18 @@ std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
         ++(t.clutter ? out.clutter_rejected : out.missed);
       } else if (a.kind == Kind::kProvisional) {
         ++(t.clutter ? out.clutter_tentative : out.tentative);
-        if (founders.try_emplace(a.landmark_id, t).second) {
+        if (started.insert(a.landmark_id).second) {
           tentative_since[a.landmark_id] = static_cast<int>(k);
           ++held.started;
           if (t.clutter) ++held.started_clutter;
         }
       } else if (a.kind == Kind::kNewLandmark) {
-        founders.try_emplace(a.landmark_id, t);
+        started.insert(a.landmark_id);
         if (const auto since = tentative_since.find(a.landmark_id);
             since != tentative_since.end()) {
           ++held.confirmed;
-          if (founders.at(a.landmark_id).clutter) {
+          const SightingTruth* f = founders.of(a.landmark_id);
+          if (f == nullptr || f->clutter) {
             ++held.confirmed_clutter;
           } else {
             const int delay = static_cast<int>(k) - since->second;
@@ -162,9 +202,8 @@ std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
         // Localization: the id is the known map's. SLAM: the landmark it was started from.
         bool same = a.landmark_id == t.landmark_id;
         if (slam) {
-          const auto f = founders.find(a.landmark_id);
-          same =
-              f != founders.end() && !f->second.clutter && f->second.landmark_id == t.landmark_id;
+          const SightingTruth* f = founders.of(a.landmark_id);
+          same = f != nullptr && !f->clutter && f->landmark_id == t.landmark_id;
         }
         ++(same ? out.correct : out.wrong);
       }
@@ -181,8 +220,8 @@ std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
       for (const LandmarkEstimate& e : track.snapshots.back().provisional) {
         if (tentative_since.count(e.id) == 0) continue;
         ++held.pending;
-        const auto f = founders.find(e.id);
-        if (f != founders.end() && f->second.clutter) ++pending_clutter;
+        const SightingTruth* f = founders.of(e.id);
+        if (f != nullptr && f->clutter) ++pending_clutter;
       }
     }
     held.expired = std::max(0, held.started - held.confirmed - held.pending);
@@ -192,16 +231,15 @@ std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
   }
   for (int id : track.removed_landmarks) {
     ++out.landmarks_pruned;
-    const auto f = founders.find(id);
-    if (f != founders.end() && f->second.clutter) ++out.pruned_clutter;
+    const SightingTruth* f = founders.of(id);
+    if (f != nullptr && f->clutter) ++out.pruned_clutter;
   }
   // As compute_metrics scores the map: the first estimate of a true landmark stands for it.
   if (!track.snapshots.empty()) {
     std::unordered_map<int, int> estimates_in_map;
     for (const LandmarkEstimate& e : track.snapshots.back().landmarks) {
-      const auto f = founders.find(e.id);
-      if (f == founders.end() || f->second.clutter ||
-          estimates_in_map[f->second.landmark_id]++ > 0) {
+      const SightingTruth* f = founders.of(e.id);
+      if (f == nullptr || f->clutter || estimates_in_map[f->landmark_id]++ > 0) {
         ++out.spurious_landmarks;
       }
     }
@@ -272,14 +310,14 @@ FilterMetrics compute_metrics(const RunRecord& record, const FilterTrack& track)
   std::unordered_map<int, const LandmarkEstimate*> mapped;
   if (!track.snapshots.empty()) {
     const bool by_founder = m.association.has_value();
-    const std::unordered_map<int, SightingTruth> founders =
-        by_founder ? landmark_founders(record, track) : std::unordered_map<int, SightingTruth>{};
+    const std::optional<Founders> founders =
+        by_founder ? std::make_optional<Founders>(record, track) : std::nullopt;
     for (const LandmarkEstimate& e : track.snapshots.back().landmarks) {
       int true_id = e.id;
       if (by_founder) {
-        const auto f = founders.find(e.id);
-        if (f == founders.end() || f->second.clutter) continue;
-        true_id = f->second.landmark_id;
+        const SightingTruth* f = founders->of(e.id);
+        if (f == nullptr || f->clutter) continue;
+        true_id = f->landmark_id;
       }
       mapped.try_emplace(true_id, &e);
     }

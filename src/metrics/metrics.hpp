@@ -52,8 +52,8 @@ struct AssociationOutcomes {
   int spurious_landmarks = 0;  // final estimates standing for no true landmark (clutter, duplicate)
   int landmarks_pruned = 0;    // estimates the filter removed ...
   int pruned_clutter = 0;      // ... of them started from a false sighting
-  // Tentative landmarks (sensor.confirm_sightings > 1): the sightings held in the list (they
-  // started or were paired with a tentative landmark) ...
+  // Tentative landmarks (sensor.confirm_sightings > 1): the sightings that started or were
+  // paired with a tentative landmark ...
   int tentative = 0;          // ... real ones
   int clutter_tentative = 0;  // ... false ones
   // ... and what became of the tentative landmarks, by the truth of their founding sighting;

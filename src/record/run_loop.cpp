@@ -40,6 +40,7 @@ RunRecord run_estimators(RunInputs inputs, const RunLoopOptions& options) {
     FilterTrack track;
     track.name = name;
     track.association_method = association_method_name(own.association.method);
+    track.landmark_ids_are_sighting_ordinals = estimator->landmark_ids_are_sighting_ordinals();
     feed_estimator(estimator.get(), record, slam, record.snapshot_every, &track);
     if (const auto* g = dynamic_cast<const GaussianFilter*>(estimator.get());
         g && own.innovation_gate.probability > 0.0) {

@@ -78,6 +78,9 @@ struct FilterTrack {
   // Data association: the method's name, and per step that ran what the estimator
   // made of each sighting of the scan (Estimator::last_association; empty when not tracked).
   std::string association_method;
+  // Estimator::landmark_ids_are_sighting_ordinals: the founder of every landmark is then the
+  // sighting its id counts to (in scan order over the steps), whatever `association` says.
+  bool landmark_ids_are_sighting_ordinals = false;
   std::vector<std::vector<SightingAssociation>> association;
   // JCBB: the steps at which the search ran out of its budget (jcbb_max_nodes) and kept the
   // best hypothesis found until then (for a particle filter: in any particle).

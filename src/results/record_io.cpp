@@ -394,6 +394,10 @@ void write_filter(JsonStream& js, const FilterTrack& t) {
     js.key("association_method");
     js.value(t.association_method);
   }
+  if (t.landmark_ids_are_sighting_ordinals) {  // only where it is so
+    js.key("landmark_ids_are_sighting_ordinals");
+    js.value(true);
+  }
   js.key("diverged_step");
   js.value(t.diverged_step);
   js.key("first_seen_step");
@@ -774,6 +778,12 @@ RunRecord read_record(const std::string& text, const Reader& in) {
     }
     if (fj.contains("association_method")) {
       t.association_method = in.string(fj.at("association_method"), p + "association_method");
+    }
+    if (fj.contains("landmark_ids_are_sighting_ordinals")) {
+      const std::string key = p + "landmark_ids_are_sighting_ordinals";
+      const Json& ordinals = fj.at("landmark_ids_are_sighting_ordinals");
+      if (!ordinals.is_boolean()) in.expected(key, "true or false", ordinals);
+      t.landmark_ids_are_sighting_ordinals = ordinals.get<bool>();
     }
     if (fj.contains("association")) {  // estimators that report it
       const Json& association = in.array(fj.at("association"), p + "association");

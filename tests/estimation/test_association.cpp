@@ -539,25 +539,37 @@ TEST(SensorFailures, ClutterIsPoissonWithinTheSensorsReach) {
 // A hand-made SLAM record: the estimator calls its landmarks 7 and 9, started from sightings
 // of true landmarks 2 and 1; a later sighting of 1 used as 7 is wrong, clutter used as 9 is
 // accepted, a sighting of 2 starting landmark 11 is a duplicate, one of 1 left out missed.
-TEST(AssociationOutcomes, CountEverySightingOnceAndScoreByTheFoundingSighting) {
-  using Kind = SightingAssociation::Kind;
+// A robot at rest among true landmarks 1 at (0, 0) and 2 at (1, 0), a step per scan truth
+// given, one sighting per truth (every sighting reads the same).
+RunRecord still_slam_record(const std::vector<std::vector<SightingTruth>>& truth) {
   RunRecord r;
   r.problem = Problem::kSlam;
   r.true_landmarks = {Landmark{1, 0.0, 0.0, 0}, Landmark{2, 1.0, 0.0, 0}};
-  for (int k = 0; k < 3; ++k) {
-    r.t_s.push_back(k);
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    r.t_s.push_back(static_cast<double>(k));
     r.true_pose.push_back(Pose2::Zero());
     r.command.push_back(Control{});
+    r.scan.emplace_back(truth[k].size(), Sighting{0, 1.0, 0.0, 0});
   }
-  const Sighting o{0, 1.0, 0.0, 0};
-  r.scan = {{o, o}, {o, o, o}, {o, o}};
-  r.scan_truth = {
-      {{false, 2}, {false, 1}}, {{false, 1}, {true, -1}, {false, 2}}, {{false, 1}, {true, -1}}};
+  r.scan_truth = truth;
+  return r;
+}
+
+// A track of `steps` steps at rest.
+FilterTrack still_track(const std::string& name, const std::string& method, std::size_t steps) {
   FilterTrack t;
-  t.name = "ekf";
-  t.association_method = "nearest";
-  t.mean.assign(3, Pose2::Zero());
-  t.pose_cov.assign(3, Eigen::Matrix3d::Identity());
+  t.name = name;
+  t.association_method = method;
+  t.mean.assign(steps, Pose2::Zero());
+  t.pose_cov.assign(steps, Eigen::Matrix3d::Identity());
+  return t;
+}
+
+TEST(AssociationOutcomes, CountEverySightingOnceAndScoreByTheFoundingSighting) {
+  using Kind = SightingAssociation::Kind;
+  const RunRecord r = still_slam_record(
+      {{{false, 2}, {false, 1}}, {{false, 1}, {true, -1}, {false, 2}}, {{false, 1}, {true, -1}}});
+  FilterTrack t = still_track("ekf", "nearest", 3);
   t.association = {{{Kind::kNewLandmark, 7}, {Kind::kNewLandmark, 9}},
                    {{Kind::kMatched, 7}, {Kind::kMatched, 9}, {Kind::kNewLandmark, 11}},
                    {{Kind::kRejected, -1}, {Kind::kRejected, -1}}};
@@ -596,6 +608,54 @@ TEST(AssociationOutcomes, CountEverySightingOnceAndScoreByTheFoundingSighting) {
   t.association.clear();
   EXPECT_FALSE(association_outcomes(r, t).has_value());
   EXPECT_EQ(compute_metrics(r, t).landmarks_mapped, 0);
+}
+
+// FastSLAM reports the highest-weight particle's association, and the particle that founded
+// a landmark of the final map may not have been the highest-weight one then. Its ids count
+// the sightings (1-based, in scan order over the steps), so the founder is the sighting the
+// id names: here landmark 2 (the second sighting of step 0, true landmark 1) and landmark 4
+// (the second of step 1, clutter), although the association never started either.
+TEST(AssociationOutcomes, LandmarksNamedBySightingOrdinalsAreScoredByThatSighting) {
+  using Kind = SightingAssociation::Kind;
+  const RunRecord r = still_slam_record(
+      {{{false, 2}, {false, 1}}, {{false, 2}, {true, -1}}, {{false, 1}, {false, 2}}});
+  FilterTrack t = still_track("fastslam2", "jcbb", 3);
+  // Step 0's best particle left its second sighting out; another particle started 2 from it.
+  t.association = {{{Kind::kNewLandmark, 1}, {Kind::kRejected, -1}},
+                   {{Kind::kMatched, 1}, {Kind::kRejected, -1}},
+                   {{Kind::kMatched, 2}, {Kind::kMatched, 1}}};
+  const LandmarkEstimate e1{1, Eigen::Vector2d(1.1, 0.0), Eigen::Matrix2d::Identity() * 0.01, 3};
+  const LandmarkEstimate e2{2, Eigen::Vector2d(0.0, 0.2), Eigen::Matrix2d::Identity() * 0.01, 2};
+  const LandmarkEstimate e4{4, Eigen::Vector2d(3.0, 0.0), Eigen::Matrix2d::Identity() * 0.01, 1};
+  t.snapshots = {LandmarkSnapshot{2, {e1, e2, e4}, {}}};
+  t.first_seen_step = {0, 0, 1};
+
+  // Read from the association alone, 2 and 4 have no founder: the sighting matched with 2 is
+  // wrong, both count as spurious and true landmark 1 as unmapped.
+  const std::optional<AssociationOutcomes> by_association = association_outcomes(r, t);
+  ASSERT_TRUE(by_association.has_value());
+  EXPECT_EQ(by_association->correct, 2);
+  EXPECT_EQ(by_association->wrong, 1);
+  EXPECT_EQ(by_association->spurious_landmarks, 2);
+  EXPECT_EQ(compute_metrics(r, t).landmarks_mapped, 1);
+
+  t.landmark_ids_are_sighting_ordinals = true;
+  const std::optional<AssociationOutcomes> a = association_outcomes(r, t);
+  ASSERT_TRUE(a.has_value());
+  EXPECT_EQ(a->sightings, 6);
+  EXPECT_EQ(a->correct, 3);
+  EXPECT_EQ(a->wrong, 0);
+  EXPECT_EQ(a->spurious_landmarks, 1);  // 4, founded by clutter
+  const FilterMetrics m = compute_metrics(r, t);
+  EXPECT_EQ(m.landmarks_mapped, 2);
+  ASSERT_EQ(m.landmarks.size(), 2u);
+  EXPECT_NEAR(m.landmarks[0].error_m, 0.2, 1e-12);  // true landmark 1, estimated by 2
+  EXPECT_NEAR(m.landmarks[1].error_m, 0.1, 1e-12);  // true landmark 2, estimated by 1
+
+  // An id beyond the sightings of the run names no founder.
+  t.snapshots.back().landmarks.push_back(
+      LandmarkEstimate{7, Eigen::Vector2d(0.0, 0.0), Eigen::Matrix2d::Identity(), 1});
+  EXPECT_EQ(association_outcomes(r, t)->spurious_landmarks, 2);
 }
 
 // ---- the shipped association scenarios ----

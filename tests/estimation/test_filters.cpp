@@ -545,9 +545,11 @@ TEST(LandmarkInit, EkfCrossCovarianceIsJpTimesRobotCovariance) {
   EXPECT_TRUE(matrices_near(ekf.pose_covariance(), c.P_rr, 1e-18));
   const LandmarkEstimate e = ekf.landmarks().at(0);
   EXPECT_EQ(e.observations, 2);
-  const Eigen::VectorXd nu = c.z2 - c.z1;
-  const Eigen::VectorXd mean_expected = m + 0.5 * J_m_z * nu;
-  const Eigen::MatrixXd cov_expected = J_m_pose * c.P_rr * J_m_pose.transpose() +
+  // Fixed sizes: GCC 12 warns (-Warray-bounds, a false positive) on a Vector2d expression
+  // vectorized into a dynamic vector.
+  const Eigen::Vector2d nu = c.z2 - c.z1;
+  const Eigen::Vector2d mean_expected = m + 0.5 * J_m_z * nu;
+  const Eigen::Matrix2d cov_expected = J_m_pose * c.P_rr * J_m_pose.transpose() +
                                        0.5 * J_m_z * c.noise.sensor_cov * J_m_z.transpose();
   EXPECT_TRUE(matrices_near(e.mean_m, mean_expected, 1e-15));
   EXPECT_TRUE(matrices_near(e.cov_m2, cov_expected, 1e-18));

@@ -89,61 +89,15 @@ TEST(ProvisionalLandmarks, StandingStillDelayedEntryEqualsImmediateEntry) {
   }
 }
 
-// FastSLAM 1.0 with a noisy motion, the same draws either way (its update draws nothing) and
-// no resampling: the held sightings weigh the particles on entry (by their likelihood, in
-// place of the new-landmark density they had while held), so the weighted pose is the one
-// immediate entry gives. FastSLAM 2.0 draws its poses with the sightings, so there the
-// entry can only be seen to move the weights.
-TEST(ProvisionalLandmarks, FastSlamEntryWeighsParticlesByTheHeldSightings) {
+// A moving robot with a noisy motion: every estimator keeps a tentative landmark in its
+// state (FastSLAM: in each particle's map) from its first sighting, so every sighting corrects
+// pose and landmark at once (FastSLAM: weighs the particles, and shapes 2.0's proposal) and the
+// delay loses nothing: the pose at every step is the one the list off gives, bit for bit,
+// while the map shows the landmark only from its confirmation on.
+TEST(ProvisionalLandmarks, TentativeSightingsCorrectThePoseAtOnce) {
   const Control u{0.5, 0.2};
   const Eigen::Vector2d landmark_m(2.0, 1.0);
-  const auto drive = [&](Estimator* e, int scans) {
-    Pose2 truth = Pose2::Zero();
-    for (int k = 0; k < scans; ++k) {
-      if (k > 0) {
-        ASSERT_TRUE(e->predict(u, 0.1));
-        truth = motion_step(truth, u, 0.1);
-      }
-      const Eigen::Vector2d z = observe_landmark(truth, landmark_m);
-      ASSERT_TRUE(
-          e->update(Scan{Sighting{1, z(0) + 0.01 * std::sin(k), z(1) + 0.005 * std::cos(k), 0}}));
-    }
-  };
-  for (const char* name : {"fastslam1", "fastslam2"}) {
-    SCOPED_TRACE(name);
-    EstimatorSetup once = standing_setup(1), held = standing_setup(3);
-    for (EstimatorSetup* s : {&once, &held}) {
-      s->particles.resample_threshold = 0.0;
-      s->particles.count = 50;
-      s->noise.control_cov = Eigen::Vector2d(0.02 * 0.02, 0.05 * 0.05).asDiagonal();
-    }
-    const std::unique_ptr<Estimator> immediate = make_estimator(name, once);
-    const std::unique_ptr<Estimator> delayed = make_estimator(name, held);
-    const std::unique_ptr<Estimator> before = make_estimator(name, held);
-    ASSERT_TRUE(immediate && delayed && before);
-    drive(immediate.get(), 3);
-    drive(delayed.get(), 3);
-    drive(before.get(), 2);
-    ASSERT_TRUE(before->predict(u, 0.1));  // the particles just before the entry
-    ASSERT_EQ(delayed->landmark_count(), 1);
-    EXPECT_GT((before->pose_covariance() - delayed->pose_covariance()).norm(),
-              0.05 * delayed->pose_covariance().norm());
-    if (std::string(name) == "fastslam1") {
-      EXPECT_LT((immediate->pose_mean() - delayed->pose_mean()).norm(), 1e-9);
-      EXPECT_LE((immediate->pose_covariance() - delayed->pose_covariance()).norm(),
-                1e-6 * immediate->pose_covariance().norm());
-    }
-  }
-}
-
-// A moving robot with a noisy motion: the Gaussian filters keep a tentative landmark in the
-// state from its first sighting, so every sighting corrects pose and landmark at once and the
-// delay loses nothing: the pose at every step is the one the list off gives, while the map
-// shows the landmark only from its confirmation on.
-TEST(ProvisionalLandmarks, GaussianTentativeSightingsCorrectThePoseAtOnce) {
-  const Control u{0.5, 0.2};
-  const Eigen::Vector2d landmark_m(2.0, 1.0);
-  for (const char* name : {"ekf", "ukf"}) {
+  for (const char* name : {"ekf", "ukf", "fastslam1", "fastslam2"}) {
     SCOPED_TRACE(name);
     EstimatorSetup once = standing_setup(1), held = standing_setup(3);
     for (EstimatorSetup* s : {&once, &held})
@@ -182,11 +136,11 @@ TEST(ProvisionalLandmarks, GaussianTentativeSightingsCorrectThePoseAtOnce) {
 }
 
 // A false sighting seen once becomes a tentative landmark in the state; when it expires its
-// rows and columns are deleted (its exact marginalization) and the rest of the state is what
-// it would be without that sighting (a landmark's first sighting tells nothing about the
-// others).
-TEST(ProvisionalLandmarks, GaussianExpiryMarginalizesTheTentativeLandmark) {
-  for (const char* name : {"ekf", "ukf"}) {
+// rows and columns are deleted (its exact marginalization; FastSLAM: it becomes a tombstone in
+// each particle's map) and the rest of the state is what it would be without that sighting
+// (a landmark's first sighting tells nothing about the others).
+TEST(ProvisionalLandmarks, ExpiryMarginalizesTheTentativeLandmark) {
+  for (const char* name : {"ekf", "ukf", "fastslam1", "fastslam2"}) {
     SCOPED_TRACE(name);
     const std::unique_ptr<Estimator> with = make_estimator(name, standing_setup(3));
     const std::unique_ptr<Estimator> without = make_estimator(name, standing_setup(3));
@@ -206,11 +160,18 @@ TEST(ProvisionalLandmarks, GaussianExpiryMarginalizesTheTentativeLandmark) {
     }
     // The window (1 s, 10 scans) has closed: gone from the state, counted as expired.
     EXPECT_TRUE(with->provisional_landmarks().empty());
-    const auto& g = dynamic_cast<const GaussianFilter&>(*with);
-    EXPECT_EQ(g.state().landmark_count(), 1);
-    EXPECT_EQ(g.provisional_started(), 2);
-    EXPECT_EQ(g.provisional_confirmed(), 1);
-    EXPECT_EQ(g.provisional_expired(), 1);
+    EXPECT_EQ(with->landmark_count(), 1);
+    if (const auto* g = dynamic_cast<const GaussianFilter*>(with.get())) {
+      EXPECT_EQ(g->state().landmark_count(), 1);
+      EXPECT_EQ(g->provisional_started(), 2);
+      EXPECT_EQ(g->provisional_confirmed(), 1);
+      EXPECT_EQ(g->provisional_expired(), 1);
+    } else {
+      const auto& f = dynamic_cast<const FastSlam&>(*with);
+      EXPECT_EQ(f.provisional_started(), 2);
+      EXPECT_EQ(f.provisional_confirmed(), 1);
+      EXPECT_EQ(f.provisional_expired(), 1);
+    }
     EXPECT_TRUE(with->removed_landmarks().empty());  // expired, not pruned
     const double tol = 1e-12;
     EXPECT_LT((with->pose_mean() - without->pose_mean()).norm(), tol);
@@ -223,8 +184,8 @@ TEST(ProvisionalLandmarks, GaussianExpiryMarginalizesTheTentativeLandmark) {
   }
 }
 
-TEST(ProvisionalLandmarks, UnconfirmedLandmarkExpiresOutsideTheState) {
-  for (const char* name : {"ekf", "ukf", "fastslam2"}) {
+TEST(ProvisionalLandmarks, UnconfirmedLandmarkExpires) {
+  for (const char* name : {"ekf", "ukf", "fastslam1", "fastslam2"}) {
     SCOPED_TRACE(name);
     const std::unique_ptr<Estimator> e = make_estimator(name, standing_setup(3));
     ASSERT_TRUE(e);
@@ -236,6 +197,42 @@ TEST(ProvisionalLandmarks, UnconfirmedLandmarkExpiresOutsideTheState) {
     EXPECT_EQ(e->landmark_count(), 0);
     EXPECT_TRUE(e->provisional_landmarks().empty());
   }
+}
+
+// FastSLAM names a landmark started without known identities by the ordinal of its founding
+// sighting over the run (what the metrics find its founder by); with known identities by the
+// sensor's id.
+TEST(ProvisionalLandmarks, FastSlamNamesLandmarksByTheirFoundingSightingsOrdinal) {
+  for (const char* name : {"fastslam1", "fastslam2"}) {
+    SCOPED_TRACE(name);
+    const std::unique_ptr<Estimator> e = make_estimator(name, standing_setup(1));
+    ASSERT_TRUE(e);
+    EXPECT_TRUE(e->landmark_ids_are_sighting_ordinals());
+    ASSERT_TRUE(e->update(Scan{Sighting{5, 2.0, 0.3, 0}, Sighting{6, 1.5, -1.2, 0}}));
+    ASSERT_TRUE(e->predict(Control{0.0, 0.0}, 0.1));
+    ASSERT_TRUE(e->update(Scan{Sighting{5, 2.0, 0.3, 0}, Sighting{8, 3.0, 1.4, 0}}));
+    std::vector<int> ids;
+    for (const LandmarkEstimate& l : e->landmarks()) ids.push_back(l.id);
+    EXPECT_EQ(ids, (std::vector<int>{1, 2, 4}));
+    EstimatorSetup known = standing_setup(1);
+    known.association.method = AssociationMethod::kKnown;
+    EXPECT_FALSE(make_estimator(name, known)->landmark_ids_are_sighting_ordinals());
+  }
+}
+
+TEST(ProvisionalParams, Checks) {
+  ProvisionalParams p;
+  EXPECT_FALSE(p.enabled());
+  std::string why;
+  EXPECT_TRUE(p.is_valid(&why));
+  p.confirm_sightings = 0;
+  EXPECT_FALSE(p.is_valid(&why));
+  EXPECT_NE(why.find("confirm_sightings"), std::string::npos);
+  p.confirm_sightings = 3;
+  EXPECT_TRUE(p.enabled());
+  p.confirm_window_s = 0.0;
+  EXPECT_FALSE(p.is_valid(&why));
+  EXPECT_NE(why.find("confirm_window_s"), std::string::npos);
 }
 
 // The list off (one sighting confirms) leaves every bit as it was, whatever the window.

@@ -73,6 +73,30 @@ TEST(RecordIo, RoundTripKeepsTheNisAndItsUndefinedSteps) {
   }
 }
 
+// Whether a track's landmark ids count sightings (FastSLAM): written only where true, read
+// back, and anything but true or false refused naming the key.
+TEST(RecordIo, RoundTripKeepsWhetherLandmarkIdsAreSightingOrdinals) {
+  RunRecord r = small_record();
+  const std::string without = record_to_json(r);
+  EXPECT_EQ(without.find("landmark_ids_are_sighting_ordinals"), std::string::npos);
+  EXPECT_FALSE(record_from_json(without, "run.json").filters[0].landmark_ids_are_sighting_ordinals);
+  r.filters[0].landmark_ids_are_sighting_ordinals = true;
+  const std::string text = record_to_json(r);
+  const RunRecord back = record_from_json(text, "run.json");
+  EXPECT_TRUE(back.filters[0].landmark_ids_are_sighting_ordinals);
+  EXPECT_EQ(record_to_json(back), text);
+  try {
+    record_from_json(replaced(text, "\"landmark_ids_are_sighting_ordinals\":true",
+                              "\"landmark_ids_are_sighting_ordinals\":1"),
+                     "run.json");
+    ADD_FAILURE() << "a number was accepted for a flag";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("filters[0].landmark_ids_are_sighting_ordinals"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(RecordIo, WritesTheSpecsWords) {
   const std::string text = record_to_json(small_record());
   EXPECT_NE(text.find("\"localization\""), std::string::npos);
