@@ -285,7 +285,7 @@ void FastSlam::start_landmark(Particle* p, ParticleLandmark l, const Pose2& pose
   l.observations = 1;
   l.tentative = setup_.provisional.enabled();
   if (l.tentative) {
-    p->tentative.push_back(Particle::Tentative{p->map.size(), clock_s_});
+    p->tentative.push_back(Particle::Tentative{p->map.size(), clock_s_, 1});
     ++p->tentative_started;
   }
   p->grid.insert(p->map.size(), l.mean_m);
@@ -302,14 +302,14 @@ void FastSlam::confirm_tentative(Particle* p, const std::vector<Decision>& decis
     const auto t = std::find_if(p->tentative.begin(), p->tentative.end(),
                                 [&](const Particle::Tentative& x) { return x.slot == slot; });
     if (t == p->tentative.end()) continue;
-    ParticleLandmark l = p->map.at(slot);
-    // Its sightings so far, the first one included (an impossible particle's update stops
-    // early and counts no more).
-    if (l.observations < needed) {
+    // Pairings counted, not the landmark's observations: an impossible particle's update
+    // stops early, and with known identities every particle must confirm at the same scan.
+    if (++t->sightings < needed) {
       (*held)[j] = Held::kPaired;
       continue;
     }
     (*held)[j] = Held::kConfirmed;
+    ParticleLandmark l = p->map.at(slot);
     l.tentative = false;
     p->map.set(slot, l);
     p->tentative.erase(t);

@@ -124,10 +124,12 @@ class FastSlam final : public Estimator {
     int expired = 0;    // tombstones in map of tentative landmarks (expired, or pruned)
     LandmarkGrid grid;  // map slots by the cell of their mean; off with known identities
     // The slots of its tentative landmarks, in the order started, with the time of their
-    // first sighting on the estimator's clock.
+    // first sighting on the estimator's clock and the sightings paired with them so far (the
+    // first included; with known identities the same in every particle).
     struct Tentative {
       int slot = 0;
       double first_seen_s = 0.0;
+      int sightings = 1;
     };
     std::vector<Tentative> tentative;
     int tentative_started = 0;

@@ -199,6 +199,33 @@ TEST(ProvisionalLandmarks, UnconfirmedLandmarkExpires) {
   }
 }
 
+// With known identities a landmark whose window closed unconfirmed starts afresh when its id
+// is seen again, and then enters the map from its new sightings alone.
+TEST(ProvisionalLandmarks, KnownIdentityExpiresAndStartsAfresh) {
+  for (const char* name : {"ekf", "ukf", "fastslam1", "fastslam2"}) {
+    SCOPED_TRACE(name);
+    EstimatorSetup setup = standing_setup(3);
+    setup.association.method = AssociationMethod::kKnown;
+    const std::unique_ptr<Estimator> e = make_estimator(name, setup);
+    ASSERT_TRUE(e);
+    run_standing(e.get(), 2);
+    for (int k = 0; k < 12; ++k) {
+      ASSERT_TRUE(e->predict(Control{0.0, 0.0}, 0.1));
+      ASSERT_TRUE(e->update(Scan{}));
+    }
+    EXPECT_TRUE(e->provisional_landmarks().empty());
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_TRUE(e->predict(Control{0.0, 0.0}, 0.1));
+      ASSERT_TRUE(e->update(standing_scan(k)));
+      EXPECT_EQ(e->landmark_count(), k < 2 ? 0 : 1) << "scan " << k;
+    }
+    ASSERT_EQ(e->landmarks().size(), 1u);
+    EXPECT_EQ(e->landmarks()[0].id, 1);
+    EXPECT_EQ(e->landmarks()[0].observations, 3);
+    EXPECT_TRUE(e->removed_landmarks().empty());
+  }
+}
+
 // FastSLAM names a landmark started without known identities by the ordinal of its founding
 // sighting over the run (what the metrics find its founder by); with known identities by the
 // sensor's id.
