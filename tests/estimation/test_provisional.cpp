@@ -320,8 +320,10 @@ Scored run_scenario(const std::string& file, std::uint64_t seed, int confirm, do
 
 // At most 2 spurious landmarks in every final map, no real landmark lost, and the landmark
 // RMSE over the seeds against the list off: the Gaussian filters no worse (0.5 % for the
-// rounding of a different state dimension), FastSLAM 2.0 within `fastslam_rmse_ratio` (it
-// loses more, see scenarios/README.md).
+// rounding of a different state dimension), FastSLAM 2.0 within `fastslam_rmse_ratio`: after
+// the first expiry its run is another draw of the particle filter, which over three seeds
+// can land either way (over 60 seeds the means agree within their standard error, see
+// scenarios/README.md).
 void expect_targets(const std::string& file, int true_landmarks, double fastslam_rmse_ratio) {
   // The settings tested are the shipped ones.
   const Scenario shipped = load_scenario(std::string(SLAMLAB_SOURCE_DIR) + "/scenarios/" + file);
