@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "support/cli.hpp"
+#include "support/sanitizers.hpp"
 
 namespace {
 
@@ -65,7 +66,7 @@ class SlurmCluster : public ::testing::Test {
 };
 
 TEST_F(SlurmCluster, JobArrayAndMergeJobGiveTheFilesOfOneProcess) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SLAMLAB_UNDER_ASAN)
   GTEST_SKIP() << "normal build only: the sharding and merge code is covered by the sweep tests";
 #endif
   if (shell("command -v slurmctld slurmd sbatch squeue sinfo >/dev/null 2>&1") != 0) {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "support/cli.hpp"
+#include "support/sanitizers.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -96,7 +97,7 @@ class Golden : public ::testing::TestWithParam<GoldenCase> {
 };
 
 TEST_P(Golden, ResultsEqualTheReference) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SLAMLAB_UNDER_ASAN)
   // The same executable code runs in the normal build's comparison; under the sanitizers
   // the particle cases alone would take minutes, and memory errors are the other tests' job.
   GTEST_SKIP() << "reference comparison: runs in the normal build";

@@ -22,7 +22,7 @@ using slamlab::testing::run_slamlab;
 
 constexpr double kMaxResidentBytesPerStep = 3000.0;
 constexpr double kMaxRunJsonBytesPerStep = 900.0;  // 851 with ekf and ukf
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SLAMLAB_UNDER_ASAN)
 // ASan's quarantine and shadow memory keep freed memory resident: run.json is checked there.
 constexpr bool kResidentMemoryMeaningful = false;
 #else

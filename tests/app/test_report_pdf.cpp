@@ -14,6 +14,7 @@
 
 #include "support/cli.hpp"
 #include "support/pdf_tools.hpp"
+#include "support/sanitizers.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -52,7 +53,7 @@ class ReportPdf : public ::testing::Test {
 };
 
 TEST_F(ReportPdf, SeedSlamPagesFontsLandmarkRowsAndFigure) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SLAMLAB_UNDER_ASAN)
   GTEST_SKIP() << "a whole run with frames and animation: normal build only (the PDF builder's "
                   "tests and the --pdf-only run cover the same code under the sanitizers)";
 #endif

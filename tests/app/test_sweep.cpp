@@ -12,6 +12,7 @@
 
 #include "support/cli.hpp"
 #include "support/pdf_tools.hpp"
+#include "support/sanitizers.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -19,7 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // Under the sanitizers the sweep's shards cover the same part and merge code.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SLAMLAB_UNDER_ASAN)
 #define SKIP_UNDER_SANITIZERS() \
   GTEST_SKIP() << "covered by SweepShardsMerge... under the sanitizers"
 #else

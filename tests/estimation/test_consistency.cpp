@@ -227,7 +227,7 @@ int allowed_failures(int n) {
   return f;
 }
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SLAMLAB_UNDER_ASAN)
 constexpr int kSeedSets = 1;  // about 5x slower: the old test's 50 runs
 #else
 constexpr int kSeedSets = 4;
@@ -235,7 +235,7 @@ constexpr int kSeedSets = 4;
 
 const std::vector<double> kScales{1.0, 0.75, 1.25};
 // The car: 2 sets (1 under the sanitizers), no power check (the seed scenarios carry it).
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SLAMLAB_UNDER_ASAN)
 constexpr int kCarSeedSets = 1;
 #else
 constexpr int kCarSeedSets = 2;

@@ -30,6 +30,7 @@
 #include "scenario/scenario.hpp"
 #include "sim/run_filters.hpp"
 #include "sim/simulation.hpp"
+#include "support/sanitizers.hpp"
 
 namespace slamlab {
 namespace {
@@ -190,7 +191,7 @@ TEST_P(Soak, EveryStepSoundAndMemoryFlat) {
       c.estimator.c_str(), problem_name(c.problem), step, total_s, 1e6 * total_s / step,
       samples[warm].rss_kib, samples[warm].step, samples[warm].elapsed_s, peak_after_warm_kib,
       samples.back().rss_kib);
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SLAMLAB_UNDER_ASAN)
   // AddressSanitizer keeps freed blocks in quarantine (up to 256 MB by default) instead of
   // reusing them, so resident memory grows whatever the code does: the memory figure is the
   // normal build's; this build checks every step's soundness above.
@@ -210,7 +211,7 @@ INSTANTIATE_TEST_SUITE_P(Slam, Soak, ::testing::ValuesIn(soak_cases(Problem::kSl
 #else
 // Under the sanitizers (about 5x slower at -O1) a fifth of the steps, so the sanitizer build
 // still watches the same loop for leaks and bad accesses over a long run.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SLAMLAB_UNDER_ASAN)
 constexpr long kCiLocalizationSteps = 20'000;
 #else
 constexpr long kCiLocalizationSteps = 100'000;
