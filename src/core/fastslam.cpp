@@ -284,10 +284,7 @@ void FastSlam::start_landmark(Particle* p, ParticleLandmark l, const Pose2& pose
   l.cov_m2 = symmetric(J_m_z * setup_.noise.sensor_cov * J_m_z.transpose());
   l.observations = 1;
   l.tentative = setup_.provisional.enabled();
-  if (l.tentative) {
-    p->tentative.push_back(Particle::Tentative{p->map.size(), clock_s_, 1});
-    ++p->tentative_started;
-  }
+  if (l.tentative) p->tentative.push_back(Particle::Tentative{p->map.size(), clock_s_, 1});
   p->grid.insert(p->map.size(), l.mean_m);
   p->map.push_back(l);
 }
@@ -299,8 +296,7 @@ void FastSlam::confirm_tentative(Particle* p, const std::vector<Decision>& decis
   for (std::size_t j = 0; j < decisions.size(); ++j) {
     const int slot = decisions[j].slot;
     if (slot < 0) continue;
-    const auto t = std::find_if(p->tentative.begin(), p->tentative.end(),
-                                [&](const Particle::Tentative& x) { return x.slot == slot; });
+    const auto t = p->tentative_at(slot);
     if (t == p->tentative.end()) continue;
     // Pairings counted, not the landmark's observations: an impossible particle's update
     // stops early, and with known identities every particle must confirm at the same scan.
@@ -374,9 +370,7 @@ void FastSlam::prune(Particle* p, const std::vector<Decision>& decisions) const 
       p->grid.remove(slot, l.mean_m);
       if (counted.tentative) {
         ++p->expired;
-        p->tentative.erase(
-            std::find_if(p->tentative.begin(), p->tentative.end(),
-                         [&](const Particle::Tentative& t) { return t.slot == slot; }));
+        p->tentative.erase(p->tentative_at(slot));
       } else {
         ++p->removed;
       }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <functional>
 #include <unordered_map>
 #include <vector>
@@ -99,7 +100,9 @@ class FastSlam final : public Estimator {
   // The highest-weight particle's tentative landmarks (setup.provisional).
   std::vector<LandmarkEstimate> provisional_landmarks() const override;
   // The highest-weight particle's tentative landmarks started, confirmed and expired so far.
-  int provisional_started() const { return best().tentative_started; }
+  int provisional_started() const {
+    return best().tentative_confirmed + best().expired + static_cast<int>(best().tentative.size());
+  }
   int provisional_confirmed() const { return best().tentative_confirmed; }
   int provisional_expired() const { return best().expired; }
 
@@ -132,8 +135,12 @@ class FastSlam final : public Estimator {
       int sightings = 1;
     };
     std::vector<Tentative> tentative;
-    int tentative_started = 0;
     int tentative_confirmed = 0;
+    // The entry of slot in `tentative`, or its end.
+    std::vector<Tentative>::iterator tentative_at(int slot) {
+      return std::find_if(tentative.begin(), tentative.end(),
+                          [&](const Tentative& t) { return t.slot == slot; });
+    }
   };
   // What one particle makes of one sighting: a mapped slot, a new landmark, or nothing.
   struct Decision {

@@ -148,14 +148,11 @@ class Founders {
   std::unordered_map<int, const SightingTruth*> by_id_;
 };
 
-}  // namespace
-
-std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
-                                                        const FilterTrack& track) {
-  if (!association_known(record, track)) return std::nullopt;
+// association_outcomes with the founders already found (association_known holds).
+AssociationOutcomes outcomes_with(const RunRecord& record, const FilterTrack& track,
+                                  const Founders& founders) {
   const bool slam = record.problem == Problem::kSlam;
   AssociationOutcomes out;
-  const Founders founders(record, track);
   std::unordered_set<int> started;               // ids seen starting, in step order
   std::unordered_map<int, int> estimates_of;     // true landmark id -> estimates started
   std::unordered_map<int, int> tentative_since;  // tentative landmark id -> founding step
@@ -247,6 +244,14 @@ std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
   return out;
 }
 
+}  // namespace
+
+std::optional<AssociationOutcomes> association_outcomes(const RunRecord& record,
+                                                        const FilterTrack& track) {
+  if (!association_known(record, track)) return std::nullopt;
+  return outcomes_with(record, track, Founders(record, track));
+}
+
 FilterMetrics compute_metrics(const RunRecord& record, const FilterTrack& track) {
   FilterMetrics m;
   m.name = track.name;
@@ -288,7 +293,12 @@ FilterMetrics compute_metrics(const RunRecord& record, const FilterTrack& track)
   m.nis = summarize_nis(track.nis, track.nis_dof);
 
   m.association_method = track.association_method;
-  m.association = association_outcomes(record, track);
+  // One search for the founders, for the outcomes and for the map below.
+  std::optional<Founders> founders;
+  if (association_known(record, track)) {
+    founders.emplace(record, track);
+    m.association = outcomes_with(record, track, *founders);
+  }
 
   // Sightings per landmark as fed to the filter, up to the last step it ran: of the landmark
   // really seen when the truth is known, else of the id reported.
@@ -309,12 +319,9 @@ FilterMetrics compute_metrics(const RunRecord& record, const FilterTrack& track)
   // The estimate standing for each true landmark (see the header).
   std::unordered_map<int, const LandmarkEstimate*> mapped;
   if (!track.snapshots.empty()) {
-    const bool by_founder = m.association.has_value();
-    const std::optional<Founders> founders =
-        by_founder ? std::make_optional<Founders>(record, track) : std::nullopt;
     for (const LandmarkEstimate& e : track.snapshots.back().landmarks) {
       int true_id = e.id;
-      if (by_founder) {
+      if (founders) {
         const SightingTruth* f = founders->of(e.id);
         if (f == nullptr || f->clutter) continue;
         true_id = f->landmark_id;
